@@ -1,0 +1,565 @@
+//! Code generation: a [`Plan`] becomes straight-line, allocation-free `f64` Rust.
+//!
+//! For each filter the generated module holds, per variant (`solid`, `linear`):
+//!
+//! * `{variant}_moments_bezier{n}` for every degree `n` up to the filter's maximum, and
+//!   `{variant}_moments_conic`: the segment moments `M_ab = ∫ x^a y^b dy` by the exact
+//!   Gauss–Legendre rule (see [`crate::quadrature`]), with the Bernstein basis values at the
+//!   nodes and the weights folded into constant tables;
+//! * `{variant}_combine`: the two linear stages from moments to per-piece in-cell
+//!   contributions (Eq. 4), coefficients folded to `f64`, zero terms dropped;
+//! * `{variant}_propagate`: `H(y1) − H(y0)` in Horner form and its per-piece combination (the
+//!   accumulator terms of §2.1 and Eq. 5);
+//!
+//! plus a unit struct `Kernels` implementing the runtime's `FilterKernels` trait over them.
+
+use crate::derive::{Combination, Plan, Variant, plan};
+use crate::filter::{Filter, Structure};
+use crate::poly::{Poly, Q, to_f64};
+use crate::quadrature::{CONIC_Q_MAX, bernstein, bezier_nodes, conic_nodes, gauss_legendre};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+/// Which curve a kernel is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CurveKind {
+    /// A Bézier curve of the given degree (1 = line).
+    Bezier(usize),
+    /// A rational quadratic Bézier (conic) in standard form (end weights 1).
+    Conic,
+}
+
+impl CurveKind {
+    /// `line`, `quadratic`, `cubic`, `degree-N`, `conic`.
+    pub fn name(self) -> String {
+        match self {
+            CurveKind::Bezier(1) => "line".into(),
+            CurveKind::Bezier(2) => "quadratic".into(),
+            CurveKind::Bezier(3) => "cubic".into(),
+            CurveKind::Bezier(n) => format!("degree-{n}"),
+            CurveKind::Conic => "conic".into(),
+        }
+    }
+
+    /// Parses the names of [`CurveKind::name`].
+    pub fn parse(s: &str) -> Option<CurveKind> {
+        match s {
+            "line" => Some(CurveKind::Bezier(1)),
+            "quadratic" => Some(CurveKind::Bezier(2)),
+            "cubic" => Some(CurveKind::Bezier(3)),
+            "conic" => Some(CurveKind::Conic),
+            _ => s
+                .strip_prefix("degree-")
+                .and_then(|n| n.parse().ok())
+                .filter(|n| *n >= 1)
+                .map(CurveKind::Bezier),
+        }
+    }
+}
+
+/// A float literal; negative values as `-lit`.
+fn lit(v: f64) -> TokenStream {
+    assert!(v.is_finite(), "non-finite constant in generated code");
+    if v < 0.0 {
+        let l = Literal::f64_unsuffixed(-v);
+        quote!(-#l)
+    } else {
+        let l = Literal::f64_unsuffixed(v);
+        quote!(#l)
+    }
+}
+
+/// An unsuffixed integer literal (`3`, not `3usize`), for indices and lengths.
+fn idx(k: usize) -> Literal {
+    Literal::usize_unsuffixed(k)
+}
+
+fn f64_array(v: &[f64]) -> TokenStream {
+    let items = v.iter().map(|x| lit(*x));
+    quote!([#(#items),*])
+}
+
+/// `Σ c·name[k]` with coefficients folded; `0.0` when empty.
+fn sum_expr(c: &Combination, input: impl Fn(usize) -> TokenStream) -> TokenStream {
+    let mut terms = c.iter().filter(|(_, w)| !num_traits::Zero::is_zero(w));
+    let Some(first) = terms.next() else {
+        return quote!(0.0);
+    };
+    let term = |(k, w): &(usize, Q), first: bool| -> TokenStream {
+        let v = to_f64(w);
+        let x = input(*k);
+        let (neg, a) = (v < 0.0, v.abs());
+        let body = if a == 1.0 {
+            x
+        } else {
+            let l = Literal::f64_unsuffixed(a);
+            quote!(#l * #x)
+        };
+        match (first, neg) {
+            (true, false) => body,
+            (true, true) => quote!(-#body),
+            (false, false) => quote!(+ #body),
+            (false, true) => quote!(- #body),
+        }
+    };
+    let head = term(first, true);
+    let rest = terms.map(|t| term(t, false));
+    quote!(#head #(#rest)*)
+}
+
+/// Horner evaluation of a univariate polynomial at `var`: `c1*y + c2*y^2` becomes
+/// `y * (c1 + y * c2)`; unit coefficients and zero terms are folded away.
+fn horner(p: &Poly, var: &Ident) -> TokenStream {
+    let c: Vec<f64> = p
+        .univariate_coeffs(0)
+        .expect("univariate")
+        .iter()
+        .map(to_f64)
+        .collect();
+    // acc holds the value of Σ_{k ≥ i} c_k var^{k-i}, built from the top; `simple` marks a
+    // single literal or identifier (no parentheses needed).
+    let mut acc: Option<(TokenStream, bool)> = None;
+    for &v in c.iter().rev() {
+        acc = Some(match acc {
+            None => (lit(v), true),
+            Some((a, simple)) => {
+                let prod = match (simple, a.to_string().as_str()) {
+                    (_, "1.0") => quote!(#var),
+                    (true, _) => quote!(#var * #a),
+                    (false, _) => quote!(#var * (#a)),
+                };
+                if v == 0.0 {
+                    (prod, false)
+                } else {
+                    let l = lit(v);
+                    (quote!(#l + #prod), false)
+                }
+            }
+        });
+    }
+    acc.map_or_else(|| quote!(0.0), |(a, _)| a)
+}
+
+fn moment_doc(moments: &[(u32, u32)]) -> String {
+    let list: Vec<String> = moments
+        .iter()
+        .map(|(a, b)| format!("x^{a} y^{b}"))
+        .collect();
+    format!("Moments ∫ m dy for m in [{}].", list.join(", "))
+}
+
+/// The moment accumulation body: given `x`, `y`, `dy` (weighted) in scope, adds every moment.
+fn accumulate(moments: &[(u32, u32)]) -> TokenStream {
+    let amax = moments.iter().map(|m| m.0).max().unwrap_or(0);
+    let bmax = moments.iter().map(|m| m.1).max().unwrap_or(0);
+    let xp = |a: u32| format_ident!("x{}", a);
+    let yp = |b: u32| format_ident!("ydy{}", b);
+    let mut s = TokenStream::new();
+    s.extend(quote!(let x1 = x;));
+    for a in 2..=amax {
+        let (cur, prev) = (xp(a), xp(a - 1));
+        s.extend(quote!(let #cur = #prev * x;));
+    }
+    s.extend(quote!(let ydy0 = dy;));
+    for b in 1..=bmax {
+        let (cur, prev) = (yp(b), yp(b - 1));
+        s.extend(quote!(let #cur = #prev * y;));
+    }
+    for (k, (a, b)) in moments.iter().enumerate() {
+        let k = idx(k);
+        let (xa, yb) = (xp(*a), yp(*b));
+        if *a == 0 {
+            s.extend(quote!(m[#k] += #yb;));
+        } else {
+            s.extend(quote!(m[#k] += #xa * #yb;));
+        }
+    }
+    s
+}
+
+fn bezier_moments_fn(variant: Variant, n: usize, moments: &[(u32, u32)]) -> TokenStream {
+    let name = format_ident!("{}_moments_bezier{}", variant.name(), n);
+    let nm = idx(moments.len());
+    let nodes_n = bezier_nodes(n, moments);
+    let nodes = idx(nodes_n);
+    let (t, w) = gauss_legendre(nodes_n);
+    let basis: Vec<TokenStream> = t.iter().map(|&t| f64_array(&bernstein(n, t))).collect();
+    // Weighted derivative basis: w_k · n · B_i^{n-1}(t_k), applied to control-point differences.
+    let dbasis: Vec<TokenStream> = t
+        .iter()
+        .zip(&w)
+        .map(|(&t, &w)| {
+            let b: Vec<f64> = bernstein(n - 1, t)
+                .iter()
+                .map(|v| v * w * n as f64)
+                .collect();
+            f64_array(&b)
+        })
+        .collect();
+    let np = idx(n + 1);
+    let acc = accumulate(moments);
+    let xs = (0..=n).map(idx).map(|i| quote!(b[#i] * p[#i][0]));
+    let ys = (0..=n).map(idx).map(|i| quote!(b[#i] * p[#i][1]));
+    let dys = (0..n).map(idx).map(|i| quote!(d[#i] * dp[#i]));
+    let n_lit = idx(n);
+    let doc = format!(
+        " {} Bézier of degree {n}, {nodes_n}-point Gauss–Legendre rule (exact for these polynomial integrands).",
+        moment_doc(moments)
+    );
+    quote! {
+        #[doc = #doc]
+        #[inline]
+        pub fn #name(p: &[[f64; 2]; #np]) -> [f64; #nm] {
+            const B: [[f64; #np]; #nodes] = [#(#basis),*];
+            const D: [[f64; #n_lit]; #nodes] = [#(#dbasis),*];
+            let dp: [f64; #n_lit] = core::array::from_fn(|i| p[i + 1][1] - p[i][1]);
+            let mut m = [0.0f64; #nm];
+            for k in 0..#nodes {
+                let (b, d) = (&B[k], &D[k]);
+                let x = #(#xs)+*;
+                let y = #(#ys)+*;
+                let dy = #(#dys)+*;
+                #acc
+            }
+            m
+        }
+    }
+}
+
+fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
+    let name = format_ident!("{}_moments_conic", variant.name());
+    let inner = format_ident!("{}_moments_conic_into", variant.name());
+    let nm = idx(moments.len());
+    let nodes_n = conic_nodes(moments);
+    let nodes = idx(nodes_n);
+    let (t, w) = gauss_legendre(nodes_n);
+    let basis: Vec<TokenStream> = t.iter().map(|&t| f64_array(&bernstein(2, t))).collect();
+    let dbasis: Vec<TokenStream> = t
+        .iter()
+        .map(|&t| f64_array(&[-2.0 * (1.0 - t), 2.0 * (1.0 - 2.0 * t), 2.0 * t]))
+        .collect();
+    let wts = f64_array(&w);
+    let acc = accumulate(moments);
+    let qmax = lit(CONIC_Q_MAX);
+    let doc = format!(
+        " {} Rational quadratic in standard form (end weights 1, middle weight `w > 0`): split at \
+         t = 1/2 (the halves have weight √((1+w)/2)) until |q| = |w−1|/(w+1) ≤ {CONIC_Q_MAX}, then a \
+         {nodes_n}-point Gauss–Legendre rule whose truncation error is below 1e-17 (see \
+         `filter_compiler::quadrature::conic_nodes`).",
+        moment_doc(moments)
+    );
+    quote! {
+        #[doc = #doc]
+        pub fn #name(p: &[[f64; 2]; 3], w: f64) -> [f64; #nm] {
+            let mut m = [0.0f64; #nm];
+            #inner(p, w, &mut m, 0);
+            m
+        }
+
+        fn #inner(p: &[[f64; 2]; 3], w: f64, m: &mut [f64; #nm], depth: u32) {
+            if (w - 1.0).abs() > #qmax * (w + 1.0) && depth < 64 {
+                // De Casteljau at t = 1/2 in homogeneous coordinates, renormalised.
+                let s = 1.0 / (1.0 + w);
+                let l1 = [(p[0][0] + w * p[1][0]) * s, (p[0][1] + w * p[1][1]) * s];
+                let r1 = [(w * p[1][0] + p[2][0]) * s, (w * p[1][1] + p[2][1]) * s];
+                let mid = [0.5 * (l1[0] + r1[0]), 0.5 * (l1[1] + r1[1])];
+                let w2 = (0.5 * (1.0 + w)).sqrt();
+                #inner(&[p[0], l1, mid], w2, m, depth + 1);
+                #inner(&[mid, r1, p[2]], w2, m, depth + 1);
+                return;
+            }
+            const B: [[f64; 3]; #nodes] = [#(#basis),*];
+            const DB: [[f64; 3]; #nodes] = [#(#dbasis),*];
+            const W: [f64; #nodes] = #wts;
+            for k in 0..#nodes {
+                let (b, db) = (&B[k], &DB[k]);
+                let (b1, db1) = (w * b[1], w * db[1]);
+                let den = b[0] + b1 + b[2];
+                let dden = db[0] + db1 + db[2];
+                let nx = b[0] * p[0][0] + b1 * p[1][0] + b[2] * p[2][0];
+                let ny = b[0] * p[0][1] + b1 * p[1][1] + b[2] * p[2][1];
+                let dny = db[0] * p[0][1] + db1 * p[1][1] + db[2] * p[2][1];
+                let inv = 1.0 / den;
+                let x = nx * inv;
+                let y = ny * inv;
+                let dy = W[k] * (dny - y * dden) * inv;
+                #acc
+            }
+        }
+    }
+}
+
+fn combine_fn(plan: &Plan) -> TokenStream {
+    let v = plan.variant;
+    let name = format_ident!("{}_combine", v.name());
+    let nm = idx(plan.in_cell.moments.len());
+    let np = idx(plan.pieces);
+    let s1: Vec<TokenStream> = plan
+        .in_cell
+        .stage1
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let id = format_ident!("s{}", k);
+            let e = sum_expr(c, |i| {
+                let i = idx(i);
+                quote!(m[#i])
+            });
+            quote!(let #id = #e;)
+        })
+        .collect();
+    let outs = stage2_assignments(plan, &plan.in_cell.stage2, |i| {
+        let id = format_ident!("s{}", i);
+        quote!(#id)
+    });
+    let (ty, doc) = out_type(v, "in-cell contribution (Eq. 4)");
+    quote! {
+        #[doc = #doc]
+        #[inline]
+        pub fn #name(m: &[f64; #nm], out: &mut [#ty; #np]) {
+            #(#s1)*
+            #outs
+        }
+    }
+}
+
+fn out_type(v: Variant, what: &str) -> (TokenStream, String) {
+    match v {
+        Variant::Solid => (
+            quote!(f64),
+            format!(" Per piece, the {what} of a constant colour."),
+        ),
+        Variant::Linear => (
+            quote!([f64; 3]),
+            format!(" Per piece, the {what} of the parts [F0, F1, F2] of a linear colour (Eq. 5)."),
+        ),
+    }
+}
+
+fn stage2_assignments(
+    plan: &Plan,
+    stage2: &[Combination],
+    input: impl Fn(usize) -> TokenStream,
+) -> TokenStream {
+    let per = plan.variant.outputs();
+    let mut s = TokenStream::new();
+    for (k, c) in stage2.iter().enumerate() {
+        let e = sum_expr(c, &input);
+        let (p, part) = (idx(k / per), idx(k % per));
+        match plan.variant {
+            Variant::Solid => s.extend(quote!(out[#p] = #e;)),
+            Variant::Linear => s.extend(quote!(out[#p][#part] = #e;)),
+        }
+    }
+    s
+}
+
+fn propagate_fn(plan: &Plan) -> TokenStream {
+    let v = plan.variant;
+    let name = format_ident!("{}_propagate", v.name());
+    let np = idx(plan.pieces);
+    let (y0, y1) = (format_ident!("y0"), format_ident!("y1"));
+    let hs: Vec<TokenStream> = plan
+        .propagated
+        .polys
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let id = format_ident!("h{}", k);
+            let a = horner(p, &y1);
+            let b = horner(p, &y0);
+            quote!(let #id = #a - (#b);)
+        })
+        .collect();
+    let outs = stage2_assignments(plan, &plan.propagated.stage2, |i| {
+        let id = format_ident!("h{}", i);
+        quote!(#id)
+    });
+    let (ty, doc) = out_type(v, "propagated contribution to the cells on the left (§2.1)");
+    quote! {
+        #[doc = #doc]
+        #[inline]
+        pub fn #name(y0: f64, y1: f64, out: &mut [#ty; #np]) {
+            #(#hs)*
+            #outs
+        }
+    }
+}
+
+/// What the `filter!` macro and `polyraster inspect` emit for a filter: a module body (items).
+pub struct Generated {
+    /// The complete module body.
+    pub items: TokenStream,
+}
+
+/// Generates every kernel of a filter. `krate` is the path of the runtime crate that defines
+/// `kernel::FilterKernels` (normally `::polyraster`).
+pub fn generate(filter: &Filter, krate: &TokenStream) -> Generated {
+    let mut items = TokenStream::new();
+    items.extend(header(filter, krate));
+    for v in [Variant::Solid, Variant::Linear] {
+        let p = plan(filter, v);
+        for n in 1..=filter.max_curve_degree {
+            items.extend(bezier_moments_fn(v, n, &p.in_cell.moments));
+        }
+        items.extend(conic_moments_fn(v, &p.in_cell.moments));
+        items.extend(combine_fn(&p));
+        items.extend(propagate_fn(&p));
+    }
+    items.extend(trait_impl(filter, krate));
+    Generated { items }
+}
+
+/// Only the kernels of one curve kind (for inspection): moments, combination, propagation.
+pub fn generate_for_curve(filter: &Filter, curve: CurveKind) -> TokenStream {
+    let mut items = TokenStream::new();
+    for v in [Variant::Solid, Variant::Linear] {
+        let p = plan(filter, v);
+        items.extend(match curve {
+            CurveKind::Bezier(n) => bezier_moments_fn(v, n, &p.in_cell.moments),
+            CurveKind::Conic => conic_moments_fn(v, &p.in_cell.moments),
+        });
+        items.extend(combine_fn(&p));
+        items.extend(propagate_fn(&p));
+    }
+    items
+}
+
+fn header(filter: &Filter, krate: &TokenStream) -> TokenStream {
+    let name = &filter.name;
+    let description = &filter.description;
+    let np = idx(filter.pieces.len());
+    let pieces = filter.pieces.iter().map(|p| {
+        let (i, j) = (p.i as i32, p.j as i32);
+        quote!((#i, #j))
+    });
+    let offset = lit(to_f64(&filter.alignment.offset()));
+    let radius = lit(to_f64(&filter.radius()));
+    let degree = Literal::u32_unsuffixed(filter.degree());
+    let total_degree = Literal::u32_unsuffixed(filter.total_degree());
+    let mcd = idx(filter.max_curve_degree);
+    let kind = match filter.structure {
+        Structure::Separable { .. } => quote!(#krate::kernel::FilterKind::Separable),
+        Structure::Radial => quote!(#krate::kernel::FilterKind::Radial),
+        Structure::General => quote!(#krate::kernel::FilterKind::General),
+    };
+    let (fit_error, fit_target) = match &filter.fit {
+        Some(f) => {
+            let e = lit(f.max_error);
+            let t = &f.target;
+            (quote!(Some(#e)), quote!(Some(#t)))
+        }
+        None => (quote!(None), quote!(None)),
+    };
+    let doc = format!(" Kernels of the `{name}` filter: {description}");
+    quote! {
+        #![doc = #doc]
+        /// Cell offsets `(i, j)` of the pieces: piece `(i, j)` of pixel `ℓ` covers the cell with
+        /// lower-left corner `ℓ + (OFFSET + i, OFFSET + j)`.
+        pub const PIECES: [(i32, i32); #np] = [#(#pieces),*];
+        /// Offset of the cell grid from the pixel grid.
+        pub const OFFSET: f64 = #offset;
+        /// What the runtime needs to know about the filter.
+        pub static INFO: #krate::kernel::FilterInfo = #krate::kernel::FilterInfo {
+            name: #name,
+            description: #description,
+            kind: #kind,
+            offset: OFFSET,
+            radius: #radius,
+            pieces: &PIECES,
+            degree: #degree,
+            total_degree: #total_degree,
+            max_curve_degree: #mcd,
+            fit_error: #fit_error,
+            fit_target: #fit_target,
+        };
+    }
+}
+
+fn trait_impl(filter: &Filter, krate: &TokenStream) -> TokenStream {
+    let np = idx(filter.pieces.len());
+    let arms = |v: Variant| -> Vec<TokenStream> {
+        (1..=filter.max_curve_degree)
+            .map(|n| {
+                let f = format_ident!("{}_moments_bezier{}", v.name(), n);
+                let len = idx(n + 1);
+                quote!(#len => #f(pts.try_into().expect("length checked")))
+            })
+            .collect()
+    };
+    let (sa, la) = (arms(Variant::Solid), arms(Variant::Linear));
+    let mcd = idx(filter.max_curve_degree);
+    quote! {
+        /// The compiled filter, as the runtime's kernel trait.
+        #[derive(Clone, Copy, Debug, Default)]
+        pub struct Kernels;
+
+        fn pieces_of<T>(out: &mut [T]) -> &mut [T; #np] {
+            out.try_into().expect("the output slice has one entry per filter piece")
+        }
+
+        fn unsupported_degree(n: usize) -> ! {
+            panic!("Bézier degree {} is above this filter's maximum of {}", n, #mcd)
+        }
+
+        impl #krate::kernel::FilterKernels for Kernels {
+            fn info(&self) -> &'static #krate::kernel::FilterInfo {
+                &INFO
+            }
+            fn bezier_solid(&self, pts: &[[f64; 2]], out: &mut [f64]) {
+                let m = match pts.len() {
+                    #(#sa,)*
+                    n => unsupported_degree(n.saturating_sub(1)),
+                };
+                solid_combine(&m, pieces_of(out));
+            }
+            fn bezier_linear(&self, pts: &[[f64; 2]], out: &mut [[f64; 3]]) {
+                let m = match pts.len() {
+                    #(#la,)*
+                    n => unsupported_degree(n.saturating_sub(1)),
+                };
+                linear_combine(&m, pieces_of(out));
+            }
+            fn conic_solid(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [f64]) {
+                solid_combine(&solid_moments_conic(pts, w), pieces_of(out));
+            }
+            fn conic_linear(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [[f64; 3]]) {
+                linear_combine(&linear_moments_conic(pts, w), pieces_of(out));
+            }
+            fn propagate_solid(&self, y0: f64, y1: f64, out: &mut [f64]) {
+                solid_propagate(y0, y1, pieces_of(out));
+            }
+            fn propagate_linear(&self, y0: f64, y1: f64, out: &mut [[f64; 3]]) {
+                linear_propagate(y0, y1, pieces_of(out));
+            }
+        }
+    }
+}
+
+/// Pretty-prints generated items (prettyplease); falls back to the raw tokens if they do not
+/// parse as a file (which would be a code generator bug).
+pub fn pretty(items: &TokenStream) -> String {
+    match syn::parse2::<syn::File>(items.clone()) {
+        Ok(file) => prettyplease::unparse(&file),
+        Err(_) => items.to_string(),
+    }
+}
+
+/// A readable identifier for a filter's generated module: `lanczos3` → `lanczos3`,
+/// `my-tent` → `my_tent`.
+pub fn module_ident(name: &str) -> Ident {
+    let mut s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
+        s.insert(0, '_');
+    }
+    Ident::new(&format!("filter_{s}"), Span::call_site())
+}

@@ -1,0 +1,130 @@
+//! Generated-kernel inspection: formatted source, operation counts, exact coefficients as JSON.
+
+use crate::codegen::{CurveKind, generate_for_curve, pretty};
+use crate::derive::{Plan, Variant, plan};
+use crate::filter::{Filter, integral_piece};
+use crate::quadrature::{bezier_nodes, conic_nodes};
+use num_traits::Zero;
+use serde_json::{Value, json};
+
+/// Operation counts of the kernels of one curve kind and variant.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct KernelStats {
+    /// `solid` or `linear`.
+    pub variant: &'static str,
+    /// Quadrature nodes of the moment rule.
+    pub nodes: usize,
+    /// Moments per segment.
+    pub moments: usize,
+    /// Floating-point operations to compute the moments of one segment (excluding conic
+    /// subdivision).
+    pub moment_flops: usize,
+    /// Floating-point operations to combine moments into every piece's contribution.
+    pub combine_flops: usize,
+    /// Floating-point operations for the propagated contributions.
+    pub propagate_flops: usize,
+}
+
+fn stage_flops(stage: &[Vec<(usize, crate::poly::Q)>]) -> usize {
+    stage
+        .iter()
+        .map(|c| {
+            let t = c.iter().filter(|(_, w)| !w.is_zero()).count();
+            // One multiply per term whose weight is not ±1, and t − 1 additions.
+            let muls = c
+                .iter()
+                .filter(|(_, w)| {
+                    let v = crate::poly::to_f64(w).abs();
+                    v != 0.0 && v != 1.0
+                })
+                .count();
+            muls + t.saturating_sub(1)
+        })
+        .sum()
+}
+
+/// Counts the operations of a plan's kernels for a curve kind.
+pub fn stats(plan: &Plan, curve: CurveKind) -> KernelStats {
+    let m = &plan.in_cell.moments;
+    let amax = m.iter().map(|p| p.0).max().unwrap_or(0) as usize;
+    let bmax = m.iter().map(|p| p.1).max().unwrap_or(0) as usize;
+    let powers = amax.saturating_sub(1) + bmax;
+    let accumulate = 2 * m.len();
+    let (nodes, per_node) = match curve {
+        CurveKind::Bezier(n) => (
+            bezier_nodes(n, m),
+            2 * (2 * (n + 1) - 1) + (2 * n - 1) + powers + accumulate,
+        ),
+        // Rational evaluation: 3 numerators/denominator + derivative terms + division.
+        CurveKind::Conic => (conic_nodes(m), 28 + powers + accumulate),
+    };
+    let propagate_flops = plan
+        .propagated
+        .polys
+        .iter()
+        .map(|p| 4 * p.degree_in(0) as usize + 1)
+        .sum::<usize>()
+        + stage_flops(&plan.propagated.stage2);
+    KernelStats {
+        variant: plan.variant.name(),
+        nodes,
+        moments: m.len(),
+        moment_flops: nodes * per_node,
+        combine_flops: stage_flops(&plan.in_cell.stage1) + stage_flops(&plan.in_cell.stage2),
+        propagate_flops,
+    }
+}
+
+/// The formatted generated source of a filter's kernels for one curve kind, both variants.
+pub fn kernel_source(filter: &Filter, curve: CurveKind) -> String {
+    pretty(&generate_for_curve(filter, curve))
+}
+
+/// Statistics of both variants.
+pub fn kernel_stats(filter: &Filter, curve: CurveKind) -> Vec<KernelStats> {
+    [Variant::Solid, Variant::Linear]
+        .into_iter()
+        .map(|v| stats(&plan(filter, v), curve))
+        .collect()
+}
+
+/// The exact piece coefficients as JSON, rationals as strings:
+/// `{"name", "kind", "alignment", "offset", "radius", "pieces": [{"i", "j", "integral",
+/// "terms": [{"x": a, "y": b, "c": "p/q"}]}], "fit"}`. Coordinates are each cell's local
+/// `(x, y) ∈ [0,1]²`.
+pub fn pieces_json(filter: &Filter) -> Value {
+    let pieces: Vec<Value> = filter
+        .pieces
+        .iter()
+        .map(|p| {
+            let terms: Vec<Value> = p
+                .poly
+                .terms()
+                .map(|(e, c)| json!({"x": e[0], "y": e[1], "c": c.to_string()}))
+                .collect();
+            json!({
+                "i": p.i,
+                "j": p.j,
+                "poly": p.poly.display(&["x", "y"]).to_string(),
+                "integral": integral_piece(&p.poly).to_string(),
+                "terms": terms,
+            })
+        })
+        .collect();
+    json!({
+        "name": filter.name,
+        "description": filter.description,
+        "kind": filter.kind(),
+        "alignment": match filter.alignment {
+            crate::filter::Alignment::Edge => "edge",
+            crate::filter::Alignment::Centre => "centre",
+        },
+        "offset": filter.alignment.offset().to_string(),
+        "radius": filter.radius().to_string(),
+        "degree": filter.degree(),
+        "total_degree": filter.total_degree(),
+        "integral": filter.integral().to_string(),
+        "fit": filter.fit.as_ref().map(|f| json!({"target": f.target, "max_error": f.max_error})),
+        "pieces": pieces,
+    })
+}

@@ -1,0 +1,162 @@
+//! Gauss–Legendre rules on `[0, 1]`, and the node counts that make them exact.
+//!
+//! An `N`-point Gauss–Legendre rule integrates every polynomial of degree `≤ 2N − 1` exactly.
+//! The integrand of a segment moment `∫ x(t)^a y(t)^b y'(t) dt` over a Bézier curve of degree `n`
+//! is a polynomial of degree `n(a + b + 1) − 1`, so `N = ⌈n(a + b + 1)/2⌉` points give the moment
+//! exactly: the rule is a closed form of the integral, evaluated with positive weights and no
+//! cancellation beyond the integrand's own (see [`crate::derive`] for why this beats expanding
+//! the moments symbolically in the control points).
+
+use num_integer::binomial;
+
+/// Nodes and weights of the `n`-point Gauss–Legendre rule on `[0, 1]`, nodes increasing.
+///
+/// Newton's method on the three-term recurrence of the Legendre polynomials, from the
+/// Tricomi initial guesses; nodes and weights are accurate to a few ulps.
+///
+/// ```
+/// let (t, w) = filter_compiler::quadrature::gauss_legendre(3);
+/// // Exact for t^5: ∫_0^1 t^5 dt = 1/6.
+/// let s: f64 = t.iter().zip(&w).map(|(t, w)| w * t.powi(5)).sum();
+/// assert!((s - 1.0 / 6.0).abs() < 1e-16);
+/// ```
+pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    assert!(n >= 1, "a rule needs at least one node");
+    let mut nodes = vec![0.0; n];
+    let mut weights = vec![0.0; n];
+    let nf = n as f64;
+    for i in 0..n.div_ceil(2) {
+        // i-th largest root of P_n on [-1, 1].
+        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (nf + 0.5)).cos();
+        let mut dp = 0.0;
+        for _ in 0..100 {
+            let (p, d) = legendre(n, x);
+            dp = d;
+            let dx = p / d;
+            x -= dx;
+            if dx.abs() < 1e-17 {
+                break;
+            }
+        }
+        let (_, d) = legendre(n, x);
+        if d != 0.0 {
+            dp = d;
+        }
+        let w = 2.0 / ((1.0 - x * x) * dp * dp);
+        // Map [-1, 1] → [0, 1]: t = (1 ± x)/2, weight w/2.
+        nodes[n - 1 - i] = 0.5 * (1.0 + x);
+        nodes[i] = 0.5 * (1.0 - x);
+        weights[n - 1 - i] = 0.5 * w;
+        weights[i] = 0.5 * w;
+    }
+    if n % 2 == 1 {
+        nodes[n / 2] = 0.5;
+    }
+    (nodes, weights)
+}
+
+/// `(P_n(x), P_n'(x))` by the three-term recurrence.
+fn legendre(n: usize, x: f64) -> (f64, f64) {
+    let mut p0 = 1.0;
+    let mut p1 = x;
+    if n == 0 {
+        return (1.0, 0.0);
+    }
+    for k in 2..=n {
+        let kf = k as f64;
+        let p2 = ((2.0 * kf - 1.0) * x * p1 - (kf - 1.0) * p0) / kf;
+        p0 = p1;
+        p1 = p2;
+    }
+    let d = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+    (p1, d)
+}
+
+/// The Bernstein basis `B_i^n(t) = C(n, i) t^i (1 − t)^{n−i}`, `i = 0..=n`.
+pub fn bernstein(n: usize, t: f64) -> Vec<f64> {
+    (0..=n)
+        .map(|i| {
+            binomial(n as u64, i as u64) as f64 * t.powi(i as i32) * (1.0 - t).powi((n - i) as i32)
+        })
+        .collect()
+}
+
+/// Gauss points that make every moment `x^a y^b dy` in `moments` exact on a Bézier of degree
+/// `n`.
+pub fn bezier_nodes(n: usize, moments: &[(u32, u32)]) -> usize {
+    moments
+        .iter()
+        .map(|&(a, b)| (n * (a + b + 1) as usize).div_ceil(2))
+        .max()
+        .unwrap_or(1)
+        .max(1)
+}
+
+/// A conic is split at `t = ½` until `|q| ≤ CONIC_Q_MAX`, `q = (w − 1)/(w + 1)`.
+pub const CONIC_Q_MAX: f64 = 1.0 / 32.0;
+
+/// Bound on the relative truncation error of the conic rule.
+pub const CONIC_TOLERANCE: f64 = 1e-17;
+
+/// Gauss points for the moments of a rational quadratic with `|q| ≤ CONIC_Q_MAX`.
+///
+/// In the symmetric parameter `u = 2t − 1` a standard-form conic is `p(u) = P(u)/(1 − q u²)`
+/// up to a constant, with `P` quadratic, so the moment integrand is `N(u)(1 − q u²)^{−k}` with
+/// `deg N = 2(a + b + 1)` and `k = a + b + 2`. Expanding `(1 − q u²)^{−k} = Σ_m C(m + k − 1,
+/// k − 1) q^m u^{2m}`, an `N`-point rule is exact through `m₀ = N − a − b − 2`, and each later
+/// term errs by at most `4 max|N|`; so `N` is the least count with
+/// `4 Σ_{m > m₀} C(m + k − 1, k − 1) |q|^m ≤ CONIC_TOLERANCE`.
+pub fn conic_nodes(moments: &[(u32, u32)]) -> usize {
+    moments
+        .iter()
+        .map(|&(a, b)| {
+            let k = (a + b + 2) as u64;
+            let mut m0 = 0u64;
+            loop {
+                // Tail Σ_{m > m0}: terms decrease geometrically once m ≥ k, sum a generous
+                // number of them.
+                let tail: f64 = (m0 + 1..m0 + 400)
+                    .map(|m| binomial(m + k - 1, k - 1) as f64 * CONIC_Q_MAX.powi(m as i32))
+                    .sum();
+                if 4.0 * tail <= CONIC_TOLERANCE {
+                    break;
+                }
+                m0 += 1;
+            }
+            (m0 + (a + b) as u64 + 2) as usize
+        })
+        .max()
+        .unwrap_or(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rules_are_exact_to_degree_2n_minus_1() {
+        for n in 1..=40 {
+            let (t, w) = gauss_legendre(n);
+            let total: f64 = w.iter().sum();
+            assert!((total - 1.0).abs() < 1e-14, "n = {n}: weights sum {total}");
+            for d in 0..2 * n {
+                let s: f64 = t.iter().zip(&w).map(|(t, w)| w * t.powi(d as i32)).sum();
+                let exact = 1.0 / (d as f64 + 1.0);
+                assert!(
+                    (s - exact).abs() < 4e-15,
+                    "n = {n}, degree {d}: {s} vs {exact}"
+                );
+            }
+            assert!(t.windows(2).all(|p| p[0] < p[1]));
+        }
+    }
+
+    #[test]
+    fn node_counts() {
+        // Box filter on lines: ∫ x dy is degree 1 → one point (the midpoint rule).
+        assert_eq!(bezier_nodes(1, &[(1, 0)]), 1);
+        assert_eq!(bezier_nodes(3, &[(4, 3), (5, 3), (4, 4)]), 14);
+        let n = conic_nodes(&[(1, 0)]);
+        assert!((4..=16).contains(&n), "{n}");
+    }
+}

@@ -1,0 +1,92 @@
+//! The interface between generated filter kernels and the rasterizer.
+//!
+//! Every filter compiled by [`filter!`](crate::filter) is a unit struct implementing
+//! [`FilterKernels`]. All coordinates handed to a kernel are **cell-local**: the segment has been
+//! cut to one cell of the filter's grid and translated so that the cell is `[0,1]²`.
+//!
+//! For a segment in cell `λ`, piece `p = (i, j)` of [`FilterInfo::pieces`] contributes
+//! * `in_cell[p]` to pixel `λ − (i, j)` (Eq. 4 of Manson & Schaefer 2013), and
+//! * `propagated[p]` to every pixel `λ − (i, j) − (k, 0)`, `k ≥ 1`, on the same row: the
+//!   scanline accumulator of §2.1 (the filter piece sees the segment on its right, where
+//!   `F_x` no longer depends on `x`).
+//!
+//! For a linear colour `c = C0 + C1 x + C2 y`, expressed in the cell's local coordinates (so
+//! `C0` absorbs the cell origin), a contribution is `C0·v[0] + C1·v[1] + C2·v[2]` of the
+//! `[f64; 3]` the `_linear` kernels return.
+
+/// How a filter is built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FilterKind {
+    /// `h(x, y) = k(x)·k(y)`.
+    Separable,
+    /// Fitted to a radially symmetric function.
+    Radial,
+    /// General per-cell pieces.
+    General,
+}
+
+impl FilterKind {
+    /// `separable`, `radial` or `general`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FilterKind::Separable => "separable",
+            FilterKind::Radial => "radial",
+            FilterKind::General => "general",
+        }
+    }
+}
+
+/// Static facts about a compiled filter.
+#[derive(Debug)]
+pub struct FilterInfo {
+    /// Name in filters.toml.
+    pub name: &'static str,
+    /// One line for humans.
+    pub description: &'static str,
+    /// Separable, radial or general.
+    pub kind: FilterKind,
+    /// Offset of the cell grid from the pixel grid: 0 (pieces align to pixel edges) or 0.5
+    /// (pieces align to pixel centres). Curves are cut on the lines `offset + k`.
+    pub offset: f64,
+    /// Half-width of the support square, in pixels.
+    pub radius: f64,
+    /// Cell offsets `(i, j)` of the pieces: piece `(i, j)` of pixel `ℓ` covers the cell with
+    /// lower-left corner `ℓ + (offset + i, offset + j)`.
+    pub pieces: &'static [(i32, i32)],
+    /// Largest per-variable degree of a piece.
+    pub degree: u32,
+    /// Largest total degree of a piece.
+    pub total_degree: u32,
+    /// Largest Bézier degree the kernels accept.
+    pub max_curve_degree: usize,
+    /// For fitted filters, the maximum error of the fit relative to the peak.
+    pub fit_error: Option<f64>,
+    /// For fitted filters, what was fitted.
+    pub fit_target: Option<&'static str>,
+}
+
+/// The generated kernels of one filter. Output slices have exactly one entry per piece
+/// ([`FilterInfo::pieces`]); the kernels overwrite them.
+pub trait FilterKernels: Sync + Send {
+    /// Static facts.
+    fn info(&self) -> &'static FilterInfo;
+    /// In-cell contributions of a Bézier segment given by its `degree + 1` control points.
+    ///
+    /// # Panics
+    /// If the degree is 0 or above [`FilterInfo::max_curve_degree`].
+    fn bezier_solid(&self, pts: &[[f64; 2]], out: &mut [f64]);
+    /// In-cell contributions `[F0, F1, F2]` of a Bézier segment, for linear colours.
+    ///
+    /// # Panics
+    /// As [`FilterKernels::bezier_solid`].
+    fn bezier_linear(&self, pts: &[[f64; 2]], out: &mut [[f64; 3]]);
+    /// In-cell contributions of a rational quadratic segment in standard form: control points
+    /// `pts` with weights `1, w, 1`, `w > 0`.
+    fn conic_solid(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [f64]);
+    /// In-cell contributions `[F0, F1, F2]` of a rational quadratic segment.
+    fn conic_linear(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [[f64; 3]]);
+    /// Propagated contributions of any segment from cell-local `y0` to `y1`.
+    fn propagate_solid(&self, y0: f64, y1: f64, out: &mut [f64]);
+    /// Propagated contributions `[F0, F1, F2]` for linear colours.
+    fn propagate_linear(&self, y0: f64, y1: f64, out: &mut [[f64; 3]]);
+}

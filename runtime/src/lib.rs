@@ -1,0 +1,17 @@
+//! # polyraster
+//!
+//! Exact analytic rasterization of curves with polynomial filters (Manson & Schaefer,
+//! "Analytic Rasterization of Curves with Polynomial Filters", Eurographics 2013).
+//!
+//! Filters are compiled at build time by [`filter!`] from `filters.toml` into kernels
+//! implementing [`kernel::FilterKernels`]; [`filters`] holds the standard library.
+
+extern crate self as polyraster;
+
+pub use filter_macros::filter;
+
+pub mod demo;
+pub mod filters;
+pub mod kernel;
+pub mod library;
+pub mod output;

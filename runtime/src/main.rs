@@ -1,0 +1,139 @@
+//! The `polyraster` command line.
+
+use clap::{Parser, Subcommand};
+use filter_compiler::codegen::CurveKind;
+use polyraster::{demo, filters, library};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "polyraster",
+    version,
+    about = "Exact analytic rasterization with polynomial filters"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render the built-in demo: every standard filter's footprint, and the exact box-filtered
+    /// coverage of a disc, computed from the generated kernels.
+    Demo {
+        /// Output PNG.
+        #[arg(short, long, default_value = "demo.png")]
+        output: PathBuf,
+    },
+    /// List the filters: name, kind, radius, degree, pieces, fit error.
+    Filters {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print the generated kernel source of a filter for a curve kind.
+    Inspect {
+        /// Filter name.
+        filter: String,
+        /// line, quadratic, cubic, degree-N or conic.
+        #[arg(long, default_value = "line")]
+        curve: String,
+        /// Print the exact piece coefficients as JSON instead.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("polyraster: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Demo { output } => {
+            let img = demo::render();
+            polyraster::output::write_png_atomic(&img, &output)?;
+            eprintln!("wrote {}", output.display());
+            Ok(())
+        }
+        Command::Filters { json } => {
+            let all = filters::standard();
+            if json {
+                let list: Vec<serde_json::Value> =
+                    all.iter().map(|f| library::info_json(f.info())).collect();
+                println!("{}", serde_json::to_string_pretty(&list).expect("JSON"));
+            } else {
+                println!(
+                    "{:<18} {:<10} {:>6} {:>6} {:>6} {:>10}  description",
+                    "name", "kind", "radius", "degree", "pieces", "fit error"
+                );
+                for f in all {
+                    let i = f.info();
+                    let fit = i
+                        .fit_error
+                        .map_or("exact".to_string(), |e| format!("{e:.2e}"));
+                    println!(
+                        "{:<18} {:<10} {:>6} {:>6} {:>6} {:>10}  {}",
+                        i.name,
+                        i.kind.name(),
+                        i.radius,
+                        i.degree,
+                        i.pieces.len(),
+                        fit,
+                        i.description
+                    );
+                }
+            }
+            Ok(())
+        }
+        Command::Inspect {
+            filter,
+            curve,
+            json,
+        } => {
+            let f = library::standard_filter(&filter)?;
+            if json {
+                let v = filter_compiler::inspect::pieces_json(&f);
+                println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
+                return Ok(());
+            }
+            let kind = CurveKind::parse(&curve).ok_or_else(|| {
+                format!("unknown curve kind '{curve}' (line, quadratic, cubic, degree-N, conic)")
+            })?;
+            if let CurveKind::Bezier(n) = kind
+                && n > f.max_curve_degree
+            {
+                return Err(format!(
+                    "degree {n} is above the maximum curve degree {} of filters.toml",
+                    f.max_curve_degree
+                ));
+            }
+            let stats = filter_compiler::inspect::kernel_stats(&f, kind);
+            println!(
+                "// Generated kernels of `{}` for {} segments.",
+                f.name,
+                kind.name()
+            );
+            for s in &stats {
+                println!(
+                    "// {}: {} moments, {}-point rule; flops per segment: moments {}, combine {}, propagate {}",
+                    s.variant,
+                    s.moments,
+                    s.nodes,
+                    s.moment_flops,
+                    s.combine_flops,
+                    s.propagate_flops
+                );
+            }
+            print!("{}", filter_compiler::inspect::kernel_source(&f, kind));
+            Ok(())
+        }
+    }
+}
