@@ -310,3 +310,89 @@ fn token_at(spans: &[(Range<usize>, Span)], r: &Range<usize>) -> Option<Span> {
         .or_else(|| spans.iter().find(|(range, _)| range.start >= r.start))
         .map(|(_, s)| *s)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::str::FromStr;
+
+    /// Expands `src` and returns the error message and the text of the token it points at.
+    fn error_of(src: &str) -> (String, String) {
+        let ts = TokenStream2::from_str(src).expect("tokens");
+        let e = expand(ts).expect_err("expected a compile error");
+        let span = e.span();
+        let (start, end) = (span.start(), span.end());
+        assert_eq!(start.line, end.line, "single-line spans in these tests");
+        let line = src.lines().nth(start.line - 1).unwrap_or("");
+        let text: String = line
+            .chars()
+            .skip(start.column)
+            .take(end.column - start.column)
+            .collect();
+        (e.to_string(), text)
+    }
+
+    #[test]
+    fn inline_errors_point_at_the_offending_token() {
+        let (m, at) = error_of(r#"f { separable = { family = "mitchell-netravali", b = "1/x" } }"#);
+        assert!(
+            m.contains("filters.f.separable.b") && m.contains("not a rational"),
+            "{m}"
+        );
+        assert_eq!(at, r#""1/x""#);
+
+        let (m, at) =
+            error_of(r#"f { separable = { pieces = [ { from = -1, to = 0, poly = "1 + z" } ] } }"#);
+        assert!(m.contains("unknown variable 'z'"), "{m}");
+        assert_eq!(at, r#""1 + z""#);
+
+        let (m, at) =
+            error_of(r#"f { separable = { pieces = [ { from = -1, to = 0.25, poly = "1" } ] } }"#);
+        assert!(m.contains("not aligned to the grid"), "{m}");
+        assert_eq!(at, "{");
+
+        let (m, at) =
+            error_of(r#"f { separable = { pieces = [ { from = -1, to = 1, poly = "x" } ] } }"#);
+        assert!(m.contains("integrates to zero"), "{m}");
+        assert_eq!(at, "{");
+
+        let (m, at) = error_of(
+            r#"f { separable = { pieces = [ { from = -1, to = 1, poly = "x^9 + 1" } ] } }"#,
+        );
+        assert!(m.contains("above the supported maximum"), "{m}");
+        assert_eq!(at, "separable");
+
+        let (m, at) = error_of(r#"f { separable = { fit = "lanczos", a = 3, sigma = 2 } }"#);
+        assert!(m.contains("`sigma` does not apply"), "{m}");
+        assert_eq!(at, "2");
+
+        let (m, at) = error_of(r#"f { sepable = { } }"#);
+        assert!(m.contains("unknown field"), "{m}");
+        assert_eq!(at, "sepable");
+
+        let (m, at) = error_of(
+            r#"f { separable = { pieces = [ { from = -1, to = 0, poly = "1" }, { from = 1, to = 2, poly = "1" } ] } }"#,
+        );
+        assert!(m.contains("missing piece"), "{m}");
+        assert_eq!(at, "{");
+
+        let (m, at) = error_of(r#"f { separable = { family = "mitchell-netravali", b = 1/3 } }"#);
+        assert!(m.contains("is not TOML"), "{m}");
+        assert_eq!(at, "/");
+    }
+
+    #[test]
+    fn names_and_files_are_checked() {
+        let (m, at) = error_of("no_such_filter");
+        assert!(m.contains("unknown filter 'no-such-filter'"), "{m}");
+        assert_eq!(at, "no_such_filter");
+        let (m, at) = error_of(r#"tent from "does/not/exist.toml""#);
+        assert!(m.contains("cannot read"), "{m}");
+        assert_eq!(at, r#""does/not/exist.toml""#);
+        let (m, _) = error_of("tent junk");
+        assert!(m.contains("expected `from"), "{m}");
+        assert!(expand(TokenStream2::from_str("mitchell").unwrap()).is_ok());
+        assert!(expand(TokenStream2::from_str("\"quadratic-bspline\"").unwrap()).is_ok());
+        assert!(expand(TokenStream2::from_str("catmull_rom").unwrap()).is_ok());
+    }
+}
