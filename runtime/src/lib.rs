@@ -10,6 +10,9 @@ extern crate self as polyraster;
 
 pub use filter_macros::filter;
 
+pub mod accumulate;
+pub mod curve;
+pub mod cut;
 pub mod demo;
 pub mod filters;
 pub mod kernel;

@@ -1,0 +1,173 @@
+//! Boundary curves: Bézier segments of any supported degree and rational quadratics.
+//!
+//! Both kinds are closed under affine maps (transform the control points) and under
+//! subdivision (de Casteljau, in homogeneous coordinates for conics), which is all that cutting
+//! to the filter grid needs.
+
+/// A point.
+pub type Point = [f64; 2];
+
+/// One boundary segment.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Segment {
+    /// A Bézier curve given by its `degree + 1` control points.
+    Bezier(Vec<Point>),
+    /// A rational quadratic in standard form: control points with weights `1, w, 1`, `w > 0`.
+    Conic([Point; 3], f64),
+}
+
+impl Segment {
+    /// A straight line.
+    pub fn line(a: Point, b: Point) -> Segment {
+        Segment::Bezier(vec![a, b])
+    }
+
+    /// First point.
+    pub fn start(&self) -> Point {
+        match self {
+            Segment::Bezier(p) => p[0],
+            Segment::Conic(p, _) => p[0],
+        }
+    }
+
+    /// Last point.
+    pub fn end(&self) -> Point {
+        match self {
+            Segment::Bezier(p) => p[p.len() - 1],
+            Segment::Conic(p, _) => p[2],
+        }
+    }
+
+    /// The point at parameter `t`.
+    pub fn eval(&self, t: f64) -> Point {
+        match self {
+            Segment::Bezier(p) => de_casteljau(p, t).0[p.len() - 1],
+            Segment::Conic(p, w) => {
+                let (b0, b1, b2) = ((1.0 - t) * (1.0 - t), 2.0 * w * t * (1.0 - t), t * t);
+                let d = b0 + b1 + b2;
+                [
+                    (b0 * p[0][0] + b1 * p[1][0] + b2 * p[2][0]) / d,
+                    (b0 * p[0][1] + b1 * p[1][1] + b2 * p[2][1]) / d,
+                ]
+            }
+        }
+    }
+
+    /// Splits at `t` into the parts on `[0, t]` and `[t, 1]`.
+    pub fn split(&self, t: f64) -> (Segment, Segment) {
+        match self {
+            Segment::Bezier(p) => {
+                let (left, right) = de_casteljau(p, t);
+                (Segment::Bezier(left), Segment::Bezier(right))
+            }
+            Segment::Conic(p, w) => {
+                // Homogeneous control points (P0, 1), (w P1, w), (P2, 1).
+                let h = [
+                    [p[0][0], p[0][1], 1.0],
+                    [w * p[1][0], w * p[1][1], *w],
+                    [p[2][0], p[2][1], 1.0],
+                ];
+                let lerp = |a: [f64; 3], b: [f64; 3]| -> [f64; 3] {
+                    core::array::from_fn(|k| a[k] + t * (b[k] - a[k]))
+                };
+                let (a, b) = (lerp(h[0], h[1]), lerp(h[1], h[2]));
+                let m = lerp(a, b);
+                let pt = |v: [f64; 3]| [v[0] / v[2], v[1] / v[2]];
+                // Standard form of a conic with weights (w0, w1, w2): w1 / sqrt(w0 w2).
+                let wl = a[2] / (h[0][2] * m[2]).sqrt();
+                let wr = b[2] / (m[2] * h[2][2]).sqrt();
+                (
+                    Segment::Conic([p[0], pt(a), pt(m)], wl),
+                    Segment::Conic([pt(m), pt(b), p[2]], wr),
+                )
+            }
+        }
+    }
+
+    /// The control points.
+    pub fn points(&self) -> &[Point] {
+        match self {
+            Segment::Bezier(p) => p,
+            Segment::Conic(p, _) => p,
+        }
+    }
+
+    /// The same segment with every control point mapped by `f` (affine maps only).
+    pub fn map(&self, f: impl Fn(Point) -> Point) -> Segment {
+        match self {
+            Segment::Bezier(p) => Segment::Bezier(p.iter().map(|&q| f(q)).collect()),
+            Segment::Conic(p, w) => Segment::Conic([f(p[0]), f(p[1]), f(p[2])], *w),
+        }
+    }
+
+    /// The polynomial (numerator, for conics) of coordinate `axis` minus `c`, in the Bernstein
+    /// basis: its roots in `[0, 1]` are where the segment crosses the line `axis = c`.
+    pub(crate) fn crossing_bernstein(&self, axis: usize, c: f64) -> Vec<f64> {
+        match self {
+            Segment::Bezier(p) => p.iter().map(|q| q[axis] - c).collect(),
+            // X(t) − c D(t) with weights 1, w, 1: Bernstein coefficients (P0 − c), w (P1 − c),
+            // (P2 − c).
+            Segment::Conic(p, w) => vec![p[0][axis] - c, w * (p[1][axis] - c), p[2][axis] - c],
+        }
+    }
+}
+
+/// De Casteljau's algorithm: the control points of the parts on `[0, t]` and `[t, 1]`.
+pub fn de_casteljau(p: &[Point], t: f64) -> (Vec<Point>, Vec<Point>) {
+    let n = p.len();
+    let mut work = p.to_vec();
+    let mut left = Vec::with_capacity(n);
+    let mut right = Vec::with_capacity(n);
+    for level in 0..n {
+        left.push(work[0]);
+        right.push(work[n - 1 - level]);
+        for k in 0..n - 1 - level {
+            work[k] = [
+                work[k][0] + t * (work[k + 1][0] - work[k][0]),
+                work[k][1] + t * (work[k + 1][1] - work[k][1]),
+            ];
+        }
+    }
+    right.reverse();
+    (left, right)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splitting_preserves_the_curve() {
+        let cubic = Segment::Bezier(vec![[0.0, 0.0], [1.0, 2.0], [3.0, -1.0], [4.0, 1.0]]);
+        let conic = Segment::Conic(
+            [[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+            std::f64::consts::FRAC_1_SQRT_2,
+        );
+        for seg in [cubic, conic] {
+            let (l, r) = seg.split(0.3);
+            assert_eq!(l.end(), r.start());
+            for k in 0..=10 {
+                let s = k as f64 / 10.0;
+                let (a, c) = (l.eval(s), r.eval(s));
+                if let Segment::Conic(..) = seg {
+                    // Normalising to standard form reparameterises: check the points stay on
+                    // the unit circle, on the right side of the split.
+                    assert!((a[0].hypot(a[1]) - 1.0).abs() < 1e-14 && a[1] <= l.end()[1] + 1e-15);
+                    assert!((c[0].hypot(c[1]) - 1.0).abs() < 1e-14 && c[1] >= r.start()[1] - 1e-15);
+                } else {
+                    let (b, d) = (seg.eval(0.3 * s), seg.eval(0.3 + 0.7 * s));
+                    assert!((a[0] - b[0]).abs() < 1e-14 && (a[1] - b[1]).abs() < 1e-14);
+                    assert!((c[0] - d[0]).abs() < 1e-14 && (c[1] - d[1]).abs() < 1e-14);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn circle_arc_split_keeps_standard_form() {
+        let w = std::f64::consts::FRAC_1_SQRT_2;
+        let (l, _) = Segment::Conic([[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], w).split(0.5);
+        let Segment::Conic(_, wl) = l else { panic!() };
+        assert!((wl - (0.5 * (1.0 + w)).sqrt()).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,174 @@
+//! The cut + scanline-accumulation core against independent references: exact polygon ∩ pixel
+//! areas (Sutherland–Hodgman clipping) for the box filter, and invariants for wider filters.
+
+use polyraster::accumulate::Accumulator;
+use polyraster::curve::Segment;
+use polyraster::filters;
+use polyraster_tests::Rng;
+
+type P = [f64; 2];
+
+fn clip(poly: &[P], inside: impl Fn(P) -> bool, cross: impl Fn(P, P) -> P) -> Vec<P> {
+    let mut out = Vec::new();
+    for k in 0..poly.len() {
+        let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+        match (inside(a), inside(b)) {
+            (true, true) => out.push(b),
+            (true, false) => out.push(cross(a, b)),
+            (false, true) => {
+                out.push(cross(a, b));
+                out.push(b);
+            }
+            (false, false) => {}
+        }
+    }
+    out
+}
+
+/// Signed area of `poly ∩ [x0, x0+1] × [y0, y0+1]`.
+fn pixel_area(poly: &[P], x0: f64, y0: f64) -> f64 {
+    let at_x = |c: f64| move |a: P, b: P| [c, a[1] + (b[1] - a[1]) * (c - a[0]) / (b[0] - a[0])];
+    let at_y = |c: f64| move |a: P, b: P| [a[0] + (b[0] - a[0]) * (c - a[1]) / (b[1] - a[1]), c];
+    let mut p = clip(poly, |q| q[0] >= x0, at_x(x0));
+    p = clip(&p, |q| q[0] <= x0 + 1.0, at_x(x0 + 1.0));
+    p = clip(&p, |q| q[1] >= y0, at_y(y0));
+    p = clip(&p, |q| q[1] <= y0 + 1.0, at_y(y0 + 1.0));
+    (0..p.len())
+        .map(|k| {
+            let (a, b) = (p[k], p[(k + 1) % p.len()]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        / 2.0
+}
+
+fn render(
+    segs: &[Segment],
+    kernels: &dyn polyraster::kernel::FilterKernels,
+    w: usize,
+    h: usize,
+) -> Vec<f64> {
+    let mut acc = Accumulator::new(w, h);
+    for s in segs {
+        acc.add_segment(kernels, s, 1.0);
+    }
+    acc.finish()
+}
+
+fn polygon_segments(poly: &[P]) -> Vec<Segment> {
+    (0..poly.len())
+        .map(|k| Segment::line(poly[k], poly[(k + 1) % poly.len()]))
+        .collect()
+}
+
+#[test]
+fn box_filter_equals_exact_pixel_areas_of_random_polygons() {
+    let mut rng = Rng(11);
+    let (w, h) = (24, 20);
+    for _ in 0..40 {
+        // A star-shaped polygon (counter-clockwise), partly outside the image on every side.
+        let c = [rng.unit() * 24.0, rng.unit() * 20.0];
+        let n = rng.int(3, 12) as usize;
+        let poly: Vec<P> = (0..n)
+            .map(|k| {
+                let a = 2.0 * std::f64::consts::PI * (k as f64 + 0.8 * rng.unit()) / n as f64;
+                let r = 2.0 + 12.0 * rng.unit();
+                [c[0] + r * a.cos(), c[1] + r * a.sin()]
+            })
+            .collect();
+        let img = render(&polygon_segments(&poly), filters::BOX, w, h);
+        for y in 0..h {
+            for x in 0..w {
+                let want = pixel_area(&poly, x as f64, y as f64);
+                let got = img[y * w + x];
+                assert!(
+                    (got - want).abs() < 1e-12,
+                    "pixel ({x}, {y}): {got} vs {want}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn shapes_covering_the_whole_support_give_exactly_their_colour() {
+    // A rectangle far larger than every filter's support, with its edges outside the image
+    // on all sides (including far to the right, where only the propagated terms reach).
+    let rect = [[-8.0, -8.0], [40.0, -8.0], [40.0, 30.0], [-8.0, 30.0]];
+    let segs = polygon_segments(&rect);
+    for k in filters::standard() {
+        let img = render(&segs, *k, 16, 12);
+        for (n, v) in img.iter().enumerate() {
+            assert!(
+                (v - 1.0).abs() < 1e-12,
+                "{}: pixel {n} = {v}",
+                k.info().name
+            );
+        }
+    }
+}
+
+#[test]
+fn a_shape_and_its_complement_sum_to_the_rectangle() {
+    let mut rng = Rng(5);
+    let outer = [[-6.0, -6.0], [26.0, -6.0], [26.0, 22.0], [-6.0, 22.0]];
+    let c = [10.0, 8.0];
+    let inner: Vec<P> = (0..9)
+        .map(|k| {
+            let a = 2.0 * std::f64::consts::PI * k as f64 / 9.0;
+            let r = 3.0 + 4.0 * rng.unit();
+            [c[0] + r * a.cos(), c[1] + r * a.sin()]
+        })
+        .collect();
+    let mut hole: Vec<P> = inner.clone();
+    hole.reverse();
+    for k in filters::standard() {
+        let shape = render(&polygon_segments(&inner), *k, 20, 16);
+        let mut comp_segs = polygon_segments(&outer);
+        comp_segs.extend(polygon_segments(&hole));
+        let complement = render(&comp_segs, *k, 20, 16);
+        for (a, b) in shape.iter().zip(&complement) {
+            assert!((a + b - 1.0).abs() < 1e-12, "{}: {a} + {b}", k.info().name);
+        }
+    }
+}
+
+#[test]
+fn box_filter_on_a_circle_of_conics_sums_to_its_area() {
+    // Four quarter arcs of radius 6 centred at (8.3, 7.7): the pixel values sum to π r² for
+    // filters whose integer translates sum to one (box, B-splines, Mitchell–Netravali), when
+    // the filtered disc lies inside the image.
+    let (cx, cy, r) = (8.3, 7.7, 6.0);
+    let w = std::f64::consts::FRAC_1_SQRT_2;
+    let q = |a: P, b: P, c: P| {
+        Segment::Conic(
+            [
+                [cx + r * a[0], cy + r * a[1]],
+                [cx + r * b[0], cy + r * b[1]],
+                [cx + r * c[0], cy + r * c[1]],
+            ],
+            w,
+        )
+    };
+    let segs = vec![
+        q([1.0, 0.0], [1.0, 1.0], [0.0, 1.0]),
+        q([0.0, 1.0], [-1.0, 1.0], [-1.0, 0.0]),
+        q([-1.0, 0.0], [-1.0, -1.0], [0.0, -1.0]),
+        q([0.0, -1.0], [1.0, -1.0], [1.0, 0.0]),
+    ];
+    for k in [
+        filters::BOX,
+        filters::TENT,
+        filters::QUADRATIC_BSPLINE,
+        filters::MITCHELL,
+        filters::CATMULL_ROM,
+    ] {
+        let img = render(&segs, k, 18, 16);
+        let total: f64 = img.iter().sum();
+        assert!(
+            (total - std::f64::consts::PI * r * r).abs() < 1e-11,
+            "{}: {total}",
+            k.info().name
+        );
+    }
+}
