@@ -22,15 +22,22 @@ pub struct CutPiece {
 /// Roots in `(0, 1)` of the polynomial with Bernstein coefficients `c` where it changes sign.
 fn sign_changes(c: &[f64], out: &mut Vec<f64>) {
     fn rec(c: &[f64], t0: f64, t1: f64, depth: u32, out: &mut Vec<f64>) {
-        let pos = c.iter().all(|&v| v > 0.0);
-        let neg = c.iter().all(|&v| v < 0.0);
-        if pos || neg {
+        // Sign changes of the coefficients, zeros skipped: by Descartes' rule of signs in the
+        // Bernstein basis they bound the roots in the open interval. None: no crossing (this
+        // also ends the search for curves lying on the line, whose coefficients are all zero).
+        let mut changes = 0;
+        let mut last = 0.0f64;
+        for &v in c {
+            if v != 0.0 {
+                if last != 0.0 && (v < 0.0) != (last < 0.0) {
+                    changes += 1;
+                }
+                last = v;
+            }
+        }
+        if changes == 0 {
             return;
         }
-        let changes = c
-            .windows(2)
-            .filter(|w| (w[0] < 0.0) != (w[1] < 0.0))
-            .count();
         let (a, b) = (c[0], c[c.len() - 1]);
         if changes == 1 && a != 0.0 && b != 0.0 && (a < 0.0) != (b < 0.0) {
             // Exactly one root (Descartes' rule of signs in the Bernstein basis): bisect.
@@ -88,6 +95,13 @@ fn bernstein_eval(c: &[f64], t: f64) -> f64 {
         }
     }
     w[0]
+}
+
+/// Parameters in `(0, 1)` where `seg` crosses the line `axis = c` (sign changes only).
+pub fn crossings(seg: &Segment, axis: usize, c: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    sign_changes(&seg.crossing_bernstein(axis, c), &mut out);
+    out
 }
 
 /// The sub-segment on `[a, b]` of the original parameter.

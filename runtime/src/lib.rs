@@ -18,3 +18,5 @@ pub mod filters;
 pub mod kernel;
 pub mod library;
 pub mod output;
+pub mod render;
+pub mod scene;

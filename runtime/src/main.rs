@@ -19,6 +19,17 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Render a native scene file (.json) to PNG or OpenEXR.
+    Render {
+        /// The scene file.
+        scene: PathBuf,
+        /// Output image, .png (8-bit) or .exr (32-bit float, premultiplied).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Filter name (see `polyraster filters`).
+        #[arg(long, default_value = "box")]
+        filter: String,
+    },
     /// Render the built-in demo: every standard filter's footprint, and the exact box-filtered
     /// coverage of a disc, computed from the generated kernels.
     Demo {
@@ -57,6 +68,24 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::Render {
+            scene,
+            output,
+            filter,
+        } => {
+            let kernels = filters::by_name(&filter).ok_or_else(|| {
+                let names: Vec<&str> = filters::standard().iter().map(|f| f.info().name).collect();
+                format!("unknown filter '{filter}' (known: {})", names.join(", "))
+            })?;
+            let text =
+                std::fs::read_to_string(&scene).map_err(|e| format!("{}: {e}", scene.display()))?;
+            let parsed = polyraster::scene::parse(&text, kernels.info().max_curve_degree)
+                .map_err(|e| format!("{}: {e}", scene.display()))?;
+            let img = polyraster::render::render(&parsed, kernels)
+                .map_err(|e| format!("{}: {e}", scene.display()))?;
+            polyraster::output::write_image(&img, &output)?;
+            Ok(())
+        }
         Command::Demo { output } => {
             let img = demo::render();
             polyraster::output::write_png_atomic(&img, &output)?;

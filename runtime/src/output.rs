@@ -23,3 +23,72 @@ pub fn write_png_atomic(img: &image::RgbaImage, path: &Path) -> Result<(), Strin
         format!("{}: {e}", path.display())
     })
 }
+
+/// 8-bit straight RGBA from premultiplied float: clamped to [0, 1], un-premultiplied, ×255,
+/// rounded.
+pub fn to_rgba8(img: &crate::render::Image) -> image::RgbaImage {
+    let mut out = image::RgbaImage::new(img.width as u32, img.height as u32);
+    for (k, px) in img.pixels.iter().enumerate() {
+        let a = px[3].clamp(0.0, 1.0);
+        let c = |v: f64| -> u8 {
+            let straight = if a > 0.0 {
+                (v.clamp(0.0, 1.0) / a).min(1.0)
+            } else {
+                0.0
+            };
+            (straight * 255.0).round() as u8
+        };
+        let (x, y) = ((k % img.width) as u32, (k / img.width) as u32);
+        out.put_pixel(
+            x,
+            y,
+            image::Rgba([c(px[0]), c(px[1]), c(px[2]), (a * 255.0).round() as u8]),
+        );
+    }
+    out
+}
+
+/// Writes `img` to `path` as PNG (8-bit, straight alpha) or OpenEXR (32-bit float,
+/// premultiplied, unclamped), chosen by the extension; atomically.
+pub fn write_image(img: &crate::render::Image, path: &Path) -> Result<(), String> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("png") => write_png_atomic(&to_rgba8(img), path),
+        Some("exr") => {
+            let mut f = image::Rgba32FImage::new(img.width as u32, img.height as u32);
+            for (k, px) in img.pixels.iter().enumerate() {
+                let (x, y) = ((k % img.width) as u32, (k / img.width) as u32);
+                f.put_pixel(
+                    x,
+                    y,
+                    image::Rgba([px[0] as f32, px[1] as f32, px[2] as f32, px[3] as f32]),
+                );
+            }
+            let dir = path
+                .parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .unwrap_or(Path::new("."));
+            let name = path
+                .file_name()
+                .ok_or_else(|| format!("{}: not a file path", path.display()))?;
+            let tmp = dir.join(format!(".{}.partial", name.to_string_lossy()));
+            image::DynamicImage::ImageRgba32F(f)
+                .save_with_format(&tmp, image::ImageFormat::OpenExr)
+                .map_err(|e| {
+                    let _ = std::fs::remove_file(&tmp);
+                    format!("{}: {e}", path.display())
+                })?;
+            std::fs::rename(&tmp, path).map_err(|e| {
+                let _ = std::fs::remove_file(&tmp);
+                format!("{}: {e}", path.display())
+            })
+        }
+        _ => Err(format!(
+            "{}: the output must end in .png or .exr",
+            path.display()
+        )),
+    }
+}
