@@ -172,3 +172,88 @@ fn box_filter_on_a_circle_of_conics_sums_to_its_area() {
         );
     }
 }
+
+#[test]
+fn a_linear_colour_over_a_large_rectangle_gives_the_colour_at_each_pixel_centre() {
+    use polyraster::accumulate::LinearAccumulator;
+    let rect = [[-9.0, -7.0], [41.0, -7.0], [41.0, 33.0], [-9.0, 33.0]];
+    let segs = polygon_segments(&rect);
+    // Two channels: 0.3 + 0.02 x − 0.01 y and −1 + 0.5 x + 0.25 y (unbounded values).
+    let colour = [[0.3, 0.02, -0.01], [-1.0, 0.5, 0.25]];
+    let (w, h) = (14, 11);
+    for k in filters::standard() {
+        let mut acc = LinearAccumulator::new(w, h, 2);
+        for s in &segs {
+            acc.add_segment(*k, s, &colour, 1.0);
+        }
+        let img = acc.finish();
+        for y in 0..h {
+            for x in 0..w {
+                let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+                for (ch, c) in colour.iter().enumerate() {
+                    let want = c[0] + c[1] * cx + c[2] * cy;
+                    let got = img[(y * w + x) * 2 + ch];
+                    assert!(
+                        (got - want).abs() < 1e-11,
+                        "{}: ({x}, {y}) channel {ch}: {got} vs {want}",
+                        k.info().name
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn box_filter_linear_colour_equals_the_exact_integral_over_each_pixel() {
+    // ∬_{poly ∩ pixel} (C0 + C1 x + C2 y): by Green's theorem on the clipped polygon, exactly.
+    use polyraster::accumulate::LinearAccumulator;
+    let mut rng = Rng(21);
+    let (w, h) = (12, 10);
+    for _ in 0..20 {
+        let c = [rng.unit() * 12.0, rng.unit() * 10.0];
+        let n = rng.int(3, 9) as usize;
+        let poly: Vec<P> = (0..n)
+            .map(|k| {
+                let a = 2.0 * std::f64::consts::PI * (k as f64 + 0.8 * rng.unit()) / n as f64;
+                let r = 1.0 + 7.0 * rng.unit();
+                [c[0] + r * a.cos(), c[1] + r * a.sin()]
+            })
+            .collect();
+        let colour = [[0.7, -0.3, 0.2]];
+        let mut acc = LinearAccumulator::new(w, h, 1);
+        for s in polygon_segments(&poly) {
+            acc.add_segment(filters::BOX, &s, &colour, 1.0);
+        }
+        let img = acc.finish();
+        for y in 0..h {
+            for x in 0..w {
+                let want = pixel_moment(&poly, x as f64, y as f64, colour[0]);
+                assert!(
+                    (img[y * w + x] - want).abs() < 1e-11,
+                    "({x}, {y}): {} vs {want}",
+                    img[y * w + x]
+                );
+            }
+        }
+    }
+}
+
+/// ∬ (c0 + c1 x + c2 y) over `poly ∩ pixel`, from the clipped polygon's area and first moments.
+fn pixel_moment(poly: &[P], x0: f64, y0: f64, c: [f64; 3]) -> f64 {
+    let at_x = |v: f64| move |a: P, b: P| [v, a[1] + (b[1] - a[1]) * (v - a[0]) / (b[0] - a[0])];
+    let at_y = |v: f64| move |a: P, b: P| [a[0] + (b[0] - a[0]) * (v - a[1]) / (b[1] - a[1]), v];
+    let mut p = clip(poly, |q| q[0] >= x0, at_x(x0));
+    p = clip(&p, |q| q[0] <= x0 + 1.0, at_x(x0 + 1.0));
+    p = clip(&p, |q| q[1] >= y0, at_y(y0));
+    p = clip(&p, |q| q[1] <= y0 + 1.0, at_y(y0 + 1.0));
+    let (mut a, mut mx, mut my) = (0.0, 0.0, 0.0);
+    for k in 0..p.len() {
+        let (u, v) = (p[k], p[(k + 1) % p.len()]);
+        let cross = u[0] * v[1] - v[0] * u[1];
+        a += cross / 2.0;
+        mx += (u[0] + v[0]) * cross / 6.0;
+        my += (u[1] + v[1]) * cross / 6.0;
+    }
+    c[0] * a + c[1] * mx + c[2] * my
+}

@@ -93,3 +93,122 @@ impl Accumulator {
         out
     }
 }
+
+/// A multi-channel target for linear colour functions `c_k(x, y) = C0 + C1 x + C2 y` (scene
+/// coordinates), one per channel: the in-cell part weights the kernels' `[F0, F1, F2]` by the
+/// colour in the cell's local frame, and the propagated part is deposited as a constant and a
+/// per-pixel slope `C1·∫G0` — the paper's linear accumulator (Eq. 5) — so that the sweep adds
+/// `K + S·x` at pixel `x`.
+pub struct LinearAccumulator {
+    width: usize,
+    height: usize,
+    channels: usize,
+    in_cell: Vec<f64>,
+    constant: Vec<f64>,
+    slope: Vec<f64>,
+    pieces: Vec<CutPiece>,
+    scratch: Vec<[f64; 3]>,
+    prop: Vec<[f64; 3]>,
+}
+
+impl LinearAccumulator {
+    /// A zeroed target with `channels` channels.
+    pub fn new(width: usize, height: usize, channels: usize) -> Self {
+        LinearAccumulator {
+            width,
+            height,
+            channels,
+            in_cell: vec![0.0; width * height * channels],
+            constant: vec![0.0; (width + 1) * height * channels],
+            slope: vec![0.0; (width + 1) * height * channels],
+            pieces: Vec::new(),
+            scratch: Vec::new(),
+            prop: Vec::new(),
+        }
+    }
+
+    /// Adds `weight ×` the boundary integral of one segment for colours `colour[k] = [C0, C1,
+    /// C2]` per channel.
+    pub fn add_segment(
+        &mut self,
+        kernels: &dyn FilterKernels,
+        seg: &Segment,
+        colour: &[[f64; 3]],
+        weight: f64,
+    ) {
+        assert_eq!(
+            colour.len(),
+            self.channels,
+            "one colour function per channel"
+        );
+        let info = kernels.info();
+        let o = info.offset;
+        let np = info.pieces.len();
+        self.scratch.resize(np, [0.0; 3]);
+        self.prop.resize(np, [0.0; 3]);
+        self.pieces.clear();
+        cut(seg, o, &mut self.pieces);
+        let (w, h, nc) = (self.width as i64, self.height as i64, self.channels);
+        for piece in &self.pieces {
+            let (cx, cy) = piece.cell;
+            if info
+                .pieces
+                .iter()
+                .all(|&(_, j)| cy - (j as i64) < 0 || cy - (j as i64) >= h)
+            {
+                continue;
+            }
+            match &piece.segment {
+                Segment::Bezier(p) => kernels.bezier_linear(p, &mut self.scratch),
+                Segment::Conic(p, wt) => kernels.conic_linear(p, *wt, &mut self.scratch),
+            }
+            let (y0, y1) = (piece.segment.start()[1], piece.segment.end()[1]);
+            kernels.propagate_linear(y0, y1, &mut self.prop);
+            let (ox, oy) = (o + cx as f64, o + cy as f64);
+            for (k, &(i, j)) in info.pieces.iter().enumerate() {
+                let (px, py) = (cx - i as i64, cy - j as i64);
+                if py < 0 || py >= h {
+                    continue;
+                }
+                let row = py as usize;
+                let v = self.scratch[k];
+                let p = self.prop[k];
+                for (ch, c) in colour.iter().enumerate() {
+                    if (0..w).contains(&px) {
+                        let local = c[0] + c[1] * ox + c[2] * oy;
+                        self.in_cell[(row * self.width + px as usize) * nc + ch] +=
+                            weight * (local * v[0] + c[1] * v[1] + c[2] * v[2]);
+                    }
+                    if px > 0 {
+                        // Pixel ℓ < px sees the segment from its piece cell ℓ + i, origin
+                        // o + ℓ + i: colour there is K + S·ℓ.
+                        let col = px.min(w) as usize;
+                        let idx = (row * (self.width + 1) + col) * nc + ch;
+                        let base = c[0] + c[1] * (o + i as f64) + c[2] * oy;
+                        self.constant[idx] += weight * (base * p[0] + c[1] * p[1] + c[2] * p[2]);
+                        self.slope[idx] += weight * c[1] * p[0];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Pixel values, row-major, `channels` per pixel.
+    pub fn finish(&self) -> Vec<f64> {
+        let nc = self.channels;
+        let mut out = vec![0.0; self.width * self.height * nc];
+        for y in 0..self.height {
+            for ch in 0..nc {
+                let (mut k, mut s) = (0.0, 0.0);
+                for x in (0..self.width).rev() {
+                    let d = (y * (self.width + 1) + x + 1) * nc + ch;
+                    k += self.constant[d];
+                    s += self.slope[d];
+                    let at = (y * self.width + x) * nc + ch;
+                    out[at] = self.in_cell[at] + k + s * x as f64;
+                }
+            }
+        }
+        out
+    }
+}

@@ -10,7 +10,7 @@
 //! resolved here: such paths are integrated with the same per-contour weights, which is exact
 //! only away from the crossings (the SVG work resolves overlaps first).
 
-use crate::accumulate::Accumulator;
+use crate::accumulate::{Accumulator, LinearAccumulator};
 use crate::curve::{Point, Segment};
 use crate::cut::crossings;
 use crate::filters::BOX;
@@ -149,24 +149,61 @@ pub fn render(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Image, Strin
     let (w, h) = (scene.width, scene.height);
     let mut pixels = vec![[0.0f64; 4]; w * h];
     for (n, shape) in scene.shapes.iter().enumerate() {
-        let Fill::Solid(c) = shape.fill else {
-            return Err(format!(
-                "shapes[{n}].fill: linear colour functions are not rendered yet by this build"
-            ));
+        // The shape's filtered premultiplied colour, per pixel.
+        let src: Vec<[f64; 4]> = match &shape.fill {
+            Fill::Solid(c) => {
+                let premul = [c[0] * c[3], c[1] * c[3], c[2] * c[3], c[3]];
+                coverage(shape, kernels, w, h)
+                    .iter()
+                    .map(|a| premul.map(|p| a * p))
+                    .collect()
+            }
+            Fill::Linear {
+                origin,
+                color,
+                dx,
+                dy,
+            } => {
+                if dx[3] != 0.0 || dy[3] != 0.0 {
+                    return Err(format!(
+                        "shapes[{n}].fill.linear: a varying alpha makes the premultiplied colour \
+                         quadratic, which this build does not render yet (dx[3] and dy[3] must be 0)"
+                    ));
+                }
+                let a = color[3];
+                // Premultiplied channels c_k·a as C0 + C1 x + C2 y in scene coordinates.
+                let coeffs: Vec<[f64; 3]> = (0..4)
+                    .map(|k| {
+                        let s = if k == 3 { 1.0 } else { a };
+                        let (c1, c2) = (dx[k] * s, dy[k] * s);
+                        let c0 = color[k] * s - c1 * origin[0] - c2 * origin[1];
+                        if k == 3 { [a, 0.0, 0.0] } else { [c0, c1, c2] }
+                    })
+                    .collect();
+                let mut acc = LinearAccumulator::new(w, h, 4);
+                for (contour, wt) in shape.contours.iter().zip(contour_weights(shape)) {
+                    if wt != 0.0 {
+                        for seg in contour {
+                            acc.add_segment(kernels, seg, &coeffs, wt);
+                        }
+                    }
+                }
+                acc.finish()
+                    .chunks(4)
+                    .map(|c| [c[0], c[1], c[2], c[3]])
+                    .collect()
+            }
         };
-        let premul = [c[0] * c[3], c[1] * c[3], c[2] * c[3], c[3]];
-        let cov = coverage(shape, kernels, w, h);
-        for (px, a) in pixels.iter_mut().zip(&cov) {
+        for (px, s) in pixels.iter_mut().zip(&src) {
             match scene.compose {
                 Compose::Sum => {
                     for k in 0..4 {
-                        px[k] += a * premul[k];
+                        px[k] += s[k];
                     }
                 }
                 Compose::Over => {
-                    let src_a = a * premul[3];
                     for k in 0..4 {
-                        px[k] = a * premul[k] + (1.0 - src_a) * px[k];
+                        px[k] = s[k] + (1.0 - s[3]) * px[k];
                     }
                 }
             }
