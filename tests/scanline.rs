@@ -257,3 +257,50 @@ fn pixel_moment(poly: &[P], x0: f64, y0: f64, c: [f64; 3]) -> f64 {
     }
     c[0] * a + c[1] * mx + c[2] * my
 }
+
+#[test]
+fn moving_a_scene_by_whole_pixels_moves_the_image_exactly() {
+    let mut rng = Rng(33);
+    let c = [9.0, 8.0];
+    let poly: Vec<P> = (0..7)
+        .map(|k| {
+            let a = 2.0 * std::f64::consts::PI * (k as f64 + 0.5 * rng.unit()) / 7.0;
+            let r = 2.0 + 4.0 * rng.unit();
+            [c[0] + r * a.cos(), c[1] + r * a.sin()]
+        })
+        .collect();
+    let moved: Vec<P> = poly.iter().map(|p| [p[0] + 3.0, p[1] + 2.0]).collect();
+    let (w, h) = (26, 22);
+    for k in filters::standard() {
+        let a = render(&polygon_segments(&poly), *k, w, h);
+        let b = render(&polygon_segments(&moved), *k, w, h);
+        for y in 0..h - 2 {
+            for x in 0..w - 3 {
+                let (u, v) = (a[y * w + x], b[(y + 2) * w + x + 3]);
+                assert!(
+                    (u - v).abs() < 1e-13,
+                    "{}: ({x}, {y}) {u} vs {v}",
+                    k.info().name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn scaling_a_scene_by_two_quadruples_the_box_filtered_total() {
+    let text = r#"{"width": 20, "height": 16, "compose": "sum", "shapes": [
+      {"fill": [1, 1, 1, 1], "contours": [[{"points": [[3, 2], [15, 4]]}, {"points": [[15, 4], [17, 12], [6, 13]], "weights": [1, 2, 1]},
+                                            {"points": [[6, 13], [1, 9], [8, 7], [3, 2]]}]]}]}"#;
+    let scene = polyraster::scene::parse(text, 7).unwrap();
+    let one = polyraster::render::render(&scene, filters::BOX).unwrap();
+    let two = polyraster::render::render(&scene.scaled(2.0), filters::BOX).unwrap();
+    assert_eq!((two.width, two.height), (40, 32));
+    let total = |img: &polyraster::render::Image| img.pixels.iter().map(|p| p[3]).sum::<f64>();
+    assert!(
+        (total(&two) - 4.0 * total(&one)).abs() < 1e-10,
+        "{} vs {}",
+        total(&two),
+        total(&one)
+    );
+}

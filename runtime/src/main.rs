@@ -29,6 +29,9 @@ enum Command {
         /// Filter name (see `polyraster filters`).
         #[arg(long, default_value = "box")]
         filter: String,
+        /// Scale the scene and the output size.
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
     },
     /// Render the built-in demo: every standard filter's footprint, and the exact box-filtered
     /// coverage of a disc, computed from the generated kernels.
@@ -72,7 +75,11 @@ fn run(cli: Cli) -> Result<(), String> {
             scene,
             output,
             filter,
+            scale,
         } => {
+            if !(scale.is_finite() && scale > 0.0) {
+                return Err(format!("--scale must be a positive number, not {scale}"));
+            }
             let kernels = filters::by_name(&filter).ok_or_else(|| {
                 let names: Vec<&str> = filters::standard().iter().map(|f| f.info().name).collect();
                 format!("unknown filter '{filter}' (known: {})", names.join(", "))
@@ -81,6 +88,11 @@ fn run(cli: Cli) -> Result<(), String> {
                 std::fs::read_to_string(&scene).map_err(|e| format!("{}: {e}", scene.display()))?;
             let parsed = polyraster::scene::parse(&text, kernels.info().max_curve_degree)
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
+            let parsed = if scale == 1.0 {
+                parsed
+            } else {
+                parsed.scaled(scale)
+            };
             let img = polyraster::render::render(&parsed, kernels)
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
             polyraster::output::write_image(&img, &output)?;

@@ -188,6 +188,51 @@ fn size(v: Option<&Value>, path: &str) -> Result<usize, SceneError> {
     }
 }
 
+impl Scene {
+    /// The scene scaled by `s > 0`: output size `round(s·size)` (at least 1), every control
+    /// point scaled (an affine map, exact for both curve kinds), linear colours re-expressed so
+    /// that each point keeps its colour.
+    pub fn scaled(&self, s: f64) -> Scene {
+        let size = |n: usize| ((n as f64 * s).round() as usize).max(1);
+        Scene {
+            width: size(self.width),
+            height: size(self.height),
+            background: self.background,
+            compose: self.compose,
+            shapes: self
+                .shapes
+                .iter()
+                .map(|sh| Shape {
+                    fill: match &sh.fill {
+                        Fill::Solid(c) => Fill::Solid(*c),
+                        Fill::Linear {
+                            origin,
+                            color,
+                            dx,
+                            dy,
+                        } => Fill::Linear {
+                            origin: [origin[0] * s, origin[1] * s],
+                            color: *color,
+                            dx: dx.map(|v| v / s),
+                            dy: dy.map(|v| v / s),
+                        },
+                    },
+                    fill_rule: sh.fill_rule,
+                    contours: sh
+                        .contours
+                        .iter()
+                        .map(|c| {
+                            c.iter()
+                                .map(|seg| seg.map(|p| [p[0] * s, p[1] * s]))
+                                .collect()
+                        })
+                        .collect(),
+                })
+                .collect(),
+        }
+    }
+}
+
 /// Parses a scene document; `max_degree` is the largest Bézier degree the build supports.
 pub fn parse(text: &str, max_degree: usize) -> Result<Scene, SceneError> {
     let doc: Value = serde_json::from_str(text).map_err(|e| SceneError {

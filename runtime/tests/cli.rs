@@ -1,0 +1,129 @@
+//! The real `polyraster` binary on good and bad input: one-line errors naming the file and the
+//! problem, exit code 1, and no output file left behind.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_polyraster"))
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("polyraster-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+const GOOD: &str = r#"{"width": 8, "height": 6, "compose": "sum", "shapes": [
+  {"fill": [1, 0, 0, 1], "contours": [[{"points": [[1, 1], [7, 1]]}, {"points": [[7, 1], [7, 5], [1, 5]], "weights": [1, 0.5, 1]}]]}]}"#;
+
+#[test]
+fn renders_png_and_exr() {
+    let scene = temp("good.json");
+    std::fs::write(&scene, GOOD).unwrap();
+    for ext in ["png", "exr"] {
+        let out = temp(&format!("good.{ext}"));
+        let r = bin()
+            .arg("render")
+            .arg(&scene)
+            .arg("-o")
+            .arg(&out)
+            .args(["--filter", "mitchell"])
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let img = image::open(&out).unwrap();
+        assert_eq!((img.width(), img.height()), (8, 6));
+    }
+}
+
+#[test]
+fn bad_input_is_one_line_exit_1_and_no_file() {
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("bad-json.json", "{\"width\": 8,".into(), "invalid JSON"),
+        (
+            "bad-weight.json",
+            GOOD.replace("0.5", "-0.5"),
+            "shapes[0].contours[0][1].weights[1]: weights must be > 0",
+        ),
+        (
+            "bad-field.json",
+            GOOD.replace("\"compose\"", "\"composite\""),
+            "composite: unknown field",
+        ),
+        (
+            "bad-gap.json",
+            GOOD.replace("[[7, 1], [7, 5]", "[[7, 2], [7, 5]"),
+            "shapes[0].contours[0][1].points[0]",
+        ),
+    ];
+    for (name, text, want) in cases {
+        let scene = temp(name);
+        std::fs::write(&scene, text).unwrap();
+        let out = temp(&format!("{name}.png"));
+        let r = bin()
+            .arg("render")
+            .arg(&scene)
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(r.status.code(), Some(1), "{name}");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{name}: {err}");
+        assert!(err.contains(name) && err.contains(want), "{name}: {err}");
+        assert!(!out.exists(), "{name}: output written");
+    }
+    // Unknown filter, missing file, bad extension.
+    let scene = temp("ok.json");
+    std::fs::write(&scene, GOOD).unwrap();
+    let r = bin()
+        .arg("render")
+        .arg(&scene)
+        .args(["-o", "x.png", "--filter", "nope"])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("unknown filter 'nope'"));
+    let r = bin()
+        .args(["render", "/no/such/scene.json", "-o", "x.png"])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("/no/such/scene.json"));
+    let out = temp("ok.bmp");
+    let r = bin()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("must end in .png or .exr"));
+    assert!(!out.exists());
+}
+
+#[test]
+fn filters_and_inspect() {
+    let r = bin().args(["filters", "--json"]).output().unwrap();
+    assert!(r.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert!(
+        v.as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f["name"] == "lanczos3" && f["fit_error"].as_f64().unwrap() < 1e-2)
+    );
+    let r = bin()
+        .args(["inspect", "mitchell", "--curve", "cubic"])
+        .output()
+        .unwrap();
+    assert!(r.status.success());
+    assert!(String::from_utf8_lossy(&r.stdout).contains("pub fn solid_moments_bezier3"));
+    let r = bin()
+        .args(["inspect", "mitchell", "--curve", "degree-9"])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+}
