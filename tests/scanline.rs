@@ -304,3 +304,63 @@ fn scaling_a_scene_by_two_quadruples_the_box_filtered_total() {
         total(&one)
     );
 }
+
+#[test]
+fn output_is_bitwise_identical_for_every_thread_count() {
+    let mut rng = Rng(44);
+    let mut shapes = String::new();
+    for k in 0..12 {
+        let (cx, cy) = (rng.unit() * 60.0, rng.unit() * 50.0);
+        let r = 3.0 + 10.0 * rng.unit();
+        let p = |a: f64| format!("[{}, {}]", cx + r * a.cos(), cy + r * a.sin());
+        let fill = if k % 2 == 0 {
+            format!("[{}, 0.5, 0.25, 0.75]", rng.unit())
+        } else {
+            r#"{"linear": {"origin": [30, 25], "color": [0.5, 0.5, 0.5, 1], "dx": [0.01, 0, -0.01, 0], "dy": [0, 0.02, 0, 0]}}"#.to_string()
+        };
+        if !shapes.is_empty() {
+            shapes.push(',');
+        }
+        shapes.push_str(&format!(
+            r#"{{"fill": {fill}, "contours": [[{{"points": [{}, {}, {}]}}, {{"points": [{}, {}, {}, {}]}}]]}}"#,
+            p(0.0), p(1.0), p(2.0), p(2.0), p(3.0), p(5.0), p(0.0)
+        ));
+    }
+    let text = format!(r#"{{"width": 64, "height": 56, "compose": "over", "shapes": [{shapes}]}}"#);
+    let scene = polyraster::scene::parse(&text, 7).unwrap();
+    for k in [filters::BOX, filters::MITCHELL, filters::RADIAL3] {
+        let one = polyraster::render::render_threads(&scene, k, 1).unwrap();
+        for threads in [2, 3] {
+            let many = polyraster::render::render_threads(&scene, k, threads).unwrap();
+            let same = one
+                .pixels
+                .iter()
+                .flatten()
+                .zip(many.pixels.iter().flatten())
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "{}: {threads} threads differ", k.info().name);
+        }
+        // And equal to the unbanded serial accumulator for the first shape's coverage.
+        let shape = &scene.shapes[0];
+        let banded = polyraster::render::coverage(shape, k, 64, 56);
+        let mut acc = Accumulator::new(64, 56);
+        for (c, w) in shape
+            .contours
+            .iter()
+            .zip(polyraster::render::contour_weights(shape))
+        {
+            for s in c {
+                acc.add_segment(k, s, w);
+            }
+        }
+        let serial = acc.finish();
+        assert!(
+            banded
+                .iter()
+                .zip(&serial)
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{}",
+            k.info().name
+        );
+    }
+}

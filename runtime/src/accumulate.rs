@@ -11,10 +11,12 @@ use crate::curve::Segment;
 use crate::cut::{CutPiece, cut};
 use crate::kernel::FilterKernels;
 
-/// A single-channel accumulation target (coverage, or one colour channel).
+/// A single-channel accumulation target (coverage, or one colour channel), for the image rows
+/// `row0 .. row0 + height` (a band, for parallel rendering; the whole image by default).
 pub struct Accumulator {
     width: usize,
     height: usize,
+    row0: i64,
     in_cell: Vec<f64>,
     /// `(width + 1)` deposits per row: entry `x` applies to pixels `< x`.
     deposit: Vec<f64>,
@@ -26,9 +28,16 @@ pub struct Accumulator {
 impl Accumulator {
     /// A zeroed target.
     pub fn new(width: usize, height: usize) -> Self {
+        Self::band(width, 0, height)
+    }
+
+    /// A zeroed target for the image rows `row0 .. row0 + rows`.
+    pub fn band(width: usize, row0: usize, rows: usize) -> Self {
+        let height = rows;
         Accumulator {
             width,
             height,
+            row0: row0 as i64,
             in_cell: vec![0.0; width * height],
             deposit: vec![0.0; (width + 1) * height],
             pieces: Vec::new(),
@@ -39,15 +48,23 @@ impl Accumulator {
 
     /// Adds `weight ×` the filtered boundary integral of one segment (Eq. 4 for every piece).
     pub fn add_segment(&mut self, kernels: &dyn FilterKernels, seg: &Segment, weight: f64) {
+        let mut pieces = std::mem::take(&mut self.pieces);
+        pieces.clear();
+        cut(seg, kernels.info().offset, &mut pieces);
+        self.add_pieces(kernels, &pieces, weight);
+        self.pieces = pieces;
+    }
+
+    /// Adds `weight ×` the contributions of pieces already cut to the filter's grid.
+    pub fn add_pieces(&mut self, kernels: &dyn FilterKernels, pieces: &[CutPiece], weight: f64) {
         let info = kernels.info();
         let np = info.pieces.len();
         self.scratch.resize(np, 0.0);
         self.prop.resize(np, 0.0);
-        self.pieces.clear();
-        cut(seg, info.offset, &mut self.pieces);
         let (w, h) = (self.width as i64, self.height as i64);
-        for piece in &self.pieces {
+        for piece in pieces {
             let (cx, cy) = piece.cell;
+            let cy = cy - self.row0;
             // Rows this cell reaches: cy − j for the pieces' j.
             if info
                 .pieces
@@ -103,6 +120,7 @@ pub struct LinearAccumulator {
     width: usize,
     height: usize,
     channels: usize,
+    row0: i64,
     in_cell: Vec<f64>,
     constant: Vec<f64>,
     slope: Vec<f64>,
@@ -114,10 +132,17 @@ pub struct LinearAccumulator {
 impl LinearAccumulator {
     /// A zeroed target with `channels` channels.
     pub fn new(width: usize, height: usize, channels: usize) -> Self {
+        Self::band(width, 0, height, channels)
+    }
+
+    /// A zeroed target for the image rows `row0 .. row0 + rows`.
+    pub fn band(width: usize, row0: usize, rows: usize, channels: usize) -> Self {
+        let height = rows;
         LinearAccumulator {
             width,
             height,
             channels,
+            row0: row0 as i64,
             in_cell: vec![0.0; width * height * channels],
             constant: vec![0.0; (width + 1) * height * channels],
             slope: vec![0.0; (width + 1) * height * channels],
@@ -136,6 +161,21 @@ impl LinearAccumulator {
         colour: &[[f64; 3]],
         weight: f64,
     ) {
+        let mut pieces = std::mem::take(&mut self.pieces);
+        pieces.clear();
+        cut(seg, kernels.info().offset, &mut pieces);
+        self.add_pieces(kernels, &pieces, colour, weight);
+        self.pieces = pieces;
+    }
+
+    /// Adds `weight ×` the contributions of pieces already cut to the filter's grid.
+    pub fn add_pieces(
+        &mut self,
+        kernels: &dyn FilterKernels,
+        pieces: &[CutPiece],
+        colour: &[[f64; 3]],
+        weight: f64,
+    ) {
         assert_eq!(
             colour.len(),
             self.channels,
@@ -146,11 +186,10 @@ impl LinearAccumulator {
         let np = info.pieces.len();
         self.scratch.resize(np, [0.0; 3]);
         self.prop.resize(np, [0.0; 3]);
-        self.pieces.clear();
-        cut(seg, o, &mut self.pieces);
         let (w, h, nc) = (self.width as i64, self.height as i64, self.channels);
-        for piece in &self.pieces {
-            let (cx, cy) = piece.cell;
+        for piece in pieces {
+            let (cx, cy_abs) = piece.cell;
+            let cy = cy_abs - self.row0;
             if info
                 .pieces
                 .iter()
@@ -164,7 +203,7 @@ impl LinearAccumulator {
             }
             let (y0, y1) = (piece.segment.start()[1], piece.segment.end()[1]);
             kernels.propagate_linear(y0, y1, &mut self.prop);
-            let (ox, oy) = (o + cx as f64, o + cy as f64);
+            let (ox, oy) = (o + cx as f64, o + cy_abs as f64);
             for (k, &(i, j)) in info.pieces.iter().enumerate() {
                 let (px, py) = (cx - i as i64, cy - j as i64);
                 if py < 0 || py >= h {

@@ -32,6 +32,9 @@ enum Command {
         /// Scale the scene and the output size.
         #[arg(long, default_value_t = 1.0)]
         scale: f64,
+        /// Worker threads (0: one per core). The output is identical for every count.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
     },
     /// Render the built-in demo: every standard filter's footprint, and the exact box-filtered
     /// coverage of a disc, computed from the generated kernels.
@@ -76,6 +79,7 @@ fn run(cli: Cli) -> Result<(), String> {
             output,
             filter,
             scale,
+            threads,
         } => {
             if !(scale.is_finite() && scale > 0.0) {
                 return Err(format!("--scale must be a positive number, not {scale}"));
@@ -93,7 +97,7 @@ fn run(cli: Cli) -> Result<(), String> {
             } else {
                 parsed.scaled(scale)
             };
-            let img = polyraster::render::render(&parsed, kernels)
+            let img = polyraster::render::render_threads(&parsed, kernels, threads)
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
             polyraster::output::write_image(&img, &output)?;
             Ok(())

@@ -12,10 +12,11 @@
 
 use crate::accumulate::{Accumulator, LinearAccumulator};
 use crate::curve::{Point, Segment};
-use crate::cut::crossings;
+use crate::cut::{CutPiece, crossings, cut};
 use crate::filters::BOX;
 use crate::kernel::FilterKernels;
 use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
+use rayon::prelude::*;
 
 /// A premultiplied RGBA float image.
 pub struct Image {
@@ -125,6 +126,40 @@ pub fn contour_weights(shape: &Shape) -> Vec<f64> {
         .collect()
 }
 
+/// Rows per band of the parallel accumulation (§2.2: scanlines are independent once the
+/// curves are cut).
+const BAND: usize = 16;
+
+/// The shape's contours cut to the filter grid, with their fill-rule weights.
+fn cut_shape(shape: &Shape, kernels: &dyn FilterKernels) -> Vec<(Vec<CutPiece>, f64)> {
+    let offset = kernels.info().offset;
+    shape
+        .contours
+        .iter()
+        .zip(contour_weights(shape))
+        .filter(|(_, w)| *w != 0.0)
+        .map(|(contour, w)| {
+            let mut pieces = Vec::new();
+            for seg in contour {
+                cut(seg, offset, &mut pieces);
+            }
+            (pieces, w)
+        })
+        .collect()
+}
+
+/// Runs `band(row0, rows)` over bands of rows in parallel and concatenates the results (each
+/// `rows × width × channels` values). Every pixel sees the same additions in the same order
+/// whatever the banding, so the output is bitwise identical for every thread count.
+fn banded(height: usize, band: impl Fn(usize, usize) -> Vec<f64> + Sync) -> Vec<f64> {
+    let starts: Vec<usize> = (0..height).step_by(BAND).collect();
+    let parts: Vec<Vec<f64>> = starts
+        .par_iter()
+        .map(|&r0| band(r0, BAND.min(height - r0)))
+        .collect();
+    parts.concat()
+}
+
 /// The filtered fill indicator of one shape.
 pub fn coverage(
     shape: &Shape,
@@ -132,16 +167,45 @@ pub fn coverage(
     width: usize,
     height: usize,
 ) -> Vec<f64> {
-    let mut acc = Accumulator::new(width, height);
-    for (contour, w) in shape.contours.iter().zip(contour_weights(shape)) {
-        if w == 0.0 {
-            continue;
+    let cut = cut_shape(shape, kernels);
+    banded(height, |r0, rows| {
+        let mut acc = Accumulator::band(width, r0, rows);
+        for (pieces, w) in &cut {
+            acc.add_pieces(kernels, pieces, *w);
         }
-        for seg in contour {
-            acc.add_segment(kernels, seg, w);
+        acc.finish()
+    })
+}
+
+/// The filtered linear colour functions `colour` (one per channel) over one shape.
+pub fn linear_fill(
+    shape: &Shape,
+    kernels: &dyn FilterKernels,
+    colour: &[[f64; 3]],
+    width: usize,
+    height: usize,
+) -> Vec<f64> {
+    let cut = cut_shape(shape, kernels);
+    banded(height, |r0, rows| {
+        let mut acc = LinearAccumulator::band(width, r0, rows, colour.len());
+        for (pieces, w) in &cut {
+            acc.add_pieces(kernels, pieces, colour, *w);
         }
-    }
-    acc.finish()
+        acc.finish()
+    })
+}
+
+/// Renders a scene with a filter on `threads` threads (0: rayon's default).
+pub fn render_threads(
+    scene: &Scene,
+    kernels: &dyn FilterKernels,
+    threads: usize,
+) -> Result<Image, String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
+    pool.install(|| render(scene, kernels))
 }
 
 /// Renders a scene with a filter.
@@ -180,15 +244,7 @@ pub fn render(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Image, Strin
                         if k == 3 { [a, 0.0, 0.0] } else { [c0, c1, c2] }
                     })
                     .collect();
-                let mut acc = LinearAccumulator::new(w, h, 4);
-                for (contour, wt) in shape.contours.iter().zip(contour_weights(shape)) {
-                    if wt != 0.0 {
-                        for seg in contour {
-                            acc.add_segment(kernels, seg, &coeffs, wt);
-                        }
-                    }
-                }
-                acc.finish()
+                linear_fill(shape, kernels, &coeffs, w, h)
                     .chunks(4)
                     .map(|c| [c[0], c[1], c[2], c[3]])
                     .collect()
