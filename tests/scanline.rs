@@ -61,6 +61,18 @@ fn polygon_segments(poly: &[P]) -> Vec<Segment> {
         .collect()
 }
 
+/// A random star-shaped, counter-clockwise polygon: `n` vertices around `c` at angles jittered by
+/// up to `jitter` of a step and radii in `[r0, r0 + dr]`.
+fn star(rng: &mut Rng, c: P, n: usize, jitter: f64, r0: f64, dr: f64) -> Vec<P> {
+    (0..n)
+        .map(|k| {
+            let a = 2.0 * std::f64::consts::PI * (k as f64 + jitter * rng.unit()) / n as f64;
+            let r = r0 + dr * rng.unit();
+            [c[0] + r * a.cos(), c[1] + r * a.sin()]
+        })
+        .collect()
+}
+
 #[test]
 fn box_filter_equals_exact_pixel_areas_of_random_polygons() {
     let mut rng = Rng(11);
@@ -69,13 +81,7 @@ fn box_filter_equals_exact_pixel_areas_of_random_polygons() {
         // A star-shaped polygon (counter-clockwise), partly outside the image on every side.
         let c = [rng.unit() * 24.0, rng.unit() * 20.0];
         let n = rng.int(3, 12) as usize;
-        let poly: Vec<P> = (0..n)
-            .map(|k| {
-                let a = 2.0 * std::f64::consts::PI * (k as f64 + 0.8 * rng.unit()) / n as f64;
-                let r = 2.0 + 12.0 * rng.unit();
-                [c[0] + r * a.cos(), c[1] + r * a.sin()]
-            })
-            .collect();
+        let poly: Vec<P> = star(&mut rng, c, n, 0.8, 2.0, 12.0);
         let img = render(&polygon_segments(&poly), filters::BOX, w, h);
         for y in 0..h {
             for x in 0..w {
@@ -213,13 +219,7 @@ fn box_filter_linear_colour_equals_the_exact_integral_over_each_pixel() {
     for _ in 0..20 {
         let c = [rng.unit() * 12.0, rng.unit() * 10.0];
         let n = rng.int(3, 9) as usize;
-        let poly: Vec<P> = (0..n)
-            .map(|k| {
-                let a = 2.0 * std::f64::consts::PI * (k as f64 + 0.8 * rng.unit()) / n as f64;
-                let r = 1.0 + 7.0 * rng.unit();
-                [c[0] + r * a.cos(), c[1] + r * a.sin()]
-            })
-            .collect();
+        let poly: Vec<P> = star(&mut rng, c, n, 0.8, 1.0, 7.0);
         let colour = [[0.7, -0.3, 0.2]];
         let mut acc = LinearAccumulator::new(w, h, 1);
         for s in polygon_segments(&poly) {
@@ -262,13 +262,7 @@ fn pixel_moment(poly: &[P], x0: f64, y0: f64, c: [f64; 3]) -> f64 {
 fn moving_a_scene_by_whole_pixels_moves_the_image_exactly() {
     let mut rng = Rng(33);
     let c = [9.0, 8.0];
-    let poly: Vec<P> = (0..7)
-        .map(|k| {
-            let a = 2.0 * std::f64::consts::PI * (k as f64 + 0.5 * rng.unit()) / 7.0;
-            let r = 2.0 + 4.0 * rng.unit();
-            [c[0] + r * a.cos(), c[1] + r * a.sin()]
-        })
-        .collect();
+    let poly: Vec<P> = star(&mut rng, c, 7, 0.5, 2.0, 4.0);
     let moved: Vec<P> = poly.iter().map(|p| [p[0] + 3.0, p[1] + 2.0]).collect();
     let (w, h) = (26, 22);
     for k in filters::standard() {

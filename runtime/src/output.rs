@@ -1,10 +1,15 @@
 //! Image output through the `image` crate, written atomically (temporary file, then rename),
 //! so that a failure never leaves a partial file.
 
+use crate::render::Image;
 use std::path::Path;
 
-/// Writes an 8-bit RGBA image as PNG.
-pub fn write_png_atomic(img: &image::RgbaImage, path: &Path) -> Result<(), String> {
+/// Runs `save` on a temporary file beside `path`, then renames it over `path`; on failure the
+/// temporary file is removed and `path` is untouched.
+fn save_atomic(
+    path: &Path,
+    save: impl FnOnce(&Path) -> image::ImageResult<()>,
+) -> Result<(), String> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -13,20 +18,25 @@ pub fn write_png_atomic(img: &image::RgbaImage, path: &Path) -> Result<(), Strin
         .file_name()
         .ok_or_else(|| format!("{}: not a file path", path.display()))?;
     let tmp = dir.join(format!(".{}.partial", name.to_string_lossy()));
-    img.save_with_format(&tmp, image::ImageFormat::Png)
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            format!("{}: {e}", path.display())
-        })?;
-    std::fs::rename(&tmp, path).map_err(|e| {
+    let result = save(&tmp)
+        .map_err(|e| e.to_string())
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
+    result.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         format!("{}: {e}", path.display())
     })
 }
 
+/// Writes an 8-bit RGBA image as PNG.
+pub fn write_png_atomic(img: &image::RgbaImage, path: &Path) -> Result<(), String> {
+    save_atomic(path, |tmp| {
+        img.save_with_format(tmp, image::ImageFormat::Png)
+    })
+}
+
 /// 8-bit straight RGBA from premultiplied float: clamped to [0, 1], un-premultiplied, ×255,
 /// rounded.
-pub fn to_rgba8(img: &crate::render::Image) -> image::RgbaImage {
+pub fn to_rgba8(img: &Image) -> image::RgbaImage {
     let mut out = image::RgbaImage::new(img.width as u32, img.height as u32);
     for (k, px) in img.pixels.iter().enumerate() {
         let a = px[3].clamp(0.0, 1.0);
@@ -50,7 +60,7 @@ pub fn to_rgba8(img: &crate::render::Image) -> image::RgbaImage {
 
 /// Writes `img` to `path` as PNG (8-bit, straight alpha) or OpenEXR (32-bit float,
 /// premultiplied, unclamped), chosen by the extension; atomically.
-pub fn write_image(img: &crate::render::Image, path: &Path) -> Result<(), String> {
+pub fn write_image(img: &Image, path: &Path) -> Result<(), String> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -61,29 +71,11 @@ pub fn write_image(img: &crate::render::Image, path: &Path) -> Result<(), String
             let mut f = image::Rgba32FImage::new(img.width as u32, img.height as u32);
             for (k, px) in img.pixels.iter().enumerate() {
                 let (x, y) = ((k % img.width) as u32, (k / img.width) as u32);
-                f.put_pixel(
-                    x,
-                    y,
-                    image::Rgba([px[0] as f32, px[1] as f32, px[2] as f32, px[3] as f32]),
-                );
+                f.put_pixel(x, y, image::Rgba(px.map(|v| v as f32)));
             }
-            let dir = path
-                .parent()
-                .filter(|p| !p.as_os_str().is_empty())
-                .unwrap_or(Path::new("."));
-            let name = path
-                .file_name()
-                .ok_or_else(|| format!("{}: not a file path", path.display()))?;
-            let tmp = dir.join(format!(".{}.partial", name.to_string_lossy()));
-            image::DynamicImage::ImageRgba32F(f)
-                .save_with_format(&tmp, image::ImageFormat::OpenExr)
-                .map_err(|e| {
-                    let _ = std::fs::remove_file(&tmp);
-                    format!("{}: {e}", path.display())
-                })?;
-            std::fs::rename(&tmp, path).map_err(|e| {
-                let _ = std::fs::remove_file(&tmp);
-                format!("{}: {e}", path.display())
+            let f = image::DynamicImage::ImageRgba32F(f);
+            save_atomic(path, |tmp| {
+                f.save_with_format(tmp, image::ImageFormat::OpenExr)
             })
         }
         _ => Err(format!(
