@@ -15,6 +15,7 @@ pub mod curve;
 pub mod cut;
 pub mod demo;
 pub mod filters;
+pub mod interp;
 pub mod kernel;
 pub mod library;
 pub mod output;

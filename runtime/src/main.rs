@@ -32,6 +32,10 @@ enum Command {
         /// Scale the scene and the output size.
         #[arg(long, default_value_t = 1.0)]
         scale: f64,
+        /// A filters.toml file whose filters are compiled at run time (and take precedence
+        /// over the built-in ones of the same name).
+        #[arg(long)]
+        filters: Option<PathBuf>,
         /// Worker threads (0: one per core). The output is identical for every count.
         #[arg(long, default_value_t = 0)]
         threads: usize,
@@ -80,14 +84,36 @@ fn run(cli: Cli) -> Result<(), String> {
             filter,
             scale,
             threads,
+            filters: extra,
         } => {
             if !(scale.is_finite() && scale > 0.0) {
                 return Err(format!("--scale must be a positive number, not {scale}"));
             }
-            let kernels = filters::by_name(&filter).ok_or_else(|| {
-                let names: Vec<&str> = filters::standard().iter().map(|f| f.info().name).collect();
-                format!("unknown filter '{filter}' (known: {})", names.join(", "))
-            })?;
+            let runtime: Option<polyraster::interp::Interpreted> = match &extra {
+                Some(path) => {
+                    let text = std::fs::read_to_string(path)
+                        .map_err(|e| format!("{}: {e}", path.display()))?;
+                    let lib = filter_compiler::spec::Library::parse(&text)
+                        .map_err(|e| format!("{}: {e}", path.display()))?;
+                    if lib.contains(&filter) {
+                        let f = lib
+                            .build(&filter)
+                            .map_err(|e| format!("{}: {e}", path.display()))?;
+                        Some(polyraster::interp::Interpreted::new(&f))
+                    } else {
+                        None
+                    }
+                }
+                None => None,
+            };
+            let kernels: &dyn polyraster::kernel::FilterKernels = match &runtime {
+                Some(k) => k,
+                None => filters::by_name(&filter).ok_or_else(|| {
+                    let names: Vec<&str> =
+                        filters::standard().iter().map(|f| f.info().name).collect();
+                    format!("unknown filter '{filter}' (known: {})", names.join(", "))
+                })?,
+            };
             let text =
                 std::fs::read_to_string(&scene).map_err(|e| format!("{}: {e}", scene.display()))?;
             let parsed = polyraster::scene::parse(&text, kernels.info().max_curve_degree)

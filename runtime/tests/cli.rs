@@ -127,3 +127,65 @@ fn filters_and_inspect() {
         .unwrap();
     assert_eq!(r.status.code(), Some(1));
 }
+
+#[test]
+fn run_time_filters_from_a_toml_file() {
+    let scene = temp("rt.json");
+    std::fs::write(&scene, GOOD).unwrap();
+    let toml = temp("mine.toml");
+    std::fs::write(
+        &toml,
+        "[filters.my-tent]\nseparable = { pieces = [ { from = -1, to = 0, poly = \"1 + x\" }, { from = 0, to = 1, poly = \"1 - x\" } ] }\n",
+    )
+    .unwrap();
+    let (a, b) = (temp("rt-mine.exr"), temp("rt-tent.exr"));
+    let r = bin()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&a)
+        .arg("--filters")
+        .arg(&toml)
+        .args(["--filter", "my-tent"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = bin()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&b)
+        .args(["--filter", "tent"])
+        .output()
+        .unwrap();
+    assert!(r.status.success());
+    let (ia, ib) = (
+        image::open(&a).unwrap().into_rgba32f(),
+        image::open(&b).unwrap().into_rgba32f(),
+    );
+    for (x, y) in ia.as_raw().iter().zip(ib.as_raw()) {
+        assert!((x - y).abs() <= 1e-6, "{x} vs {y}");
+    }
+    // A bad run-time definition names the file and the key.
+    std::fs::write(
+        &toml,
+        "[filters.bad]\nseparable = { family = \"bspline\", degree = \"two\" }\n",
+    )
+    .unwrap();
+    let r = bin()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&a)
+        .arg("--filters")
+        .arg(&toml)
+        .args(["--filter", "bad"])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("mine.toml") && err.lines().count() == 1,
+        "{err}"
+    );
+}
