@@ -36,6 +36,10 @@ enum Command {
         /// over the built-in ones of the same name).
         #[arg(long)]
         filters: Option<PathBuf>,
+        /// Write a one-channel coverage mask (grey PNG, or an EXR with one `Y` channel) instead
+        /// of colour.
+        #[arg(long)]
+        coverage: bool,
         /// Worker threads (0: one per core). The output is identical for every count.
         #[arg(long, default_value_t = 0)]
         threads: usize,
@@ -85,6 +89,7 @@ fn run(cli: Cli) -> Result<(), String> {
             scale,
             threads,
             filters: extra,
+            coverage,
         } => {
             if !(scale.is_finite() && scale > 0.0) {
                 return Err(format!("--scale must be a positive number, not {scale}"));
@@ -123,6 +128,11 @@ fn run(cli: Cli) -> Result<(), String> {
             } else {
                 parsed.scaled(scale)
             };
+            if coverage {
+                let mask = polyraster::render::render_coverage(&parsed, kernels, threads)
+                    .map_err(|e| format!("{}: {e}", scene.display()))?;
+                return polyraster::output::write_mask(&mask, parsed.width, parsed.height, &output);
+            }
             let img = polyraster::render::render_threads(&parsed, kernels, threads)
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
             polyraster::output::write_image(&img, &output)?;

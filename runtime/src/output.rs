@@ -84,3 +84,39 @@ pub fn write_image(img: &Image, path: &Path) -> Result<(), String> {
         )),
     }
 }
+
+/// Writes a single-channel coverage mask: PNG as 8-bit grey (clamped to [0, 1], ×255,
+/// rounded), OpenEXR as one 32-bit float channel `Y`, unclamped; atomically.
+pub fn write_mask(values: &[f64], width: usize, height: usize, path: &Path) -> Result<(), String> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("png") => {
+            let img = image::GrayImage::from_fn(width as u32, height as u32, |x, y| {
+                let v = values[y as usize * width + x as usize];
+                image::Luma([(v.clamp(0.0, 1.0) * 255.0).round() as u8])
+            });
+            save_atomic(path, |tmp| {
+                img.save_with_format(tmp, image::ImageFormat::Png)
+            })
+        }
+        Some("exr") => {
+            use exr::prelude::*;
+            let channels = SpecificChannels::build()
+                .with_channel("Y")
+                .with_pixel_fn(|p: Vec2<usize>| (values[p.1 * width + p.0] as f32,));
+            let img = Image::from_channels((width, height), channels);
+            save_atomic(path, |tmp| {
+                img.write()
+                    .to_file(tmp)
+                    .map_err(|e| image::ImageError::IoError(std::io::Error::other(e.to_string())))
+            })
+        }
+        _ => Err(format!(
+            "{}: the output must end in .png or .exr",
+            path.display()
+        )),
+    }
+}

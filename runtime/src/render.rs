@@ -195,6 +195,50 @@ pub fn linear_fill(
     })
 }
 
+/// The coverage mask of a scene: each shape's filtered coverage times its fill's alpha,
+/// summed or composited like the alpha channel of [`render`] (one channel, no colour work).
+pub fn render_coverage(
+    scene: &Scene,
+    kernels: &dyn FilterKernels,
+    threads: usize,
+) -> Result<Vec<f64>, String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
+    pool.install(|| {
+        let (w, h) = (scene.width, scene.height);
+        let mut out = vec![0.0f64; w * h];
+        for (n, shape) in scene.shapes.iter().enumerate() {
+            let alpha = match &shape.fill {
+                Fill::Solid(c) => c[3],
+                Fill::Linear { color, dx, dy, .. } => {
+                    if dx[3] != 0.0 || dy[3] != 0.0 {
+                        return Err(format!(
+                            "shapes[{n}].fill.linear: a coverage mask needs a constant alpha (dx[3] and dy[3] must be 0)"
+                        ));
+                    }
+                    color[3]
+                }
+            };
+            for (o, c) in out.iter_mut().zip(coverage(shape, kernels, w, h)) {
+                let a = c * alpha;
+                *o = match scene.compose {
+                    Compose::Sum => *o + a,
+                    Compose::Over => a + (1.0 - a) * *o,
+                };
+            }
+        }
+        let bg = scene.background[3];
+        if bg != 0.0 {
+            for o in &mut out {
+                *o += (1.0 - *o) * bg;
+            }
+        }
+        Ok(out)
+    })
+}
+
 /// Renders a scene with a filter on `threads` threads (0: rayon's default).
 pub fn render_threads(
     scene: &Scene,

@@ -189,3 +189,48 @@ fn run_time_filters_from_a_toml_file() {
         "{err}"
     );
 }
+
+#[test]
+fn coverage_masks_are_one_channel_and_equal_the_alpha_of_the_colour_render() {
+    let scene = temp("mask.json");
+    std::fs::write(&scene, GOOD).unwrap();
+    let (mask, colour) = (temp("mask.exr"), temp("colour.exr"));
+    let r = bin()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&mask)
+        .args(["--coverage", "--filter", "lanczos3"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = bin()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&colour)
+        .args(["--filter", "lanczos3"])
+        .output()
+        .unwrap();
+    assert!(r.status.success());
+    let m = exr::prelude::read_first_flat_layer_from_file(&mask).unwrap();
+    assert_eq!(m.layer_data.channel_data.list.len(), 1, "one channel");
+    let y: Vec<f32> = m.layer_data.channel_data.list[0]
+        .sample_data
+        .values_as_f32()
+        .collect();
+    let c = image::open(&colour).unwrap().into_rgba32f();
+    let alpha: Vec<f32> = c.pixels().map(|p| p[3]).collect();
+    assert_eq!(y, alpha);
+    let png = temp("mask.png");
+    let r = bin()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&png)
+        .arg("--coverage")
+        .output()
+        .unwrap();
+    assert!(r.status.success());
+    assert_eq!(image::open(&png).unwrap().color(), image::ColorType::L8);
+}
