@@ -1,11 +1,18 @@
 //! The real `polyraster` binary on good and bad input: one-line errors naming the file and the
 //! problem, exit code 1, and no output file left behind.
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_polyraster"))
+}
+
+/// Runs `polyraster render SCENE -o OUT` with more arguments added by `more`.
+fn render(scene: &Path, out: &Path, more: impl FnOnce(&mut Command) -> &mut Command) -> Output {
+    let mut c = bin();
+    c.arg("render").arg(scene).arg("-o").arg(out);
+    more(&mut c).output().unwrap()
 }
 
 fn temp(name: &str) -> PathBuf {
@@ -23,14 +30,7 @@ fn renders_png_and_exr() {
     std::fs::write(&scene, GOOD).unwrap();
     for ext in ["png", "exr"] {
         let out = temp(&format!("good.{ext}"));
-        let r = bin()
-            .arg("render")
-            .arg(&scene)
-            .arg("-o")
-            .arg(&out)
-            .args(["--filter", "mitchell"])
-            .output()
-            .unwrap();
+        let r = render(&scene, &out, |c| c.args(["--filter", "mitchell"]));
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
         let img = image::open(&out).unwrap();
         assert_eq!((img.width(), img.height()), (8, 6));
@@ -61,13 +61,7 @@ fn bad_input_is_one_line_exit_1_and_no_file() {
         let scene = temp(name);
         std::fs::write(&scene, text).unwrap();
         let out = temp(&format!("{name}.png"));
-        let r = bin()
-            .arg("render")
-            .arg(&scene)
-            .arg("-o")
-            .arg(&out)
-            .output()
-            .unwrap();
+        let r = render(&scene, &out, |c| c);
         assert_eq!(r.status.code(), Some(1), "{name}");
         let err = String::from_utf8_lossy(&r.stderr);
         assert_eq!(err.trim_end().lines().count(), 1, "{name}: {err}");
@@ -92,13 +86,7 @@ fn bad_input_is_one_line_exit_1_and_no_file() {
     assert_eq!(r.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&r.stderr).contains("/no/such/scene.json"));
     let out = temp("ok.bmp");
-    let r = bin()
-        .arg("render")
-        .arg(&scene)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let r = render(&scene, &out, |c| c);
     assert_eq!(r.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&r.stderr).contains("must end in .png or .exr"));
     assert!(!out.exists());
@@ -139,25 +127,11 @@ fn run_time_filters_from_a_toml_file() {
     )
     .unwrap();
     let (a, b) = (temp("rt-mine.exr"), temp("rt-tent.exr"));
-    let r = bin()
-        .arg("render")
-        .arg(&scene)
-        .arg("-o")
-        .arg(&a)
-        .arg("--filters")
-        .arg(&toml)
-        .args(["--filter", "my-tent"])
-        .output()
-        .unwrap();
+    let r = render(&scene, &a, |c| {
+        c.arg("--filters").arg(&toml).args(["--filter", "my-tent"])
+    });
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let r = bin()
-        .arg("render")
-        .arg(&scene)
-        .arg("-o")
-        .arg(&b)
-        .args(["--filter", "tent"])
-        .output()
-        .unwrap();
+    let r = render(&scene, &b, |c| c.args(["--filter", "tent"]));
     assert!(r.status.success());
     let (ia, ib) = (
         image::open(&a).unwrap().into_rgba32f(),
@@ -172,16 +146,9 @@ fn run_time_filters_from_a_toml_file() {
         "[filters.bad]\nseparable = { family = \"bspline\", degree = \"two\" }\n",
     )
     .unwrap();
-    let r = bin()
-        .arg("render")
-        .arg(&scene)
-        .arg("-o")
-        .arg(&a)
-        .arg("--filters")
-        .arg(&toml)
-        .args(["--filter", "bad"])
-        .output()
-        .unwrap();
+    let r = render(&scene, &a, |c| {
+        c.arg("--filters").arg(&toml).args(["--filter", "bad"])
+    });
     assert_eq!(r.status.code(), Some(1));
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(
@@ -195,23 +162,11 @@ fn coverage_masks_are_one_channel_and_equal_the_alpha_of_the_colour_render() {
     let scene = temp("mask.json");
     std::fs::write(&scene, GOOD).unwrap();
     let (mask, colour) = (temp("mask.exr"), temp("colour.exr"));
-    let r = bin()
-        .arg("render")
-        .arg(&scene)
-        .arg("-o")
-        .arg(&mask)
-        .args(["--coverage", "--filter", "lanczos3"])
-        .output()
-        .unwrap();
+    let r = render(&scene, &mask, |c| {
+        c.args(["--coverage", "--filter", "lanczos3"])
+    });
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let r = bin()
-        .arg("render")
-        .arg(&scene)
-        .arg("-o")
-        .arg(&colour)
-        .args(["--filter", "lanczos3"])
-        .output()
-        .unwrap();
+    let r = render(&scene, &colour, |c| c.args(["--filter", "lanczos3"]));
     assert!(r.status.success());
     let m = exr::prelude::read_first_flat_layer_from_file(&mask).unwrap();
     assert_eq!(m.layer_data.channel_data.list.len(), 1, "one channel");
@@ -223,14 +178,7 @@ fn coverage_masks_are_one_channel_and_equal_the_alpha_of_the_colour_render() {
     let alpha: Vec<f32> = c.pixels().map(|p| p[3]).collect();
     assert_eq!(y, alpha);
     let png = temp("mask.png");
-    let r = bin()
-        .arg("render")
-        .arg(&scene)
-        .arg("-o")
-        .arg(&png)
-        .arg("--coverage")
-        .output()
-        .unwrap();
+    let r = render(&scene, &png, |c| c.arg("--coverage"));
     assert!(r.status.success());
     assert_eq!(image::open(&png).unwrap().color(), image::ColorType::L8);
 }
