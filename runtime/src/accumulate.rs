@@ -9,7 +9,31 @@
 
 use crate::curve::Segment;
 use crate::cut::{CutPiece, cut};
-use crate::kernel::FilterKernels;
+use crate::kernel::{FilterInfo, FilterKernels};
+
+/// Whether a piece in the (band-relative) cell row `cy` reaches any of the rows `0..h`: the
+/// pixel rows it feeds are `cy − j` for the filter pieces' `j`.
+fn reaches_rows(info: &FilterInfo, cy: i64, h: i64) -> bool {
+    info.pieces
+        .iter()
+        .any(|&(_, j)| (0..h).contains(&(cy - j as i64)))
+}
+
+/// In-cell contributions of one cut piece, constant colour.
+pub fn in_cell_solid(kernels: &dyn FilterKernels, seg: &Segment, out: &mut [f64]) {
+    match seg {
+        Segment::Bezier(p) => kernels.bezier_solid(p, out),
+        Segment::Conic(p, w) => kernels.conic_solid(p, *w, out),
+    }
+}
+
+/// In-cell contributions `[F0, F1, F2]` of one cut piece, linear colour.
+pub fn in_cell_linear(kernels: &dyn FilterKernels, seg: &Segment, out: &mut [[f64; 3]]) {
+    match seg {
+        Segment::Bezier(p) => kernels.bezier_linear(p, out),
+        Segment::Conic(p, w) => kernels.conic_linear(p, *w, out),
+    }
+}
 
 /// A single-channel accumulation target (coverage, or one colour channel), for the image rows
 /// `row0 .. row0 + height` (a band, for parallel rendering; the whole image by default).
@@ -65,18 +89,10 @@ impl Accumulator {
         for piece in pieces {
             let (cx, cy) = piece.cell;
             let cy = cy - self.row0;
-            // Rows this cell reaches: cy − j for the pieces' j.
-            if info
-                .pieces
-                .iter()
-                .all(|&(_, j)| cy - (j as i64) < 0 || cy - (j as i64) >= h)
-            {
+            if !reaches_rows(info, cy, h) {
                 continue;
             }
-            match &piece.segment {
-                Segment::Bezier(p) => kernels.bezier_solid(p, &mut self.scratch),
-                Segment::Conic(p, wt) => kernels.conic_solid(p, *wt, &mut self.scratch),
-            }
+            in_cell_solid(kernels, &piece.segment, &mut self.scratch);
             let (y0, y1) = (piece.segment.start()[1], piece.segment.end()[1]);
             kernels.propagate_solid(y0, y1, &mut self.prop);
             for (k, &(i, j)) in info.pieces.iter().enumerate() {
@@ -190,17 +206,10 @@ impl LinearAccumulator {
         for piece in pieces {
             let (cx, cy_abs) = piece.cell;
             let cy = cy_abs - self.row0;
-            if info
-                .pieces
-                .iter()
-                .all(|&(_, j)| cy - (j as i64) < 0 || cy - (j as i64) >= h)
-            {
+            if !reaches_rows(info, cy, h) {
                 continue;
             }
-            match &piece.segment {
-                Segment::Bezier(p) => kernels.bezier_linear(p, &mut self.scratch),
-                Segment::Conic(p, wt) => kernels.conic_linear(p, *wt, &mut self.scratch),
-            }
+            in_cell_linear(kernels, &piece.segment, &mut self.scratch);
             let (y0, y1) = (piece.segment.start()[1], piece.segment.end()[1]);
             kernels.propagate_linear(y0, y1, &mut self.prop);
             let (ox, oy) = (o + cx as f64, o + cy_abs as f64);

@@ -55,31 +55,45 @@ impl Segment {
 
     /// Splits at `t` into the parts on `[0, t]` and `[t, 1]`.
     pub fn split(&self, t: f64) -> (Segment, Segment) {
+        (self.subsegment(0.0, t), self.subsegment(t, 1.0))
+    }
+
+    /// The part on `[a, b]` of the parameter (`0 ≤ a < b ≤ 1`). Conics are subdivided in
+    /// homogeneous coordinates, where the parameter stays linear, and brought back to standard
+    /// form (weights `(w0, w1, w2)` ≡ `(1, w1/√(w0 w2), 1)`) only at the end.
+    pub fn subsegment(&self, a: f64, b: f64) -> Segment {
         match self {
             Segment::Bezier(p) => {
-                let (left, right) = de_casteljau(p, t);
-                (Segment::Bezier(left), Segment::Bezier(right))
+                let left = if b < 1.0 {
+                    de_casteljau(p, b).0
+                } else {
+                    p.clone()
+                };
+                if a > 0.0 {
+                    Segment::Bezier(de_casteljau(&left, a / b).1)
+                } else {
+                    Segment::Bezier(left)
+                }
             }
             Segment::Conic(p, w) => {
-                // Homogeneous control points (P0, 1), (w P1, w), (P2, 1).
-                let h = [
+                let h: [[f64; 3]; 3] = [
                     [p[0][0], p[0][1], 1.0],
                     [w * p[1][0], w * p[1][1], *w],
                     [p[2][0], p[2][1], 1.0],
                 ];
-                let lerp = |a: [f64; 3], b: [f64; 3]| -> [f64; 3] {
-                    core::array::from_fn(|k| a[k] + t * (b[k] - a[k]))
+                let split = |h: [[f64; 3]; 3], t: f64| -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+                    let lerp = |u: [f64; 3], v: [f64; 3]| -> [f64; 3] {
+                        core::array::from_fn(|k| u[k] + t * (v[k] - u[k]))
+                    };
+                    let (x, y) = (lerp(h[0], h[1]), lerp(h[1], h[2]));
+                    let m = lerp(x, y);
+                    ([h[0], x, m], [m, y, h[2]])
                 };
-                let (a, b) = (lerp(h[0], h[1]), lerp(h[1], h[2]));
-                let m = lerp(a, b);
+                let left = if b < 1.0 { split(h, b).0 } else { h };
+                let part = if a > 0.0 { split(left, a / b).1 } else { left };
                 let pt = |v: [f64; 3]| [v[0] / v[2], v[1] / v[2]];
-                // Standard form of a conic with weights (w0, w1, w2): w1 / sqrt(w0 w2).
-                let wl = a[2] / (h[0][2] * m[2]).sqrt();
-                let wr = b[2] / (m[2] * h[2][2]).sqrt();
-                (
-                    Segment::Conic([p[0], pt(a), pt(m)], wl),
-                    Segment::Conic([pt(m), pt(b), p[2]], wr),
-                )
+                let w = part[1][2] / (part[0][2] * part[2][2]).sqrt();
+                Segment::Conic([pt(part[0]), pt(part[1]), pt(part[2])], w)
             }
         }
     }

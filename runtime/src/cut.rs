@@ -104,45 +104,6 @@ pub fn crossings(seg: &Segment, axis: usize, c: f64) -> Vec<f64> {
     out
 }
 
-/// The sub-segment on `[a, b]` of the original parameter.
-fn subsegment(seg: &Segment, a: f64, b: f64) -> Segment {
-    match seg {
-        Segment::Bezier(p) => {
-            let left = if b < 1.0 {
-                de_casteljau(p, b).0
-            } else {
-                p.clone()
-            };
-            if a > 0.0 {
-                Segment::Bezier(de_casteljau(&left, a / b).1)
-            } else {
-                Segment::Bezier(left)
-            }
-        }
-        Segment::Conic(p, w) => {
-            // Homogeneous de Casteljau keeps the parameter linear; normalise at the end.
-            let h: Vec<[f64; 3]> = vec![
-                [p[0][0], p[0][1], 1.0],
-                [w * p[1][0], w * p[1][1], *w],
-                [p[2][0], p[2][1], 1.0],
-            ];
-            let split = |h: &[[f64; 3]], t: f64| -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-                let lerp = |u: [f64; 3], v: [f64; 3]| -> [f64; 3] {
-                    core::array::from_fn(|k| u[k] + t * (v[k] - u[k]))
-                };
-                let (x, y) = (lerp(h[0], h[1]), lerp(h[1], h[2]));
-                let m = lerp(x, y);
-                (vec![h[0], x, m], vec![m, y, h[2]])
-            };
-            let left = if b < 1.0 { split(&h, b).0 } else { h };
-            let part = if a > 0.0 { split(&left, a / b).1 } else { left };
-            let pt = |v: [f64; 3]| [v[0] / v[2], v[1] / v[2]];
-            let w = part[1][2] / (part[0][2] * part[2][2]).sqrt();
-            Segment::Conic([pt(part[0]), pt(part[1]), pt(part[2])], w)
-        }
-    }
-}
-
 fn set_start(seg: &mut Segment, p: Point) {
     match seg {
         Segment::Bezier(q) => q[0] = p,
@@ -204,7 +165,7 @@ pub fn cut(seg: &Segment, offset: f64, out: &mut Vec<CutPiece>) {
         if b <= a {
             continue;
         }
-        let mut piece = subsegment(seg, a, b);
+        let mut piece = seg.subsegment(a, b);
         set_start(&mut piece, pa);
         set_end(&mut piece, pb);
         let mid = seg.eval(0.5 * (a + b));

@@ -20,6 +20,10 @@ struct Rule {
     weights: Vec<f64>,
 }
 
+/// Largest power of x or y in a moment: filter degree ≤ `MAX_FILTER_DEGREE_LIMIT`, plus two
+/// from `F1 = ∫ u h du`.
+const MAX_POWER: usize = filter_compiler::spec::MAX_FILTER_DEGREE_LIMIT as usize + 2;
+
 struct Tables {
     moments: Vec<(u32, u32)>,
     amax: u32,
@@ -70,6 +74,11 @@ impl Tables {
                 .collect(),
             weights: w,
         };
+        assert!(
+            m.iter()
+                .all(|&(a, b)| a as usize <= MAX_POWER && b as usize <= MAX_POWER),
+            "moment powers are bounded by the filter degree limit"
+        );
         Tables {
             moments: m.clone(),
             amax: m.iter().map(|x| x.0).max().unwrap_or(0),
@@ -94,13 +103,14 @@ impl Tables {
         }
     }
 
+    /// Adds one quadrature node's terms to the moments (no allocation: powers on the stack).
     fn accumulate(&self, x: f64, y: f64, dy: f64, m: &mut [f64]) {
-        let mut xp = vec![1.0; self.amax as usize + 1];
-        for a in 1..xp.len() {
+        let mut xp = [1.0; MAX_POWER + 1];
+        for a in 1..=self.amax as usize {
             xp[a] = xp[a - 1] * x;
         }
-        let mut yp = vec![dy; self.bmax as usize + 1];
-        for b in 1..yp.len() {
+        let mut yp = [dy; MAX_POWER + 1];
+        for b in 1..=self.bmax as usize {
             yp[b] = yp[b - 1] * y;
         }
         for (k, &(a, b)) in self.moments.iter().enumerate() {

@@ -10,7 +10,7 @@
 //! resolved here: such paths are integrated with the same per-contour weights, which is exact
 //! only away from the crossings (the SVG work resolves overlaps first).
 
-use crate::accumulate::{Accumulator, LinearAccumulator};
+use crate::accumulate::{Accumulator, LinearAccumulator, in_cell_solid};
 use crate::curve::{Point, Segment};
 use crate::cut::{CutPiece, crossings, cut};
 use crate::filters::BOX;
@@ -34,10 +34,7 @@ pub fn signed_area(contour: &[Segment]) -> f64 {
     contour
         .iter()
         .map(|s| {
-            match s {
-                Segment::Bezier(p) => BOX.bezier_solid(p, &mut out),
-                Segment::Conic(p, w) => BOX.conic_solid(p, *w, &mut out),
-            }
+            in_cell_solid(BOX, s, &mut out);
             out[0]
         })
         .sum()
@@ -195,6 +192,18 @@ pub fn linear_fill(
     })
 }
 
+/// Runs `f` on a pool of `threads` threads (0: one per core).
+fn on_threads<T: Send>(
+    threads: usize,
+    f: impl FnOnce() -> Result<T, String> + Send,
+) -> Result<T, String> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))?
+        .install(f)
+}
+
 /// The coverage mask of a scene: each shape's filtered coverage times its fill's alpha,
 /// summed or composited like the alpha channel of [`render`] (one channel, no colour work).
 pub fn render_coverage(
@@ -202,11 +211,7 @@ pub fn render_coverage(
     kernels: &dyn FilterKernels,
     threads: usize,
 ) -> Result<Vec<f64>, String> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
-    pool.install(|| {
+    on_threads(threads, || {
         let (w, h) = (scene.width, scene.height);
         let mut out = vec![0.0f64; w * h];
         for (n, shape) in scene.shapes.iter().enumerate() {
@@ -245,11 +250,7 @@ pub fn render_threads(
     kernels: &dyn FilterKernels,
     threads: usize,
 ) -> Result<Image, String> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
-    pool.install(|| render(scene, kernels))
+    on_threads(threads, || render(scene, kernels))
 }
 
 /// Renders a scene with a filter.
