@@ -19,5 +19,6 @@ pub mod interp;
 pub mod kernel;
 pub mod library;
 pub mod output;
+pub mod paper;
 pub mod render;
 pub mod scene;

@@ -51,6 +51,13 @@ enum Command {
         #[arg(short, long, default_value = "demo.png")]
         output: PathBuf,
     },
+    /// Write the paper's test scenes (Table 1, Figs. 5–7, a gradient icon, Béziers of degrees
+    /// 4–7) as native scene files into a directory.
+    Scenes {
+        /// Output directory (created if missing).
+        #[arg(short, long)]
+        output: PathBuf,
+    },
     /// List the filters: name, kind, radius, degree, pieces, fit error.
     Filters {
         /// Print JSON instead of a table.
@@ -142,6 +149,16 @@ fn run(cli: Cli) -> Result<(), String> {
             let img = demo::render();
             polyraster::output::write_png_atomic(&img, &output)?;
             eprintln!("wrote {}", output.display());
+            Ok(())
+        }
+        Command::Scenes { output } => {
+            std::fs::create_dir_all(&output).map_err(|e| format!("{}: {e}", output.display()))?;
+            for (name, scene) in polyraster::paper::all() {
+                let path = output.join(format!("{name}.json"));
+                let text = polyraster::scene::to_json(&scene);
+                polyraster::output::write_text_atomic(&text, &path)?;
+                eprintln!("wrote {}", path.display());
+            }
             Ok(())
         }
         Command::Filters { json } => {

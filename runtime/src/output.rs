@@ -27,6 +27,13 @@ fn save_atomic(
     })
 }
 
+/// Writes a text file atomically.
+pub fn write_text_atomic(text: &str, path: &Path) -> Result<(), String> {
+    save_atomic(path, |tmp| {
+        std::fs::write(tmp, text).map_err(image::ImageError::IoError)
+    })
+}
+
 /// Writes an 8-bit RGBA image as PNG.
 pub fn write_png_atomic(img: &image::RgbaImage, path: &Path) -> Result<(), String> {
     save_atomic(path, |tmp| {

@@ -420,6 +420,58 @@ fn segment(v: &Value, path: &str, max_degree: usize) -> Result<Segment, SceneErr
     Ok(Segment::Bezier(pts))
 }
 
+/// Writes a scene as a native scene document (the inverse of [`parse`]: numbers are printed in
+/// their shortest round-tripping form, so `parse(&to_json(s))` gives `s` back exactly, provided
+/// every contour is closed explicitly).
+pub fn to_json(scene: &Scene) -> String {
+    use serde_json::json;
+    let point = |p: &Point| json!([p[0], p[1]]);
+    let segment = |s: &Segment| match s {
+        Segment::Bezier(p) => json!({ "points": p.iter().map(point).collect::<Vec<_>>() }),
+        Segment::Conic(p, w) => json!({
+            "points": p.iter().map(point).collect::<Vec<_>>(),
+            "weights": [1.0, w, 1.0],
+        }),
+    };
+    let shapes: Vec<Value> = scene
+        .shapes
+        .iter()
+        .map(|sh| {
+            let fill = match &sh.fill {
+                Fill::Solid(c) => json!(c),
+                Fill::Linear {
+                    origin,
+                    color,
+                    dx,
+                    dy,
+                } => json!({ "linear": {
+                    "origin": point(origin), "color": color, "dx": dx, "dy": dy,
+                }}),
+            };
+            let rule = match sh.fill_rule {
+                FillRule::NonZero => "nonzero",
+                FillRule::EvenOdd => "evenodd",
+            };
+            let contours: Vec<Value> = sh
+                .contours
+                .iter()
+                .map(|c| Value::Array(c.iter().map(segment).collect()))
+                .collect();
+            json!({ "fill": fill, "fill_rule": rule, "contours": contours })
+        })
+        .collect();
+    let doc = json!({
+        "width": scene.width,
+        "height": scene.height,
+        "background": scene.background,
+        "compose": match scene.compose { Compose::Sum => "sum", Compose::Over => "over" },
+        "shapes": shapes,
+    });
+    let mut text = serde_json::to_string(&doc).expect("a scene is valid JSON");
+    text.push('\n');
+    text
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
