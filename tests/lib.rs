@@ -9,6 +9,8 @@ use num_integer::Integer;
 use num_rational::BigRational;
 use num_traits::{One, ToPrimitive, Zero};
 
+pub mod boundary;
+
 /// Exact rational.
 pub type R = BigRational;
 

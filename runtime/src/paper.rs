@@ -5,7 +5,9 @@
 //! in 256 quads, Figure 6 (top) contains 96 lines in 32 triangles, and Figure 6 (bottom) contains
 //! 32 concentric rings made out of a total of 128 non-rational quadratic curves and 64 radial
 //! lines"; Fig. 7 is "an Apollonian gasket composed of rational quadratic Bézier curves" in a
-//! 128 × 64 image). `polyraster scenes -o DIR` writes them as native scene files.
+//! 128 × 64 image). Shapes are summed (the paper's model) over an opaque background, black on
+//! white (the gasket: colours on black). `polyraster scenes -o DIR` writes them as native scene
+//! files.
 //!
 //! ```
 //! let star = polyraster::paper::fig6_star();
@@ -44,11 +46,13 @@ fn solid(color: [f64; 4], contours: Vec<Vec<Segment>>) -> Shape {
     }
 }
 
-fn summed(width: usize, height: usize, shapes: Vec<Shape>) -> Scene {
+const WHITE: [f64; 4] = [1.0; 4];
+
+fn summed(width: usize, height: usize, background: [f64; 4], shapes: Vec<Shape>) -> Scene {
     Scene {
         width,
         height,
-        background: [0.0; 4],
+        background,
         compose: Compose::Sum,
         shapes,
     }
@@ -74,7 +78,7 @@ pub fn fig5_fan() -> Scene {
             )
         })
         .collect();
-    summed(128, 128, shapes)
+    summed(128, 128, WHITE, shapes)
 }
 
 /// Fig. 6 (top): 64², 32 triangles (96 lines) radiating from the centre, each half of its
@@ -88,7 +92,7 @@ pub fn fig6_star() -> Scene {
             solid(BLACK, vec![polygon(&[c, at(a), at(a + PI / 32.0)])])
         })
         .collect();
-    summed(64, 64, shapes)
+    summed(64, 64, WHITE, shapes)
 }
 
 /// Appends `quarters` quadratic Béziers approximating the circle of centre `c` and radius `r`,
@@ -129,7 +133,7 @@ pub fn fig6_rings() -> Scene {
             solid(BLACK, vec![contour])
         })
         .collect();
-    summed(64, 64, shapes)
+    summed(64, 64, WHITE, shapes)
 }
 
 /// A circle as four rational quadratic quarter arcs (`w = √½`, control points at the corners
@@ -225,7 +229,7 @@ pub fn fig7_gasket() -> Scene {
             })
         })
         .collect();
-    summed(128, 64, shapes)
+    summed(128, 64, BLACK, shapes)
 }
 
 /// A rectangle with corners rounded by cubic quarter arcs (`κ = 0.5523`), counter-clockwise on
@@ -366,7 +370,7 @@ pub fn high_degree() -> Scene {
             )
         })
         .collect();
-    summed(128, 48, shapes)
+    summed(128, 48, WHITE, shapes)
 }
 
 #[cfg(test)]

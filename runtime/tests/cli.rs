@@ -182,3 +182,19 @@ fn coverage_masks_are_one_channel_and_equal_the_alpha_of_the_colour_render() {
     assert!(r.status.success());
     assert_eq!(image::open(&png).unwrap().color(), image::ColorType::L8);
 }
+
+#[test]
+fn scenes_writes_the_paper_scenes_as_native_files() {
+    let dir = temp("scenes");
+    let r = bin().arg("scenes").arg("-o").arg(&dir).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for (name, scene) in polyraster::paper::all() {
+        let path = dir.join(format!("{name}.json"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(polyraster::scene::parse(&text, 7).unwrap(), scene, "{name}");
+        // And each renders through the CLI.
+        let out = dir.join(format!("{name}.png"));
+        let r = render(&path, &out, |c| c.args(["--filter", "tent"]));
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+}

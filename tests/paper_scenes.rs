@@ -1,0 +1,241 @@
+//! The paper's test scenes, rendered with every standard filter, against the independent
+//! per-pixel boundary-quadrature reference of `boundary.rs`: max abs error ≤ 1e-9 per channel.
+//! Both the scenes the project generates (`polyraster::paper`) and the independently made
+//! renditions copied into `data/shared-scenes` are checked, and the two are cross-checked
+//! against each other and against the paper's counts.
+
+use polyraster::curve::Segment;
+use polyraster::scene::Scene;
+use polyraster::{filters, library, paper, render};
+use polyraster_tests::boundary::{self, RefFilter};
+
+const TOLERANCE: f64 = 1e-9;
+
+fn shared(name: &str) -> Scene {
+    let path = format!(
+        "{}/data/shared-scenes/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).expect("shared scene copy");
+    polyraster::scene::parse(&text, 7).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// Renders `scene` with every standard filter both ways and returns the worst difference.
+fn check(label: &str, scene: &Scene) {
+    let mut worst: f64 = 0.0;
+    for kernels in filters::standard() {
+        let name = kernels.info().name;
+        let filter = library::standard_filter(name).expect("standard filter");
+        let reference = boundary::render(scene, &RefFilter::new(&filter));
+        let image = render::render(scene, *kernels).expect("renders");
+        let (mut err, mut at, mut peak) = (0.0f64, 0, 0.0f64);
+        for (n, (a, b)) in image.pixels.iter().zip(&reference).enumerate() {
+            for k in 0..4 {
+                peak = peak.max(b[k].abs());
+                let d = (a[k] - b[k]).abs();
+                if d > err || d.is_nan() {
+                    (err, at) = (d, n);
+                }
+            }
+        }
+        println!("{label:<22} {name:<18} max |error| {err:.1e} (peak {peak:.2})");
+        assert!(
+            err <= TOLERANCE,
+            "{label} with {name}: pixel ({}, {}) differs by {err:e}: {:?} vs reference {:?}",
+            at % scene.width,
+            at / scene.width,
+            image.pixels[at],
+            reference[at]
+        );
+        assert!(
+            peak > 0.1,
+            "{label} with {name}: the reference image is blank"
+        );
+        worst = worst.max(err);
+    }
+    println!("{label:<22} worst over all filters {worst:.1e}");
+}
+
+fn generated(name: &str) -> Scene {
+    paper::all()
+        .into_iter()
+        .find(|(n, _)| *n == name)
+        .expect("paper scene")
+        .1
+}
+
+#[test]
+fn fig5_fan() {
+    check("fig5_fan", &generated("fig5_fan"));
+    check("shared fig5_fan", &shared("fig5_fan"));
+}
+
+#[test]
+fn fig6_star() {
+    check("fig6_star", &generated("fig6_star"));
+    check("shared fig6_star", &shared("fig6_star"));
+}
+
+#[test]
+fn fig6_rings() {
+    check("fig6_rings", &generated("fig6_rings"));
+    check("shared fig6_rings", &shared("fig6_rings"));
+}
+
+#[test]
+fn fig7_gasket() {
+    check("fig7_gasket", &generated("fig7_gasket"));
+    check("shared fig7_gasket", &shared("fig7_gasket"));
+}
+
+#[test]
+fn gradient_icon() {
+    check("gradient_icon", &generated("gradient_icon"));
+    check("shared gradient", &shared("gradient"));
+}
+
+#[test]
+fn high_degree() {
+    check("high_degree", &generated("high_degree"));
+    check("shared high_degree", &shared("high_degree"));
+    check("shared cubic_flowers", &shared("cubic_flowers"));
+}
+
+/// `(lines, Bézier degrees above 1, conics)` of a scene.
+fn census(s: &Scene) -> (usize, Vec<usize>, usize) {
+    let (mut lines, mut degrees, mut conics) = (0, Vec::new(), 0);
+    for seg in s.shapes.iter().flat_map(|sh| sh.contours.iter().flatten()) {
+        match seg {
+            Segment::Bezier(p) if p.len() == 2 => lines += 1,
+            Segment::Bezier(p) => degrees.push(p.len() - 1),
+            Segment::Conic(..) => conics += 1,
+        }
+    }
+    degrees.sort();
+    degrees.dedup();
+    (lines, degrees, conics)
+}
+
+#[test]
+fn generated_scenes_match_the_independent_renditions() {
+    // Same canvas, composition and make-up as the independently made files, and as the paper
+    // says (Table 1: 1024 lines in 256 quads; 96 lines in 32 triangles; 32 rings of 128
+    // quadratics and 64 lines; Fig. 7 all rational quadratics, 128 × 64).
+    for (mine, theirs) in [
+        ("fig5_fan", "fig5_fan"),
+        ("fig6_star", "fig6_star"),
+        ("fig6_rings", "fig6_rings"),
+        ("fig7_gasket", "fig7_gasket"),
+        ("high_degree", "high_degree"),
+    ] {
+        let (a, b) = (generated(mine), shared(theirs));
+        assert_eq!((a.width, a.height), (b.width, b.height), "{mine}");
+        let (ca, cb) = (census(&a), census(&b));
+        if mine == "fig7_gasket" {
+            assert_eq!((ca.0, &ca.1), (0, &vec![]), "{mine}");
+            assert_eq!((cb.0, &cb.1), (0, &vec![]), "{theirs}");
+            assert!(
+                ca.2 > 1000 && cb.2 > 1000,
+                "{mine}: {} / {} conics",
+                ca.2,
+                cb.2
+            );
+        } else {
+            assert_eq!(ca, cb, "{mine}");
+            assert_eq!(a.shapes.len(), b.shapes.len(), "{mine}");
+        }
+    }
+    // Fig. 5's quads cover half of every row in both: the box filter's total is half the
+    // image (the fans are built differently, so compare totals, not pixels).
+    for s in [generated("fig5_fan"), shared("fig5_fan")] {
+        let s = Scene {
+            background: [0.0; 4],
+            ..s
+        };
+        let img = render::render(&s, filters::BOX).expect("renders");
+        let total: f64 = img.pixels.iter().map(|p| p[3]).sum();
+        let half = (s.width * s.height) as f64 / 2.0;
+        assert!(
+            (total - half).abs() < 0.02 * half,
+            "covered {total} of {half}"
+        );
+    }
+}
+
+/// The reference itself against closed forms, and its power to tell filters apart (so the
+/// comparisons above are not vacuous).
+#[test]
+fn reference_against_closed_forms() {
+    use polyraster::scene::{Compose, Fill, FillRule, Shape};
+    let disc = |c: [f64; 2], r: f64| Shape {
+        fill: Fill::Solid([1.0, 1.0, 1.0, 1.0]),
+        fill_rule: FillRule::NonZero,
+        contours: vec![paper::circle(c, r)],
+    };
+    let scene = Scene {
+        width: 24,
+        height: 24,
+        background: [0.0; 4],
+        compose: Compose::Sum,
+        shapes: vec![disc([12.3, 11.8], 7.25)],
+    };
+    // A partition-of-unity filter's total over a shape well inside the canvas is its area.
+    for name in [
+        "box",
+        "tent",
+        "quadratic-bspline",
+        "cubic-bspline",
+        "mitchell",
+        "catmull-rom",
+    ] {
+        let f = RefFilter::new(&library::standard_filter(name).expect("filter"));
+        let total: f64 = boundary::render(&scene, &f).iter().map(|p| p[3]).sum();
+        let area = std::f64::consts::PI * 7.25 * 7.25;
+        assert!(
+            (total - area).abs() < 1e-10 * area,
+            "{name}: {total} vs {area}"
+        );
+    }
+    // Box filter on an axis-aligned rectangle: every pixel is its exact covered area.
+    let rect = Shape {
+        fill: Fill::Solid([1.0, 1.0, 1.0, 1.0]),
+        fill_rule: FillRule::EvenOdd,
+        contours: vec![
+            [[2.25, 3.5], [9.75, 3.5], [9.75, 8.125], [2.25, 8.125]]
+                .iter()
+                .zip([[9.75, 3.5], [9.75, 8.125], [2.25, 8.125], [2.25, 3.5]])
+                .map(|(a, b)| Segment::line(*a, b))
+                .collect(),
+        ],
+    };
+    let scene = Scene {
+        width: 12,
+        height: 12,
+        shapes: vec![rect],
+        ..scene
+    };
+    let f = RefFilter::new(&library::standard_filter("box").expect("box"));
+    let img = boundary::render(&scene, &f);
+    let overlap = |a0: f64, a1: f64, p: f64| (a1.min(p + 1.0) - a0.max(p)).max(0.0);
+    for y in 0..12 {
+        for x in 0..12 {
+            let want = overlap(2.25, 9.75, x as f64) * overlap(3.5, 8.125, y as f64);
+            let got = img[y * 12 + x][3];
+            assert!((got - want).abs() < 1e-14, "({x}, {y}): {got} vs {want}");
+        }
+    }
+    // Different filters give clearly different references on Fig. 6 (top).
+    let star = Scene {
+        background: [0.0; 4],
+        ..generated("fig6_star")
+    };
+    let a = boundary::render(&star, &f);
+    let tent = RefFilter::new(&library::standard_filter("tent").expect("tent"));
+    let b = boundary::render(&star, &tent);
+    let diff = a
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| (p[3] - q[3]).abs())
+        .fold(0.0, f64::max);
+    assert!(diff > 0.05, "box and tent references differ by only {diff}");
+}
