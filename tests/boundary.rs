@@ -101,8 +101,28 @@ fn antiderivative_1d(c: &[f64]) -> Vec<f64> {
     out
 }
 
-/// Number of weight functions: `h`, `u h`, `v h` (`u, v` relative to the pixel centre).
-const PARTS: usize = 3;
+/// Number of weight functions: `h`, `u h`, `v h`, `u² h`, `uv h`, `v² h` (`u, v` relative to
+/// the pixel centre).
+const PARTS: usize = 6;
+
+/// The powers `(u, v)` of the weight functions.
+const POWERS: [(usize, usize); PARTS] = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)];
+
+/// `p · (x + s)` (`axis` 0) or `p · (y + s)` (`axis` 1).
+fn times_shifted(p: &Poly2, axis: usize, s: f64) -> Poly2 {
+    let mut out = Poly2::zeros(1, 1);
+    for (a, row) in p.0.iter().enumerate() {
+        for (b, c) in row.iter().enumerate() {
+            if axis == 0 {
+                out.add(a + 1, b, *c);
+            } else {
+                out.add(a, b + 1, *c);
+            }
+            out.add(a, b, c * s);
+        }
+    }
+    out
+}
 
 /// One cell of the filter's support: for each weight function, `F_x` inside the cell in the
 /// cell's local coordinates (the row to the left plus the partial integral).
@@ -153,17 +173,17 @@ impl RefFilter {
                 }
                 // Weight functions in local coordinates: u = x + start(i), v = y + start(j).
                 let (si, sj) = (start(i), start(j));
-                let mut uh = Poly2::zeros(1, 1);
-                let mut vh = Poly2::zeros(1, 1);
-                for (a, row) in h.0.iter().enumerate() {
-                    for (b, c) in row.iter().enumerate() {
-                        uh.add(a + 1, b, *c);
-                        uh.add(a, b, c * si);
-                        vh.add(a, b + 1, *c);
-                        vh.add(a, b, c * sj);
+                let parts: [Poly2; PARTS] = std::array::from_fn(|k| {
+                    let (pu, pv) = POWERS[k];
+                    let mut w = h.clone();
+                    for _ in 0..pu {
+                        w = times_shifted(&w, 0, si);
                     }
-                }
-                let parts = [h, uh, vh];
+                    for _ in 0..pv {
+                        w = times_shifted(&w, 1, sj);
+                    }
+                    w
+                });
                 let f: [Poly2; PARTS] = std::array::from_fn(|k| {
                     let mut fk = parts[k].integrate_x();
                     let row_so_far = fk.at_x1();
@@ -546,23 +566,37 @@ pub fn render(scene: &Scene, filter: &RefFilter) -> Vec<[f64; 4]> {
                 color,
                 dx,
                 dy,
-            } => {
-                assert!(dx[3] == 0.0 && dy[3] == 0.0, "constant alpha only");
-                let a = color[3];
-                shape_moments(&contours, &weights, filter, w, h, 3)
-                    .iter()
-                    .enumerate()
-                    .map(|(n, m)| {
-                        // Colour at the pixel centre plus its gradient against (u, v).
-                        let (cx, cy) = ((n % w) as f64 + 0.5, (n / w) as f64 + 0.5);
-                        let ch = |k: usize| {
-                            let c0 = color[k] + dx[k] * (cx - origin[0]) + dy[k] * (cy - origin[1]);
-                            a * (c0 * m[0] + dx[k] * m[1] + dy[k] * m[2])
-                        };
-                        [ch(0), ch(1), ch(2), a * m[0]]
-                    })
-                    .collect()
-            }
+            } => shape_moments(&contours, &weights, filter, w, h, PARTS)
+                .iter()
+                .enumerate()
+                .map(|(n, m)| {
+                    // Each channel about the pixel centre: l_k(c + (u, v)) = e_k + dx_k u + dy_k v;
+                    // premultiplied colour l_k · l_alpha, integrated against the weights.
+                    let (cx, cy) = ((n % w) as f64 + 0.5, (n / w) as f64 + 0.5);
+                    let e =
+                        |k: usize| color[k] + dx[k] * (cx - origin[0]) + dy[k] * (cy - origin[1]);
+                    let lin = |k: usize| [e(k), dx[k], dy[k]];
+                    let a = lin(3);
+                    let channel = |k: usize| {
+                        let l = lin(k);
+                        let q = [
+                            l[0] * a[0],
+                            l[0] * a[1] + l[1] * a[0],
+                            l[0] * a[2] + l[2] * a[0],
+                            l[1] * a[1],
+                            l[1] * a[2] + l[2] * a[1],
+                            l[2] * a[2],
+                        ];
+                        q.iter().zip(m).map(|(q, m)| q * m).sum::<f64>()
+                    };
+                    [
+                        channel(0),
+                        channel(1),
+                        channel(2),
+                        a[0] * m[0] + a[1] * m[1] + a[2] * m[2],
+                    ]
+                })
+                .collect(),
         };
         for (d, s) in px.iter_mut().zip(&src) {
             for k in 0..4 {

@@ -10,7 +10,7 @@ use filter_compiler::filter::Filter;
 use filter_compiler::spec::Library;
 use polyraster::kernel::FilterKernels;
 use polyraster_tests::{
-    ExactMoments, Prepared, PreparedPropagation, R, Rng, Term, antiderivative_terms, f,
+    ExactMoments, PARTS, Prepared, PreparedPropagation, R, Rng, Term, antiderivative_terms, f,
     gauss_kronrod, prepare, prepare_propagation,
 };
 
@@ -25,9 +25,9 @@ struct Reference {
     kernels: &'static dyn FilterKernels,
     pieces: Vec<Vec<Term>>,
     /// `F_part` of every piece, prepared for exact combination with scale-64 moments.
-    prepared: Vec<[Prepared; 3]>,
+    prepared: Vec<[Prepared; PARTS]>,
     /// The propagated polynomial of `F_part` of every piece.
-    propagation: Vec<[PreparedPropagation; 3]>,
+    propagation: Vec<[PreparedPropagation; PARTS]>,
     /// max |h| (sampled), the scale of the tolerance.
     peak: f64,
 }
@@ -95,7 +95,7 @@ fn max_powers(refs: &[Reference]) -> (u32, u32) {
     let mut bmax = 0;
     for r in refs {
         for p in &r.pieces {
-            for part in 0..3 {
+            for part in 0..PARTS {
                 for (a, b, _) in antiderivative_terms(p, part) {
                     amax = amax.max(a);
                     bmax = bmax.max(b);
@@ -149,28 +149,40 @@ fn bezier_kernels_match_exact_rational_integrals() {
                 let mut linear = vec![[0.0; 3]; np];
                 let mut psolid = vec![0.0; np];
                 let mut plinear = vec![[0.0; 3]; np];
+                let mut quadratic = vec![[0.0; 6]; np];
+                let mut pquadratic = vec![[0.0; 6]; np];
+                let (y0, y1) = (pts[0][1], pts[n][1]);
                 r.kernels.bezier_solid(&pts, &mut solid);
                 r.kernels.bezier_linear(&pts, &mut linear);
-                r.kernels.propagate_solid(pts[0][1], pts[n][1], &mut psolid);
-                r.kernels
-                    .propagate_linear(pts[0][1], pts[n][1], &mut plinear);
+                r.kernels.bezier_quadratic(&pts, &mut quadratic);
+                r.kernels.propagate_solid(y0, y1, &mut psolid);
+                r.kernels.propagate_linear(y0, y1, &mut plinear);
+                r.kernels.propagate_quadratic(y0, y1, &mut pquadratic);
                 for p in 0..np {
-                    for part in 0..3 {
+                    for part in 0..PARTS {
                         let exact = moments.combine(&r.prepared[p][part]);
                         let what = format!("degree {n} piece {p} part {part}");
-                        check(name, &what, linear[p][part], &exact, tol, &mut worst[ri]);
+                        check(name, &what, quadratic[p][part], &exact, tol, &mut worst[ri]);
+                        if part < 3 {
+                            check(name, &what, linear[p][part], &exact, tol, &mut worst[ri]);
+                        }
                         if part == 0 {
                             check(name, &what, solid[p], &exact, tol, &mut worst[ri]);
                         }
                         let prop = r.propagation[p][part].eval(ys[0], ys[n]);
+                        let pwhat = format!("{what} propagated");
                         check(
                             name,
-                            &format!("{what} propagated"),
-                            plinear[p][part],
+                            &pwhat,
+                            pquadratic[p][part],
                             &prop,
                             tol,
                             &mut worst[ri],
                         );
+                        if part >= 3 {
+                            continue;
+                        }
+                        check(name, &pwhat, plinear[p][part], &prop, tol, &mut worst[ri]);
                         if part == 0 {
                             check(
                                 name,
@@ -276,17 +288,26 @@ fn conic_kernels_match_high_accuracy_quadrature_for_all_weights() {
                 let tol = 1e-12 * r.peak;
                 let mut solid = vec![0.0; np];
                 let mut linear = vec![[0.0; 3]; np];
+                let mut quadratic = vec![[0.0; 6]; np];
                 r.kernels.conic_solid(&p, w, &mut solid);
                 r.kernels.conic_linear(&p, w, &mut linear);
+                r.kernels.conic_quadratic(&p, w, &mut quadratic);
                 for (pi, h) in r.pieces.iter().enumerate() {
-                    for part in 0..3 {
+                    for part in 0..PARTS {
                         let want = combine_f64(&m, &antiderivative_terms(h, part));
-                        let err = (linear[pi][part] - want).abs();
+                        let err = (quadratic[pi][part] - want).abs();
                         worst[ri] = worst[ri].max(err / r.peak);
                         assert!(
                             err <= tol,
                             "{name} conic w={w} piece {pi} part {part}: kernel {:e}, reference {want:e}, error {err:e}",
-                            linear[pi][part]
+                            quadratic[pi][part]
+                        );
+                        if part >= 3 {
+                            continue;
+                        }
+                        assert!(
+                            (linear[pi][part] - want).abs() <= tol,
+                            "{name} conic linear w={w} piece {pi} part {part}"
                         );
                         if part == 0 {
                             assert!((solid[pi] - want).abs() <= tol, "{name} conic solid w={w}");

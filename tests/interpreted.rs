@@ -36,6 +36,13 @@ fn interpreted_filters_agree_with_compiled_kernels() {
                 run.propagate_linear(pts[0][1], pts[n][1], &mut a3);
                 compiled.propagate_linear(pts[0][1], pts[n][1], &mut b3);
                 close(a3.as_flattened(), b3.as_flattened(), "propagate linear");
+                let (mut a6, mut b6) = (vec![[0.0; 6]; np], vec![[0.0; 6]; np]);
+                run.bezier_quadratic(&pts, &mut a6);
+                compiled.bezier_quadratic(&pts, &mut b6);
+                close(a6.as_flattened(), b6.as_flattened(), "bezier quadratic");
+                run.propagate_quadratic(pts[0][1], pts[n][1], &mut a6);
+                compiled.propagate_quadratic(pts[0][1], pts[n][1], &mut b6);
+                close(a6.as_flattened(), b6.as_flattened(), "propagate quadratic");
                 run.propagate_solid(pts[0][1], pts[n][1], &mut a);
                 compiled.propagate_solid(pts[0][1], pts[n][1], &mut b);
                 close(&a, &b, "propagate solid");
@@ -47,6 +54,10 @@ fn interpreted_filters_agree_with_compiled_kernels() {
             run.conic_linear(&p, w, &mut a3);
             compiled.conic_linear(&p, w, &mut b3);
             close(a3.as_flattened(), b3.as_flattened(), "conic linear");
+            let (mut a6, mut b6) = (vec![[0.0; 6]; np], vec![[0.0; 6]; np]);
+            run.conic_quadratic(&p, w, &mut a6);
+            compiled.conic_quadratic(&p, w, &mut b6);
+            close(a6.as_flattened(), b6.as_flattened(), "conic quadratic");
             let (mut a, mut b) = (vec![0.0; np], vec![0.0; np]);
             run.conic_solid(&p, w, &mut a);
             compiled.conic_solid(&p, w, &mut b);

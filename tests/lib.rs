@@ -41,15 +41,19 @@ impl Rng {
 /// One term `c · x^a y^b` of a piece polynomial.
 pub type Term = (u32, u32, R);
 
+/// Number of parts `F_part` of the kernels (weights `1, x, y, x², xy, y²`).
+pub const PARTS: usize = 6;
+
 /// The terms of `F_part` for a piece `h = Σ c x^a y^b`, taken by hand:
-/// part 0 `∫_0^x h du`, part 1 `∫_0^x u h du`, part 2 `y ∫_0^x h du`.
+/// part 0 `∫_0^x h du`, part 1 `∫_0^x u h du`, part 2 `y ∫_0^x h du`, part 3 `∫_0^x u² h du`,
+/// part 4 `y ∫_0^x u h du`, part 5 `y² ∫_0^x h du`.
 pub fn antiderivative_terms(h: &[Term], part: usize) -> Vec<Term> {
+    // (extra power of u inside the integral, extra power of y outside)
+    let (du, dy) = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)][part];
     h.iter()
-        .map(|(a, b, c)| match part {
-            0 => (a + 1, *b, c / R::from_integer((a + 1).into())),
-            1 => (a + 2, *b, c / R::from_integer((a + 2).into())),
-            2 => (a + 1, b + 1, c / R::from_integer((a + 1).into())),
-            _ => unreachable!(),
+        .map(|(a, b, c)| {
+            let k = a + du + 1;
+            (k, b + dy, c / R::from_integer(k.into()))
         })
         .collect()
 }

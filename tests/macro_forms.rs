@@ -37,6 +37,10 @@ fn inline_tent_is_bitwise_the_builtin_tent() {
             HAND_TENT.propagate_linear(seg[0][1], seg[n][1], &mut a);
             tent.propagate_linear(seg[0][1], seg[n][1], &mut b);
             assert_eq!(a, b);
+            let (mut a, mut b) = ([[0.0; 6]; 4], [[0.0; 6]; 4]);
+            HAND_TENT.bezier_quadratic(&seg, &mut a);
+            tent.bezier_quadratic(&seg, &mut b);
+            assert_eq!(a, b);
         }
     }
 }

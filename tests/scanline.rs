@@ -181,14 +181,17 @@ fn box_filter_on_a_circle_of_conics_sums_to_its_area() {
 
 #[test]
 fn a_linear_colour_over_a_large_rectangle_gives_the_colour_at_each_pixel_centre() {
-    use polyraster::accumulate::LinearAccumulator;
+    use polyraster::accumulate::ColourAccumulator;
     let rect = [[-9.0, -7.0], [41.0, -7.0], [41.0, 33.0], [-9.0, 33.0]];
     let segs = polygon_segments(&rect);
     // Two channels: 0.3 + 0.02 x − 0.01 y and −1 + 0.5 x + 0.25 y (unbounded values).
-    let colour = [[0.3, 0.02, -0.01], [-1.0, 0.5, 0.25]];
+    let colour = [
+        [0.3, 0.02, -0.01, 0.0, 0.0, 0.0],
+        [-1.0, 0.5, 0.25, 0.0, 0.0, 0.0],
+    ];
     let (w, h) = (14, 11);
     for k in filters::standard() {
-        let mut acc = LinearAccumulator::new(w, h, 2);
+        let mut acc = ColourAccumulator::new(w, h, 2);
         for s in &segs {
             acc.add_segment(*k, s, &colour, 1.0);
         }
@@ -211,17 +214,59 @@ fn a_linear_colour_over_a_large_rectangle_gives_the_colour_at_each_pixel_centre(
 }
 
 #[test]
+fn a_quadratic_colour_over_a_large_rectangle_gives_the_colour_plus_the_filter_variance() {
+    // For a symmetric filter, ∬ q(c + u) h(u) = q(c) + (C20 + C02) σ², with σ² the variance of
+    // the 1-D kernel: 1/12 (box), 1/6 (tent), 1/4 (quadratic B-spline), 1/3 (cubic B-spline).
+    use polyraster::accumulate::ColourAccumulator;
+    let rect = [[-9.0, -7.0], [41.0, -7.0], [41.0, 33.0], [-9.0, 33.0]];
+    let segs = polygon_segments(&rect);
+    let q = [0.3, 0.02, -0.01, 0.004, -0.003, 0.002];
+    let (w, h) = (14, 11);
+    for (k, var) in [
+        (filters::BOX, 1.0 / 12.0),
+        (filters::TENT, 1.0 / 6.0),
+        (filters::by_name("quadratic-bspline").unwrap(), 0.25),
+        (filters::by_name("cubic-bspline").unwrap(), 1.0 / 3.0),
+    ] {
+        let mut acc = ColourAccumulator::new(w, h, 1);
+        for s in &segs {
+            acc.add_segment(k, s, &[q], 1.0);
+        }
+        let img = acc.finish();
+        for y in 0..h {
+            for x in 0..w {
+                let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+                let at =
+                    q[0] + q[1] * cx + q[2] * cy + q[3] * cx * cx + q[4] * cx * cy + q[5] * cy * cy;
+                let want = at + (q[3] + q[5]) * var;
+                let got = img[y * w + x];
+                assert!(
+                    (got - want).abs() < 1e-11,
+                    "{}: ({x}, {y}): {got} vs {want}",
+                    k.info().name
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn box_filter_linear_colour_equals_the_exact_integral_over_each_pixel() {
     // ∬_{poly ∩ pixel} (C0 + C1 x + C2 y): by Green's theorem on the clipped polygon, exactly.
-    use polyraster::accumulate::LinearAccumulator;
+    use polyraster::accumulate::ColourAccumulator;
     let mut rng = Rng(21);
     let (w, h) = (12, 10);
-    for _ in 0..20 {
+    for n in 0..40 {
         let c = [rng.unit() * 12.0, rng.unit() * 10.0];
-        let n = rng.int(3, 9) as usize;
-        let poly: Vec<P> = star(&mut rng, c, n, 0.8, 1.0, 7.0);
-        let colour = [[0.7, -0.3, 0.2]];
-        let mut acc = LinearAccumulator::new(w, h, 1);
+        let sides = rng.int(3, 9) as usize;
+        let poly: Vec<P> = star(&mut rng, c, sides, 0.8, 1.0, 7.0);
+        // Linear colours, then quadratic ones (a linear colour times a linear alpha).
+        let colour = if n < 20 {
+            [[0.7, -0.3, 0.2, 0.0, 0.0, 0.0]]
+        } else {
+            [[0.7, -0.3, 0.2, 0.05, -0.04, 0.03]]
+        };
+        let mut acc = ColourAccumulator::new(w, h, 1);
         for s in polygon_segments(&poly) {
             acc.add_segment(filters::BOX, &s, &colour, 1.0);
         }
@@ -240,22 +285,27 @@ fn box_filter_linear_colour_equals_the_exact_integral_over_each_pixel() {
 }
 
 /// ∬ (c0 + c1 x + c2 y) over `poly ∩ pixel`, from the clipped polygon's area and first moments.
-fn pixel_moment(poly: &[P], x0: f64, y0: f64, c: [f64; 3]) -> f64 {
+/// `∬_{poly ∩ pixel} Σ c_ab x^a y^b` for `c = [c00, c10, c01, c20, c11, c02]`, by the closed-form
+/// polygon moments (Green's theorem) of the clipped polygon.
+fn pixel_moment(poly: &[P], x0: f64, y0: f64, c: [f64; 6]) -> f64 {
     let at_x = |v: f64| move |a: P, b: P| [v, a[1] + (b[1] - a[1]) * (v - a[0]) / (b[0] - a[0])];
     let at_y = |v: f64| move |a: P, b: P| [a[0] + (b[0] - a[0]) * (v - a[1]) / (b[1] - a[1]), v];
     let mut p = clip(poly, |q| q[0] >= x0, at_x(x0));
     p = clip(&p, |q| q[0] <= x0 + 1.0, at_x(x0 + 1.0));
     p = clip(&p, |q| q[1] >= y0, at_y(y0));
     p = clip(&p, |q| q[1] <= y0 + 1.0, at_y(y0 + 1.0));
-    let (mut a, mut mx, mut my) = (0.0, 0.0, 0.0);
+    let mut m = [0.0; 6];
     for k in 0..p.len() {
         let (u, v) = (p[k], p[(k + 1) % p.len()]);
         let cross = u[0] * v[1] - v[0] * u[1];
-        a += cross / 2.0;
-        mx += (u[0] + v[0]) * cross / 6.0;
-        my += (u[1] + v[1]) * cross / 6.0;
+        m[0] += cross / 2.0;
+        m[1] += (u[0] + v[0]) * cross / 6.0;
+        m[2] += (u[1] + v[1]) * cross / 6.0;
+        m[3] += (u[0] * u[0] + u[0] * v[0] + v[0] * v[0]) * cross / 12.0;
+        m[4] += (u[0] * v[1] + 2.0 * u[0] * u[1] + 2.0 * v[0] * v[1] + v[0] * u[1]) * cross / 24.0;
+        m[5] += (u[1] * u[1] + u[1] * v[1] + v[1] * v[1]) * cross / 12.0;
     }
-    c[0] * a + c[1] * mx + c[2] * my
+    c.iter().zip(m).map(|(c, m)| c * m).sum()
 }
 
 #[test]

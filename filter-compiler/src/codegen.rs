@@ -333,6 +333,13 @@ fn out_type(v: Variant, what: &str) -> (TokenStream, String) {
             quote!([f64; 3]),
             format!(" Per piece, the {what} of the parts [F0, F1, F2] of a linear colour (Eq. 5)."),
         ),
+        Variant::Quadratic => (
+            quote!([f64; 6]),
+            format!(
+                " Per piece, the {what} of the parts [F0, …, F5] of a quadratic colour \
+                 (weights 1, x, y, x², xy, y²)."
+            ),
+        ),
     }
 }
 
@@ -348,7 +355,7 @@ fn stage2_assignments(
         let (p, part) = (idx(k / per), idx(k % per));
         match plan.variant {
             Variant::Solid => s.extend(quote!(out[#p] = #e;)),
-            Variant::Linear => s.extend(quote!(out[#p][#part] = #e;)),
+            Variant::Linear | Variant::Quadratic => s.extend(quote!(out[#p][#part] = #e;)),
         }
     }
     s
@@ -397,7 +404,7 @@ pub struct Generated {
 pub fn generate(filter: &Filter, krate: &TokenStream) -> Generated {
     let mut items = TokenStream::new();
     items.extend(header(filter, krate));
-    for v in [Variant::Solid, Variant::Linear] {
+    for v in Variant::ALL {
         let p = plan(filter, v);
         for n in 1..=filter.max_curve_degree {
             items.extend(bezier_moments_fn(v, n, &p.in_cell.moments));
@@ -413,7 +420,7 @@ pub fn generate(filter: &Filter, krate: &TokenStream) -> Generated {
 /// Only the kernels of one curve kind (for inspection): moments, combination, propagation.
 pub fn generate_for_curve(filter: &Filter, curve: CurveKind) -> TokenStream {
     let mut items = TokenStream::new();
-    for v in [Variant::Solid, Variant::Linear] {
+    for v in Variant::ALL {
         let p = plan(filter, v);
         items.extend(match curve {
             CurveKind::Bezier(n) => bezier_moments_fn(v, n, &p.in_cell.moments),
@@ -487,7 +494,11 @@ fn trait_impl(filter: &Filter, krate: &TokenStream) -> TokenStream {
             })
             .collect()
     };
-    let (sa, la) = (arms(Variant::Solid), arms(Variant::Linear));
+    let (sa, la, qa) = (
+        arms(Variant::Solid),
+        arms(Variant::Linear),
+        arms(Variant::Quadratic),
+    );
     let mcd = idx(filter.max_curve_degree);
     quote! {
         /// The compiled filter, as the runtime's kernel trait.
@@ -520,17 +531,30 @@ fn trait_impl(filter: &Filter, krate: &TokenStream) -> TokenStream {
                 };
                 linear_combine(&m, pieces_of(out));
             }
+            fn bezier_quadratic(&self, pts: &[[f64; 2]], out: &mut [[f64; 6]]) {
+                let m = match pts.len() {
+                    #(#qa,)*
+                    n => unsupported_degree(n.saturating_sub(1)),
+                };
+                quadratic_combine(&m, pieces_of(out));
+            }
             fn conic_solid(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [f64]) {
                 solid_combine(&solid_moments_conic(pts, w), pieces_of(out));
             }
             fn conic_linear(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [[f64; 3]]) {
                 linear_combine(&linear_moments_conic(pts, w), pieces_of(out));
             }
+            fn conic_quadratic(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [[f64; 6]]) {
+                quadratic_combine(&quadratic_moments_conic(pts, w), pieces_of(out));
+            }
             fn propagate_solid(&self, y0: f64, y1: f64, out: &mut [f64]) {
                 solid_propagate(y0, y1, pieces_of(out));
             }
             fn propagate_linear(&self, y0: f64, y1: f64, out: &mut [[f64; 3]]) {
                 linear_propagate(y0, y1, pieces_of(out));
+            }
+            fn propagate_quadratic(&self, y0: f64, y1: f64, out: &mut [[f64; 6]]) {
+                quadratic_propagate(y0, y1, pieces_of(out));
             }
         }
     }

@@ -6,7 +6,11 @@
 //!
 //! * `F0(x, y) = ∫_0^x h(u, y) du` (constant colour, Eq. 2),
 //! * `F1(x, y) = ∫_0^x u h(u, y) du` (the `C1 x` term of a linear colour),
-//! * `F2(x, y) = y F0(x, y)` (the `C2 y` term).
+//! * `F2(x, y) = y F0(x, y)` (the `C2 y` term),
+//!
+//! and, for a quadratic colour `c = Σ_{a+b≤2} C_ab x^a y^b` (a linear colour times a linear
+//! alpha: the premultiplied colour of a gradient whose alpha varies, `scene-format.md`), three
+//! more: `F3 = ∫_0^x u² h du`, `F4 = y F1`, `F5 = y² F0` (Eq. 5 carried one degree further).
 //!
 //! **In-cell contribution** of a segment `p(t)` lying in the cell (Eq. 4): `∫ F_k(p(t)) p_y'(t)
 //! dt`. Every `F_k` is a polynomial `Σ c_ab x^a y^b` with `a ≥ 1`, so the contribution is the
@@ -42,13 +46,21 @@ use crate::poly::{Poly, Q, qi};
 use num_traits::Zero;
 use std::collections::BTreeMap;
 
-/// Constant colour (coverage, one output per piece) or linear colour (three per piece).
+/// Constant colour (coverage, one output per piece), linear colour (three per piece) or
+/// quadratic colour (six per piece).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Variant {
     /// `∫ F0 dy` per piece.
     Solid,
     /// `[∫ F0 dy, ∫ F1 dy, ∫ F2 dy]` per piece.
     Linear,
+    /// `[∫ F0 dy, …, ∫ F5 dy]` per piece: the weights `1, x, y, x², xy, y²`.
+    Quadratic,
+}
+
+impl Variant {
+    /// Every variant, in the order kernels are generated.
+    pub const ALL: [Variant; 3] = [Variant::Solid, Variant::Linear, Variant::Quadratic];
 }
 
 impl Variant {
@@ -57,6 +69,7 @@ impl Variant {
         match self {
             Variant::Solid => 1,
             Variant::Linear => 3,
+            Variant::Quadratic => 6,
         }
     }
 
@@ -65,6 +78,7 @@ impl Variant {
         match self {
             Variant::Solid => "solid",
             Variant::Linear => "linear",
+            Variant::Quadratic => "quadratic",
         }
     }
 }
@@ -108,14 +122,18 @@ pub struct Plan {
     pub propagated: Propagated,
 }
 
-/// The three antiderivatives `[F0, F1, F2]` of a piece (two variables), Eq. 2 and Eq. 5.
-pub fn antiderivatives(h: &Poly) -> [Poly; 3] {
+/// The six antiderivatives `[F0, …, F5]` of a piece (two variables): Eq. 2, Eq. 5 and its
+/// quadratic extension (weights `1, x, y, x², xy, y²`).
+pub fn antiderivatives(h: &Poly) -> [Poly; 6] {
     let x = Poly::var(2, 0);
     let y = Poly::var(2, 1);
     let f0 = h.integrate(0);
     let f1 = (&x * h).integrate(0);
     let f2 = &y * &f0;
-    [f0, f1, f2]
+    let f3 = (&(&x * &x) * h).integrate(0);
+    let f4 = &y * &f1;
+    let f5 = &y * &f2;
+    [f0, f1, f2, f3, f4, f5]
 }
 
 /// `H(y) = ∫_0^y F(1, v) dv` as a univariate polynomial (one variable).
@@ -142,6 +160,7 @@ fn parts(variant: Variant) -> &'static [usize] {
     match variant {
         Variant::Solid => &[0],
         Variant::Linear => &[0, 1, 2],
+        Variant::Quadratic => &[0, 1, 2, 3, 4, 5],
     }
 }
 
@@ -157,7 +176,7 @@ fn plan_general(filter: &Filter, variant: Variant) -> Plan {
     let mut combos = Vec::new();
     let mut props = Vec::new();
     // First collect all monomials so that moment order is canonical.
-    let fs: Vec<[Poly; 3]> = filter
+    let fs: Vec<[Poly; 6]> = filter
         .pieces
         .iter()
         .map(|p| antiderivatives(&p.poly))
@@ -201,31 +220,38 @@ fn plan_general(filter: &Filter, variant: Variant) -> Plan {
 /// Separable plan: row sums over `b` in stage 1, column combinations over `a` in stage 2.
 fn plan_separable(filter: &Filter, kernel: &[(i64, Poly)], variant: Variant) -> Plan {
     let x = Poly::var(1, 0);
-    // Column factors (in x): K_i = ∫_0^x k_i, K1_i = ∫_0^x u k_i(u) du.
-    let cols: Vec<(i64, [Vec<Q>; 2])> = kernel
+    let coeffs = |p: Poly| p.univariate_coeffs(0).expect("univariate");
+    // Column factors (in x): K_i = ∫_0^x k_i, K1_i = ∫_0^x u k_i(u) du, K2_i = ∫_0^x u² k_i du.
+    let cols: Vec<(i64, [Vec<Q>; 3])> = kernel
         .iter()
         .map(|(i, k)| {
-            let k0 = k.integrate(0).univariate_coeffs(0).expect("univariate");
-            let k1 = (&x * k)
-                .integrate(0)
-                .univariate_coeffs(0)
-                .expect("univariate");
-            (*i, [k0, k1])
+            let k1 = &x * k;
+            let k2 = &x * &k1;
+            (
+                *i,
+                [
+                    coeffs(k.integrate(0)),
+                    coeffs(k1.integrate(0)),
+                    coeffs(k2.integrate(0)),
+                ],
+            )
         })
         .collect();
-    // Row factors (in y): k_j for F0 and F1, y·k_j for F2.
-    let rows: Vec<(i64, [Vec<Q>; 2])> = kernel
+    // Row factors (in y): k_j, y·k_j, y²·k_j.
+    let rows: Vec<(i64, [Vec<Q>; 3])> = kernel
         .iter()
         .map(|(j, k)| {
-            let r0 = k.univariate_coeffs(0).expect("univariate");
-            let r1 = (&x * k).univariate_coeffs(0).expect("univariate");
-            (*j, [r0, r1])
+            let r1 = &x * k;
+            let r2 = &x * &r1;
+            (*j, [coeffs(k.clone()), coeffs(r1), coeffs(r2)])
         })
         .collect();
-    // Which (column factor, row factor) pairs each part needs: F0 = K·k, F1 = K1·k, F2 = K·(y k).
+    // Which (column factor, row factor) pairs each part needs: F0 = K·k, F1 = K1·k,
+    // F2 = K·(y k), F3 = K2·k, F4 = K1·(y k), F5 = K·(y² k).
     let pairs: &[(usize, usize)] = match variant {
         Variant::Solid => &[(0, 0)],
         Variant::Linear => &[(0, 0), (1, 0), (0, 1)],
+        Variant::Quadratic => &[(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)],
     };
     let mut moments: BTreeMap<(u32, u32), usize> = BTreeMap::new();
     for &(cf, rf) in pairs {
@@ -397,7 +423,7 @@ separable = { pieces = [ { from = -1, to = 0, poly = "1 + x" }, { from = 0, to =
         let l = lib();
         let sep = l.build("tent").unwrap();
         let gen_ = l.build("pyramid").unwrap();
-        for v in [Variant::Solid, Variant::Linear] {
+        for v in Variant::ALL {
             let ps = plan(&sep, v);
             let pg = plan(&gen_, v);
             assert_eq!(ps.in_cell.moments, pg.in_cell.moments);

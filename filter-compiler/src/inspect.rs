@@ -75,14 +75,14 @@ pub fn stats(plan: &Plan, curve: CurveKind) -> KernelStats {
     }
 }
 
-/// The formatted generated source of a filter's kernels for one curve kind, both variants.
+/// The formatted generated source of a filter's kernels for one curve kind, every variant.
 pub fn kernel_source(filter: &Filter, curve: CurveKind) -> String {
     pretty(&generate_for_curve(filter, curve))
 }
 
-/// Statistics of both variants.
+/// Statistics of every variant.
 pub fn kernel_stats(filter: &Filter, curve: CurveKind) -> Vec<KernelStats> {
-    [Variant::Solid, Variant::Linear]
+    Variant::ALL
         .into_iter()
         .map(|v| stats(&plan(filter, v), curve))
         .collect()

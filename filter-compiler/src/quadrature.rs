@@ -115,8 +115,10 @@ pub fn conic_nodes(moments: &[(u32, u32)]) -> usize {
             loop {
                 // Tail Σ_{m > m0}: terms decrease geometrically once m ≥ k, sum a generous
                 // number of them.
+                // In f64: C(m + k − 1, k − 1) overflows 64-bit integers here.
+                let choose = |m: u64| (1..k).fold(1.0, |c, i| c * (m + i) as f64 / i as f64);
                 let tail: f64 = (m0 + 1..m0 + 400)
-                    .map(|m| binomial(m + k - 1, k - 1) as f64 * CONIC_Q_MAX.powi(m as i32))
+                    .map(|m| choose(m) * CONIC_Q_MAX.powi(m as i32))
                     .sum();
                 if 4.0 * tail <= CONIC_TOLERANCE {
                     break;

@@ -27,11 +27,69 @@ pub fn in_cell_solid(kernels: &dyn FilterKernels, seg: &Segment, out: &mut [f64]
     }
 }
 
-/// In-cell contributions `[F0, F1, F2]` of one cut piece, linear colour.
-pub fn in_cell_linear(kernels: &dyn FilterKernels, seg: &Segment, out: &mut [[f64; 3]]) {
-    match seg {
-        Segment::Bezier(p) => kernels.bezier_linear(p, out),
-        Segment::Conic(p, w) => kernels.conic_linear(p, *w, out),
+/// A colour polynomial `Σ C_ab x^a y^b` of degree ≤ 2 in scene coordinates, with its
+/// coefficients in the order of the kernels' parts: `[C00, C10, C01, C20, C11, C02]`. Linear
+/// colours (Eq. 5) have the last three zero; a linear colour times a linear alpha (the
+/// premultiplied colour of a gradient whose alpha varies) needs them.
+pub type ColourPoly = [f64; 6];
+
+/// `c` re-expanded about `(x0, y0)`: `c(x0 + x, y0 + y) = Σ D_ab x^a y^b`.
+fn shifted(c: &ColourPoly, x0: f64, y0: f64) -> ColourPoly {
+    let [c00, c10, c01, c20, c11, c02] = *c;
+    [
+        c00 + c10 * x0 + c01 * y0 + c20 * x0 * x0 + c11 * x0 * y0 + c02 * y0 * y0,
+        c10 + 2.0 * c20 * x0 + c11 * y0,
+        c01 + c11 * x0 + 2.0 * c02 * y0,
+        c20,
+        c11,
+        c02,
+    ]
+}
+
+/// In-cell contributions `[F0, …, F5]` of one cut piece for colour polynomials; with
+/// `quadratic == false` only the linear kernels run and `F3..F5` are left zero.
+pub fn in_cell_colour(
+    kernels: &dyn FilterKernels,
+    seg: &Segment,
+    quadratic: bool,
+    lin: &mut Vec<[f64; 3]>,
+    out: &mut [[f64; 6]],
+) {
+    if quadratic {
+        match seg {
+            Segment::Bezier(p) => kernels.bezier_quadratic(p, out),
+            Segment::Conic(p, w) => kernels.conic_quadratic(p, *w, out),
+        }
+    } else {
+        lin.resize(out.len(), [0.0; 3]);
+        match seg {
+            Segment::Bezier(p) => kernels.bezier_linear(p, lin),
+            Segment::Conic(p, w) => kernels.conic_linear(p, *w, lin),
+        }
+        widen(lin, out);
+    }
+}
+
+/// Propagated contributions `[F0, …, F5]`, as [`in_cell_colour`].
+fn propagate_colour(
+    kernels: &dyn FilterKernels,
+    (y0, y1): (f64, f64),
+    quadratic: bool,
+    lin: &mut Vec<[f64; 3]>,
+    out: &mut [[f64; 6]],
+) {
+    if quadratic {
+        kernels.propagate_quadratic(y0, y1, out);
+    } else {
+        lin.resize(out.len(), [0.0; 3]);
+        kernels.propagate_linear(y0, y1, lin);
+        widen(lin, out);
+    }
+}
+
+fn widen(lin: &[[f64; 3]], out: &mut [[f64; 6]]) {
+    for (o, l) in out.iter_mut().zip(lin) {
+        *o = [l[0], l[1], l[2], 0.0, 0.0, 0.0];
     }
 }
 
@@ -127,25 +185,27 @@ impl Accumulator {
     }
 }
 
-/// A multi-channel target for linear colour functions `c_k(x, y) = C0 + C1 x + C2 y` (scene
-/// coordinates), one per channel: the in-cell part weights the kernels' `[F0, F1, F2]` by the
-/// colour in the cell's local frame, and the propagated part is deposited as a constant and a
-/// per-pixel slope `C1·∫G0` — the paper's linear accumulator (Eq. 5) — so that the sweep adds
-/// `K + S·x` at pixel `x`.
-pub struct LinearAccumulator {
+/// A multi-channel target for colour polynomials of degree ≤ 2 ([`ColourPoly`], scene
+/// coordinates), one per channel. The in-cell part weights the kernels' parts by the colour
+/// re-expanded in the cell's local frame. The propagated part reaches pixel `ℓ` from the cell
+/// `ℓ + i`, where the colour's expansion is a polynomial in `ℓ` of degree ≤ 2; it is deposited
+/// as a constant, a slope and a curvature, so that the sweep adds `K + S·x + T·x²` at pixel
+/// `x` — for linear colours (`T = 0`) this is the paper's linear accumulator (Eq. 5).
+pub struct ColourAccumulator {
     width: usize,
     height: usize,
     channels: usize,
     row0: i64,
     in_cell: Vec<f64>,
-    constant: Vec<f64>,
-    slope: Vec<f64>,
+    /// `[K, S, T]` deposits, `(width + 1)` per row and channel.
+    deposit: Vec<[f64; 3]>,
     pieces: Vec<CutPiece>,
-    scratch: Vec<[f64; 3]>,
-    prop: Vec<[f64; 3]>,
+    scratch: Vec<[f64; 6]>,
+    prop: Vec<[f64; 6]>,
+    lin: Vec<[f64; 3]>,
 }
 
-impl LinearAccumulator {
+impl ColourAccumulator {
     /// A zeroed target with `channels` channels.
     pub fn new(width: usize, height: usize, channels: usize) -> Self {
         Self::band(width, 0, height, channels)
@@ -154,27 +214,27 @@ impl LinearAccumulator {
     /// A zeroed target for the image rows `row0 .. row0 + rows`.
     pub fn band(width: usize, row0: usize, rows: usize, channels: usize) -> Self {
         let height = rows;
-        LinearAccumulator {
+        ColourAccumulator {
             width,
             height,
             channels,
             row0: row0 as i64,
             in_cell: vec![0.0; width * height * channels],
-            constant: vec![0.0; (width + 1) * height * channels],
-            slope: vec![0.0; (width + 1) * height * channels],
+            deposit: vec![[0.0; 3]; (width + 1) * height * channels],
             pieces: Vec::new(),
             scratch: Vec::new(),
             prop: Vec::new(),
+            lin: Vec::new(),
         }
     }
 
-    /// Adds `weight ×` the boundary integral of one segment for colours `colour[k] = [C0, C1,
-    /// C2]` per channel.
+    /// Adds `weight ×` the boundary integral of one segment for the colours `colour` (one per
+    /// channel).
     pub fn add_segment(
         &mut self,
         kernels: &dyn FilterKernels,
         seg: &Segment,
-        colour: &[[f64; 3]],
+        colour: &[ColourPoly],
         weight: f64,
     ) {
         let mut pieces = std::mem::take(&mut self.pieces);
@@ -189,7 +249,7 @@ impl LinearAccumulator {
         &mut self,
         kernels: &dyn FilterKernels,
         pieces: &[CutPiece],
-        colour: &[[f64; 3]],
+        colour: &[ColourPoly],
         weight: f64,
     ) {
         assert_eq!(
@@ -197,11 +257,12 @@ impl LinearAccumulator {
             self.channels,
             "one colour function per channel"
         );
+        let quadratic = colour.iter().any(|c| c[3..].iter().any(|&v| v != 0.0));
         let info = kernels.info();
         let o = info.offset;
         let np = info.pieces.len();
-        self.scratch.resize(np, [0.0; 3]);
-        self.prop.resize(np, [0.0; 3]);
+        self.scratch.resize(np, [0.0; 6]);
+        self.prop.resize(np, [0.0; 6]);
         let (w, h, nc) = (self.width as i64, self.height as i64, self.channels);
         for piece in pieces {
             let (cx, cy_abs) = piece.cell;
@@ -209,9 +270,10 @@ impl LinearAccumulator {
             if !reaches_rows(info, cy, h) {
                 continue;
             }
-            in_cell_linear(kernels, &piece.segment, &mut self.scratch);
-            let (y0, y1) = (piece.segment.start()[1], piece.segment.end()[1]);
-            kernels.propagate_linear(y0, y1, &mut self.prop);
+            let seg = &piece.segment;
+            in_cell_colour(kernels, seg, quadratic, &mut self.lin, &mut self.scratch);
+            let ends = (seg.start()[1], seg.end()[1]);
+            propagate_colour(kernels, ends, quadratic, &mut self.lin, &mut self.prop);
             let (ox, oy) = (o + cx as f64, o + cy_abs as f64);
             for (k, &(i, j)) in info.pieces.iter().enumerate() {
                 let (px, py) = (cx - i as i64, cy - j as i64);
@@ -219,22 +281,26 @@ impl LinearAccumulator {
                     continue;
                 }
                 let row = py as usize;
-                let v = self.scratch[k];
-                let p = self.prop[k];
+                let (v, p) = (&self.scratch[k], &self.prop[k]);
                 for (ch, c) in colour.iter().enumerate() {
                     if (0..w).contains(&px) {
-                        let local = c[0] + c[1] * ox + c[2] * oy;
-                        self.in_cell[(row * self.width + px as usize) * nc + ch] +=
-                            weight * (local * v[0] + c[1] * v[1] + c[2] * v[2]);
+                        let d = shifted(c, ox, oy);
+                        let value: f64 = d.iter().zip(v).map(|(d, v)| d * v).sum();
+                        self.in_cell[(row * self.width + px as usize) * nc + ch] += weight * value;
                     }
                     if px > 0 {
-                        // Pixel ℓ < px sees the segment from its piece cell ℓ + i, origin
-                        // o + ℓ + i: colour there is K + S·ℓ.
+                        // Pixel ℓ < px sees the segment from its piece cell ℓ + i, of origin
+                        // x = o + ℓ + i: the colour's expansion there, times the parts, is
+                        // K + S·ℓ + T·ℓ² (exactly: the expansion is quadratic in ℓ).
                         let col = px.min(w) as usize;
-                        let idx = (row * (self.width + 1) + col) * nc + ch;
-                        let base = c[0] + c[1] * (o + i as f64) + c[2] * oy;
-                        self.constant[idx] += weight * (base * p[0] + c[1] * p[1] + c[2] * p[2]);
-                        self.slope[idx] += weight * c[1] * p[0];
+                        let d = shifted(c, o + i as f64, oy);
+                        let kk: f64 = d.iter().zip(p).map(|(d, p)| d * p).sum();
+                        let s = d[1] * p[0] + 2.0 * c[3] * p[1] + c[4] * p[2];
+                        let t = c[3] * p[0];
+                        let dep = &mut self.deposit[(row * (self.width + 1) + col) * nc + ch];
+                        dep[0] += weight * kk;
+                        dep[1] += weight * s;
+                        dep[2] += weight * t;
                     }
                 }
             }
@@ -247,13 +313,15 @@ impl LinearAccumulator {
         let mut out = vec![0.0; self.width * self.height * nc];
         for y in 0..self.height {
             for ch in 0..nc {
-                let (mut k, mut s) = (0.0, 0.0);
+                let mut acc = [0.0; 3];
                 for x in (0..self.width).rev() {
-                    let d = (y * (self.width + 1) + x + 1) * nc + ch;
-                    k += self.constant[d];
-                    s += self.slope[d];
+                    let d = self.deposit[(y * (self.width + 1) + x + 1) * nc + ch];
+                    for (a, d) in acc.iter_mut().zip(d) {
+                        *a += d;
+                    }
                     let at = (y * self.width + x) * nc + ch;
-                    out[at] = self.in_cell[at] + k + s * x as f64;
+                    let xf = x as f64;
+                    out[at] = self.in_cell[at] + acc[0] + (acc[1] + acc[2] * xf) * xf;
                 }
             }
         }

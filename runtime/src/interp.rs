@@ -192,6 +192,7 @@ pub struct Interpreted {
     info: &'static FilterInfo,
     solid: Tables,
     linear: Tables,
+    quadratic: Tables,
 }
 
 impl Interpreted {
@@ -223,6 +224,7 @@ impl Interpreted {
             info: Box::leak(Box::new(info)),
             solid: Tables::new(&plan(f, Variant::Solid), f.max_curve_degree),
             linear: Tables::new(&plan(f, Variant::Linear), f.max_curve_degree),
+            quadratic: Tables::new(&plan(f, Variant::Quadratic), f.max_curve_degree),
         }
     }
 }
@@ -231,9 +233,17 @@ fn write1(src: Vec<f64>, out: &mut [f64]) {
     out.copy_from_slice(&src);
 }
 
-fn write3(src: Vec<f64>, out: &mut [[f64; 3]]) {
-    for (o, c) in out.iter_mut().zip(src.chunks(3)) {
-        *o = [c[0], c[1], c[2]];
+fn write_parts<const N: usize>(src: Vec<f64>, out: &mut [[f64; N]]) {
+    for (o, c) in out.iter_mut().zip(src.chunks(N)) {
+        o.copy_from_slice(c);
+    }
+}
+
+impl Tables {
+    fn conic(&self, pts: &[[f64; 2]; 3], w: f64) -> Vec<f64> {
+        let mut m = vec![0.0; self.moments.len()];
+        self.conic_into(pts, w, &mut m, 0);
+        self.combine(&m)
     }
 }
 
@@ -247,24 +257,28 @@ impl FilterKernels for Interpreted {
     }
     fn bezier_linear(&self, pts: &[[f64; 2]], out: &mut [[f64; 3]]) {
         let t = &self.linear;
-        write3(t.combine(&t.bezier_moments(pts)), out);
+        write_parts(t.combine(&t.bezier_moments(pts)), out);
+    }
+    fn bezier_quadratic(&self, pts: &[[f64; 2]], out: &mut [[f64; 6]]) {
+        let t = &self.quadratic;
+        write_parts(t.combine(&t.bezier_moments(pts)), out);
     }
     fn conic_solid(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [f64]) {
-        let t = &self.solid;
-        let mut m = vec![0.0; t.moments.len()];
-        t.conic_into(pts, w, &mut m, 0);
-        write1(t.combine(&m), out);
+        write1(self.solid.conic(pts, w), out);
     }
     fn conic_linear(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [[f64; 3]]) {
-        let t = &self.linear;
-        let mut m = vec![0.0; t.moments.len()];
-        t.conic_into(pts, w, &mut m, 0);
-        write3(t.combine(&m), out);
+        write_parts(self.linear.conic(pts, w), out);
+    }
+    fn conic_quadratic(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [[f64; 6]]) {
+        write_parts(self.quadratic.conic(pts, w), out);
     }
     fn propagate_solid(&self, y0: f64, y1: f64, out: &mut [f64]) {
         write1(self.solid.propagate(y0, y1), out);
     }
     fn propagate_linear(&self, y0: f64, y1: f64, out: &mut [[f64; 3]]) {
-        write3(self.linear.propagate(y0, y1), out);
+        write_parts(self.linear.propagate(y0, y1), out);
+    }
+    fn propagate_quadratic(&self, y0: f64, y1: f64, out: &mut [[f64; 6]]) {
+        write_parts(self.quadratic.propagate(y0, y1), out);
     }
 }

@@ -80,13 +80,23 @@ pub trait FilterKernels: Sync + Send {
     /// # Panics
     /// As [`FilterKernels::bezier_solid`].
     fn bezier_linear(&self, pts: &[[f64; 2]], out: &mut [[f64; 3]]);
+    /// In-cell contributions `[F0, …, F5]` of a Bézier segment, for quadratic colours
+    /// (weights `1, x, y, x², xy, y²`: a linear colour times a linear alpha).
+    ///
+    /// # Panics
+    /// As [`FilterKernels::bezier_solid`].
+    fn bezier_quadratic(&self, pts: &[[f64; 2]], out: &mut [[f64; 6]]);
     /// In-cell contributions of a rational quadratic segment in standard form: control points
     /// `pts` with weights `1, w, 1`, `w > 0`.
     fn conic_solid(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [f64]);
     /// In-cell contributions `[F0, F1, F2]` of a rational quadratic segment.
     fn conic_linear(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [[f64; 3]]);
+    /// In-cell contributions `[F0, …, F5]` of a rational quadratic segment.
+    fn conic_quadratic(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [[f64; 6]]);
     /// Propagated contributions of any segment from cell-local `y0` to `y1`.
     fn propagate_solid(&self, y0: f64, y1: f64, out: &mut [f64]);
     /// Propagated contributions `[F0, F1, F2]` for linear colours.
     fn propagate_linear(&self, y0: f64, y1: f64, out: &mut [[f64; 3]]);
+    /// Propagated contributions `[F0, …, F5]` for quadratic colours.
+    fn propagate_quadratic(&self, y0: f64, y1: f64, out: &mut [[f64; 6]]);
 }

@@ -286,7 +286,8 @@ fn gradient(a: Point, b: Point, from: [f64; 4], to: [f64; 4]) -> Fill {
 
 /// An icon in the manner of the paper's Fig. 10: 64², linear gradients over cubic and conic
 /// outlines, composited source-over — a rounded tile, a sun (a circle of four rational
-/// quadratics) and a wave (cubics) in front of it. Alphas are constant per shape.
+/// quadratics) and a wave (cubics) in front of it, the wave's alpha fading from 1 to 0.6 upwards
+/// (its premultiplied colour is then quadratic).
 pub fn gradient_icon() -> Scene {
     let tile = Shape {
         fill: gradient(
@@ -322,8 +323,8 @@ pub fn gradient_icon() -> Scene {
         fill: gradient(
             [0.0, 38.0],
             [0.0, 56.0],
-            [0.3, 0.85, 0.75, 0.9],
-            [0.05, 0.45, 0.55, 0.9],
+            [0.3, 0.85, 0.75, 0.6],
+            [0.05, 0.45, 0.55, 1.0],
         ),
         fill_rule: FillRule::NonZero,
         contours: vec![wave],

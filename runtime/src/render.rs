@@ -10,7 +10,7 @@
 //! resolved here: such paths are integrated with the same per-contour weights, which is exact
 //! only away from the crossings (the SVG work resolves overlaps first).
 
-use crate::accumulate::{Accumulator, LinearAccumulator, in_cell_solid};
+use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, in_cell_solid};
 use crate::curve::{Point, Segment};
 use crate::cut::{CutPiece, crossings, cut};
 use crate::filters::BOX;
@@ -174,17 +174,17 @@ pub fn coverage(
     })
 }
 
-/// The filtered linear colour functions `colour` (one per channel) over one shape.
-pub fn linear_fill(
+/// The filtered colour polynomials `colour` (one per channel, degree ≤ 2) over one shape.
+pub fn colour_fill(
     shape: &Shape,
     kernels: &dyn FilterKernels,
-    colour: &[[f64; 3]],
+    colour: &[ColourPoly],
     width: usize,
     height: usize,
 ) -> Vec<f64> {
     let cut = cut_shape(shape, kernels);
     banded(height, |r0, rows| {
-        let mut acc = LinearAccumulator::band(width, r0, rows, colour.len());
+        let mut acc = ColourAccumulator::band(width, r0, rows, colour.len());
         for (pieces, w) in &cut {
             acc.add_pieces(kernels, pieces, colour, *w);
         }
@@ -214,20 +214,18 @@ pub fn render_coverage(
     on_threads(threads, || {
         let (w, h) = (scene.width, scene.height);
         let mut out = vec![0.0f64; w * h];
-        for (n, shape) in scene.shapes.iter().enumerate() {
-            let alpha = match &shape.fill {
-                Fill::Solid(c) => c[3],
-                Fill::Linear { color, dx, dy, .. } => {
-                    if dx[3] != 0.0 || dy[3] != 0.0 {
-                        return Err(format!(
-                            "shapes[{n}].fill.linear: a coverage mask needs a constant alpha (dx[3] and dy[3] must be 0)"
-                        ));
-                    }
-                    color[3]
+        for shape in &scene.shapes {
+            let alpha: Vec<f64> = match &shape.fill {
+                Fill::Solid(c) => coverage(shape, kernels, w, h)
+                    .iter()
+                    .map(|v| v * c[3])
+                    .collect(),
+                Fill::Linear { .. } => {
+                    let alpha = premultiplied(&shape.fill)[3];
+                    colour_fill(shape, kernels, &[alpha], w, h)
                 }
             };
-            for (o, c) in out.iter_mut().zip(coverage(shape, kernels, w, h)) {
-                let a = c * alpha;
+            for (o, a) in out.iter_mut().zip(alpha) {
                 *o = match scene.compose {
                     Compose::Sum => *o + a,
                     Compose::Over => a + (1.0 - a) * *o,
@@ -244,6 +242,43 @@ pub fn render_coverage(
     })
 }
 
+/// The premultiplied channels of a fill as colour polynomials in scene coordinates:
+/// `c_k · a` for the colour channels (a linear colour times a linear alpha: quadratic when the
+/// alpha varies) and `a` for alpha, as `scene-format.md` defines the values written.
+pub fn premultiplied(fill: &Fill) -> [ColourPoly; 4] {
+    // Each channel as `[l0, l1, l2]`: l0 + l1 x + l2 y.
+    let lin: [[f64; 3]; 4] = match fill {
+        Fill::Solid(c) => c.map(|v| [v, 0.0, 0.0]),
+        Fill::Linear {
+            origin,
+            color,
+            dx,
+            dy,
+        } => std::array::from_fn(|k| {
+            [
+                color[k] - dx[k] * origin[0] - dy[k] * origin[1],
+                dx[k],
+                dy[k],
+            ]
+        }),
+    };
+    let a = lin[3];
+    std::array::from_fn(|k| {
+        if k == 3 {
+            return [a[0], a[1], a[2], 0.0, 0.0, 0.0];
+        }
+        let l = lin[k];
+        [
+            l[0] * a[0],
+            l[0] * a[1] + l[1] * a[0],
+            l[0] * a[2] + l[2] * a[0],
+            l[1] * a[1],
+            l[1] * a[2] + l[2] * a[1],
+            l[2] * a[2],
+        ]
+    })
+}
+
 /// Renders a scene with a filter on `threads` threads (0: rayon's default).
 pub fn render_threads(
     scene: &Scene,
@@ -257,7 +292,7 @@ pub fn render_threads(
 pub fn render(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Image, String> {
     let (w, h) = (scene.width, scene.height);
     let mut pixels = vec![[0.0f64; 4]; w * h];
-    for (n, shape) in scene.shapes.iter().enumerate() {
+    for shape in &scene.shapes {
         // The shape's filtered premultiplied colour, per pixel.
         let src: Vec<[f64; 4]> = match &shape.fill {
             Fill::Solid(c) => {
@@ -267,33 +302,10 @@ pub fn render(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Image, Strin
                     .map(|a| premul.map(|p| a * p))
                     .collect()
             }
-            Fill::Linear {
-                origin,
-                color,
-                dx,
-                dy,
-            } => {
-                if dx[3] != 0.0 || dy[3] != 0.0 {
-                    return Err(format!(
-                        "shapes[{n}].fill.linear: a varying alpha makes the premultiplied colour \
-                         quadratic, which this build does not render yet (dx[3] and dy[3] must be 0)"
-                    ));
-                }
-                let a = color[3];
-                // Premultiplied channels c_k·a as C0 + C1 x + C2 y in scene coordinates.
-                let coeffs: Vec<[f64; 3]> = (0..4)
-                    .map(|k| {
-                        let s = if k == 3 { 1.0 } else { a };
-                        let (c1, c2) = (dx[k] * s, dy[k] * s);
-                        let c0 = color[k] * s - c1 * origin[0] - c2 * origin[1];
-                        if k == 3 { [a, 0.0, 0.0] } else { [c0, c1, c2] }
-                    })
-                    .collect();
-                linear_fill(shape, kernels, &coeffs, w, h)
-                    .chunks(4)
-                    .map(|c| [c[0], c[1], c[2], c[3]])
-                    .collect()
-            }
+            Fill::Linear { .. } => colour_fill(shape, kernels, &premultiplied(&shape.fill), w, h)
+                .chunks(4)
+                .map(|c| [c[0], c[1], c[2], c[3]])
+                .collect(),
         };
         for (px, s) in pixels.iter_mut().zip(&src) {
             match scene.compose {
