@@ -200,12 +200,14 @@ fn inspection_output_is_valid_rust_and_exact_json() {
         ] {
             let src = filter_compiler::inspect::kernel_source(&f, curve);
             let file: syn::File = syn::parse_str(&src).expect("generated source parses");
-            assert!(file.items.len() >= 6, "{name}");
+            assert!(file.items.len() >= 9, "{name}");
             assert!(
-                src.contains("pub fn solid_combine") && src.contains("pub fn linear_propagate")
+                src.contains("pub fn solid_combine")
+                    && src.contains("pub fn linear_propagate")
+                    && src.contains("pub fn quadratic_combine")
             );
             let stats = filter_compiler::inspect::kernel_stats(&f, curve);
-            assert_eq!(stats.len(), 2);
+            assert_eq!(stats.len(), 3);
             assert!(stats.iter().all(|s| s.moment_flops > 0 && s.nodes > 0));
         }
         let json = filter_compiler::inspect::pieces_json(&f);

@@ -43,6 +43,11 @@ enum Command {
         /// Worker threads (0: one per core). The output is identical for every count.
         #[arg(long, default_value_t = 0)]
         threads: usize,
+        /// Time the rendering: render N more times after one warm-up and print
+        /// `render median <ms> ms (<N> runs, <T> threads)` to stderr (parsing and writing the
+        /// file are not timed).
+        #[arg(long, value_name = "N")]
+        repeat: Option<usize>,
     },
     /// Render the built-in demo: every standard filter's footprint, and the exact box-filtered
     /// coverage of a disc, computed from the generated kernels.
@@ -87,6 +92,45 @@ fn main() -> ExitCode {
     }
 }
 
+/// `--repeat N`: one warm-up render, then `n` timed ones; prints the median to stderr.
+fn time_renders(
+    scene: &polyraster::scene::Scene,
+    kernels: &dyn polyraster::kernel::FilterKernels,
+    threads: usize,
+    coverage: bool,
+    n: usize,
+) -> Result<(), String> {
+    use polyraster::render::{render, render_mask, thread_pool};
+    let pool = thread_pool(threads)?;
+    let once = || -> Result<(), String> {
+        if coverage {
+            std::hint::black_box(render_mask(scene, kernels)?);
+        } else {
+            std::hint::black_box(render(scene, kernels)?);
+        }
+        Ok(())
+    };
+    let mut ms = Vec::with_capacity(n);
+    pool.install(|| -> Result<(), String> {
+        once()?;
+        for _ in 0..n {
+            let start = std::time::Instant::now();
+            once()?;
+            ms.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+        Ok(())
+    })?;
+    let t = pool.current_num_threads();
+    ms.sort_by(f64::total_cmp);
+    let median = if n % 2 == 1 {
+        ms[n / 2]
+    } else {
+        0.5 * (ms[n / 2 - 1] + ms[n / 2])
+    };
+    eprintln!("render median {median:.3} ms ({n} runs, {t} threads)");
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Render {
@@ -97,6 +141,7 @@ fn run(cli: Cli) -> Result<(), String> {
             threads,
             filters: extra,
             coverage,
+            repeat,
         } => {
             if !(scale.is_finite() && scale > 0.0) {
                 return Err(format!("--scale must be a positive number, not {scale}"));
@@ -135,6 +180,13 @@ fn run(cli: Cli) -> Result<(), String> {
             } else {
                 parsed.scaled(scale)
             };
+            if let Some(n) = repeat {
+                if n == 0 {
+                    return Err("--repeat needs at least 1 run".into());
+                }
+                time_renders(&parsed, kernels, threads, coverage, n)
+                    .map_err(|e| format!("{}: {e}", scene.display()))?;
+            }
             if coverage {
                 let mask = polyraster::render::render_coverage(&parsed, kernels, threads)
                     .map_err(|e| format!("{}: {e}", scene.display()))?;

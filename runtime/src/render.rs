@@ -192,26 +192,36 @@ pub fn colour_fill(
     })
 }
 
+/// A pool of `threads` worker threads (0: one per core), for [`rayon::ThreadPool::install`]
+/// around [`render`] or [`render_mask`].
+pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, String> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))
+}
+
 /// Runs `f` on a pool of `threads` threads (0: one per core).
 fn on_threads<T: Send>(
     threads: usize,
     f: impl FnOnce() -> Result<T, String> + Send,
 ) -> Result<T, String> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| format!("cannot start {threads} threads: {e}"))?
-        .install(f)
+    thread_pool(threads)?.install(f)
 }
 
-/// The coverage mask of a scene: each shape's filtered coverage times its fill's alpha,
-/// summed or composited like the alpha channel of [`render`] (one channel, no colour work).
+/// [`render_mask`] on `threads` threads (0: one per core).
 pub fn render_coverage(
     scene: &Scene,
     kernels: &dyn FilterKernels,
     threads: usize,
 ) -> Result<Vec<f64>, String> {
-    on_threads(threads, || {
+    on_threads(threads, || render_mask(scene, kernels))
+}
+
+/// The coverage mask of a scene: each shape's filtered coverage times its fill's alpha,
+/// summed or composited like the alpha channel of [`render`] (one channel, no colour work).
+pub fn render_mask(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<f64>, String> {
+    {
         let (w, h) = (scene.width, scene.height);
         let mut out = vec![0.0f64; w * h];
         for shape in &scene.shapes {
@@ -239,7 +249,7 @@ pub fn render_coverage(
             }
         }
         Ok(out)
-    })
+    }
 }
 
 /// The premultiplied channels of a fill as colour polynomials in scene coordinates:

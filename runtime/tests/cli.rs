@@ -198,3 +198,26 @@ fn scenes_writes_the_paper_scenes_as_native_files() {
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     }
 }
+
+#[test]
+fn repeat_prints_one_timing_line() {
+    let scene = temp("timed.json");
+    std::fs::write(&scene, GOOD).unwrap();
+    let out = temp("timed.png");
+    let r = render(&scene, &out, |c| {
+        c.args(["--repeat", "3", "--threads", "2"])
+    });
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let err = String::from_utf8_lossy(&r.stderr);
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("render median"))
+        .unwrap();
+    let words: Vec<&str> = line.split_whitespace().collect();
+    assert_eq!(words[0..2], ["render", "median"], "{line}");
+    assert!(words[2].parse::<f64>().unwrap() >= 0.0, "{line}");
+    assert_eq!(words[3..], ["ms", "(3", "runs,", "2", "threads)"], "{line}");
+    assert!(out.exists(), "the image is still written");
+    let r = render(&scene, &out, |c| c.args(["--repeat", "0"]));
+    assert_eq!(r.status.code(), Some(1));
+}
