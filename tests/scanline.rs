@@ -384,7 +384,8 @@ fn output_is_bitwise_identical_for_every_thread_count() {
                 .all(|(a, b)| a.to_bits() == b.to_bits());
             assert!(same, "{}: {threads} threads differ", k.info().name);
         }
-        // And equal to the unbanded serial accumulator for the first shape's coverage.
+        // And equal to the unbanded serial accumulator for the first shape's coverage, up to
+        // the order of the floating-point additions (the banded path adds pieces row by row).
         let shape = &scene.shapes[0];
         let banded = polyraster::render::coverage(shape, k, 64, 56);
         let mut acc = Accumulator::new(64, 56);
@@ -398,13 +399,11 @@ fn output_is_bitwise_identical_for_every_thread_count() {
             }
         }
         let serial = acc.finish();
-        assert!(
-            banded
-                .iter()
-                .zip(&serial)
-                .all(|(a, b)| a.to_bits() == b.to_bits()),
-            "{}",
-            k.info().name
-        );
+        let diff = banded
+            .iter()
+            .zip(&serial)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(diff < 1e-13, "{}: {diff:e}", k.info().name);
     }
 }

@@ -8,7 +8,7 @@
 //! left; geometry left of the image affects nothing inside it.
 
 use crate::curve::Segment;
-use crate::cut::{CutPiece, cut};
+use crate::cut::{CutPiece, Window, cut_in};
 use crate::kernel::{FilterInfo, FilterKernels};
 
 /// Whether a piece in the (band-relative) cell row `cy` reaches any of the rows `0..h`: the
@@ -98,6 +98,7 @@ fn widen(lin: &[[f64; 3]], out: &mut [[f64; 6]]) {
 pub struct Accumulator {
     width: usize,
     height: usize,
+    col0: i64,
     row0: i64,
     in_cell: Vec<f64>,
     /// `(width + 1)` deposits per row: entry `x` applies to pixels `< x`.
@@ -115,10 +116,17 @@ impl Accumulator {
 
     /// A zeroed target for the image rows `row0 .. row0 + rows`.
     pub fn band(width: usize, row0: usize, rows: usize) -> Self {
+        Self::window(0, width, row0, rows)
+    }
+
+    /// A zeroed target for the pixels `col0 .. col0 + width × row0 .. row0 + rows` (geometry
+    /// left of `col0` is ignored, geometry right of the window still propagates into it).
+    pub fn window(col0: usize, width: usize, row0: usize, rows: usize) -> Self {
         let height = rows;
         Accumulator {
             width,
             height,
+            col0: col0 as i64,
             row0: row0 as i64,
             in_cell: vec![0.0; width * height],
             deposit: vec![0.0; (width + 1) * height],
@@ -132,7 +140,13 @@ impl Accumulator {
     pub fn add_segment(&mut self, kernels: &dyn FilterKernels, seg: &Segment, weight: f64) {
         let mut pieces = std::mem::take(&mut self.pieces);
         pieces.clear();
-        cut(seg, kernels.info().offset, &mut pieces);
+        let info = kernels.info();
+        let window = Window::for_pixels(
+            (self.col0, self.width),
+            (self.row0, self.height),
+            info.pieces,
+        );
+        cut_in(seg, info.offset, &window, &mut pieces);
         self.add_pieces(kernels, &pieces, weight);
         self.pieces = pieces;
     }
@@ -146,7 +160,7 @@ impl Accumulator {
         let (w, h) = (self.width as i64, self.height as i64);
         for piece in pieces {
             let (cx, cy) = piece.cell;
-            let cy = cy - self.row0;
+            let (cx, cy) = (cx - self.col0, cy - self.row0);
             if !reaches_rows(info, cy, h) {
                 continue;
             }
@@ -195,6 +209,7 @@ pub struct ColourAccumulator {
     width: usize,
     height: usize,
     channels: usize,
+    col0: i64,
     row0: i64,
     in_cell: Vec<f64>,
     /// `[K, S, T]` deposits, `(width + 1)` per row and channel.
@@ -203,6 +218,8 @@ pub struct ColourAccumulator {
     scratch: Vec<[f64; 6]>,
     prop: Vec<[f64; 6]>,
     lin: Vec<[f64; 3]>,
+    solid: Vec<f64>,
+    solid_prop: Vec<f64>,
 }
 
 impl ColourAccumulator {
@@ -213,11 +230,18 @@ impl ColourAccumulator {
 
     /// A zeroed target for the image rows `row0 .. row0 + rows`.
     pub fn band(width: usize, row0: usize, rows: usize, channels: usize) -> Self {
+        Self::window(0, width, row0, rows, channels)
+    }
+
+    /// A zeroed target for the pixels `col0 .. col0 + width × row0 .. row0 + rows`, as
+    /// [`Accumulator::window`].
+    pub fn window(col0: usize, width: usize, row0: usize, rows: usize, channels: usize) -> Self {
         let height = rows;
         ColourAccumulator {
             width,
             height,
             channels,
+            col0: col0 as i64,
             row0: row0 as i64,
             in_cell: vec![0.0; width * height * channels],
             deposit: vec![[0.0; 3]; (width + 1) * height * channels],
@@ -225,6 +249,8 @@ impl ColourAccumulator {
             scratch: Vec::new(),
             prop: Vec::new(),
             lin: Vec::new(),
+            solid: Vec::new(),
+            solid_prop: Vec::new(),
         }
     }
 
@@ -239,7 +265,13 @@ impl ColourAccumulator {
     ) {
         let mut pieces = std::mem::take(&mut self.pieces);
         pieces.clear();
-        cut(seg, kernels.info().offset, &mut pieces);
+        let info = kernels.info();
+        let window = Window::for_pixels(
+            (self.col0, self.width),
+            (self.row0, self.height),
+            info.pieces,
+        );
+        cut_in(seg, info.offset, &window, &mut pieces);
         self.add_pieces(kernels, &pieces, colour, weight);
         self.pieces = pieces;
     }
@@ -258,6 +290,10 @@ impl ColourAccumulator {
             "one colour function per channel"
         );
         let quadratic = colour.iter().any(|c| c[3..].iter().any(|&v| v != 0.0));
+        if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
+            self.add_constant(kernels, pieces, colour, weight);
+            return;
+        }
         let info = kernels.info();
         let o = info.offset;
         let np = info.pieces.len();
@@ -265,8 +301,8 @@ impl ColourAccumulator {
         self.prop.resize(np, [0.0; 6]);
         let (w, h, nc) = (self.width as i64, self.height as i64, self.channels);
         for piece in pieces {
-            let (cx, cy_abs) = piece.cell;
-            let cy = cy_abs - self.row0;
+            let (cx_abs, cy_abs) = piece.cell;
+            let (cx, cy) = (cx_abs - self.col0, cy_abs - self.row0);
             if !reaches_rows(info, cy, h) {
                 continue;
             }
@@ -274,7 +310,7 @@ impl ColourAccumulator {
             in_cell_colour(kernels, seg, quadratic, &mut self.lin, &mut self.scratch);
             let ends = (seg.start()[1], seg.end()[1]);
             propagate_colour(kernels, ends, quadratic, &mut self.lin, &mut self.prop);
-            let (ox, oy) = (o + cx as f64, o + cy_abs as f64);
+            let (ox, oy) = (o + cx_abs as f64, o + cy_abs as f64);
             for (k, &(i, j)) in info.pieces.iter().enumerate() {
                 let (px, py) = (cx - i as i64, cy - j as i64);
                 if py < 0 || py >= h {
@@ -307,6 +343,53 @@ impl ColourAccumulator {
         }
     }
 
+    /// Constant colours: the solid kernels, weighted per channel.
+    fn add_constant(
+        &mut self,
+        kernels: &dyn FilterKernels,
+        pieces: &[CutPiece],
+        colour: &[ColourPoly],
+        weight: f64,
+    ) {
+        let info = kernels.info();
+        let np = info.pieces.len();
+        let (w, h, nc) = (self.width as i64, self.height as i64, self.channels);
+        let (mut value, mut prop) = (
+            std::mem::take(&mut self.solid),
+            std::mem::take(&mut self.solid_prop),
+        );
+        value.resize(np, 0.0);
+        prop.resize(np, 0.0);
+        for piece in pieces {
+            let (cx, cy) = (piece.cell.0 - self.col0, piece.cell.1 - self.row0);
+            if !reaches_rows(info, cy, h) {
+                continue;
+            }
+            in_cell_solid(kernels, &piece.segment, &mut value);
+            let (y0, y1) = (piece.segment.start()[1], piece.segment.end()[1]);
+            kernels.propagate_solid(y0, y1, &mut prop);
+            for (k, &(i, j)) in info.pieces.iter().enumerate() {
+                let (px, py) = (cx - i as i64, cy - j as i64);
+                if py < 0 || py >= h {
+                    continue;
+                }
+                let row = py as usize;
+                for (ch, c) in colour.iter().enumerate() {
+                    if (0..w).contains(&px) {
+                        self.in_cell[(row * self.width + px as usize) * nc + ch] +=
+                            weight * c[0] * value[k];
+                    }
+                    if px > 0 {
+                        let col = px.min(w) as usize;
+                        self.deposit[(row * (self.width + 1) + col) * nc + ch][0] +=
+                            weight * c[0] * prop[k];
+                    }
+                }
+            }
+        }
+        (self.solid, self.solid_prop) = (value, prop);
+    }
+
     /// Pixel values, row-major, `channels` per pixel.
     pub fn finish(&self) -> Vec<f64> {
         let nc = self.channels;
@@ -320,7 +403,7 @@ impl ColourAccumulator {
                         *a += d;
                     }
                     let at = (y * self.width + x) * nc + ch;
-                    let xf = x as f64;
+                    let xf = (self.col0 + x as i64) as f64;
                     out[at] = self.in_cell[at] + acc[0] + (acc[1] + acc[2] * xf) * xf;
                 }
             }

@@ -41,6 +41,23 @@ impl Segment {
     /// The point at parameter `t`.
     pub fn eval(&self, t: f64) -> Point {
         match self {
+            Segment::Bezier(p) if p.len() == 2 => [
+                p[0][0] + t * (p[1][0] - p[0][0]),
+                p[0][1] + t * (p[1][1] - p[0][1]),
+            ],
+            Segment::Bezier(p) if p.len() <= 16 => {
+                // De Casteljau on the stack.
+                let n = p.len();
+                let mut w = [[0.0; 2]; 16];
+                w[..n].copy_from_slice(p);
+                for level in 1..n {
+                    for k in 0..n - level {
+                        w[k][0] += t * (w[k + 1][0] - w[k][0]);
+                        w[k][1] += t * (w[k + 1][1] - w[k][1]);
+                    }
+                }
+                w[0]
+            }
             Segment::Bezier(p) => de_casteljau(p, t).0[p.len() - 1],
             Segment::Conic(p, w) => {
                 let (b0, b1, b2) = ((1.0 - t) * (1.0 - t), 2.0 * w * t * (1.0 - t), t * t);

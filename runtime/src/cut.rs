@@ -8,7 +8,7 @@
 //! point at each cut is evaluated once and snapped to the line, and both neighbouring pieces
 //! end exactly there, so that propagated terms telescope exactly.
 
-use crate::curve::{Point, Segment, de_casteljau};
+use crate::curve::{Point, Segment};
 
 /// A piece of a segment inside one cell, in that cell's local coordinates (`[0,1]²`).
 #[derive(Clone, Debug, PartialEq)]
@@ -17,6 +17,26 @@ pub struct CutPiece {
     pub cell: (i64, i64),
     /// The piece, translated to the cell's local coordinates.
     pub segment: Segment,
+}
+
+/// Largest number of Bernstein coefficients handled on the stack (degree 12, the compiler's
+/// limit, plus one).
+const MAX_COEFFS: usize = 13;
+
+/// Splits Bernstein coefficients at `t = ½` (de Casteljau), on the stack.
+fn halve(c: &[f64]) -> ([f64; MAX_COEFFS], [f64; MAX_COEFFS]) {
+    let n = c.len();
+    let mut work = [0.0; MAX_COEFFS];
+    work[..n].copy_from_slice(c);
+    let (mut l, mut r) = ([0.0; MAX_COEFFS], [0.0; MAX_COEFFS]);
+    for level in 0..n {
+        l[level] = work[0];
+        r[n - 1 - level] = work[n - 1 - level];
+        for k in 0..n - 1 - level {
+            work[k] = 0.5 * (work[k] + work[k + 1]);
+        }
+    }
+    (l, r)
 }
 
 /// Roots in `(0, 1)` of the polynomial with Bernstein coefficients `c` where it changes sign.
@@ -40,28 +60,9 @@ fn sign_changes(c: &[f64], out: &mut Vec<f64>) {
         }
         let (a, b) = (c[0], c[c.len() - 1]);
         if changes == 1 && a != 0.0 && b != 0.0 && (a < 0.0) != (b < 0.0) {
-            // Exactly one root (Descartes' rule of signs in the Bernstein basis): bisect.
-            let (mut lo, mut hi) = (0.0f64, 1.0f64);
-            let f = |t: f64| bernstein_eval(c, t);
-            let flo = a;
-            for _ in 0..80 {
-                let mid = 0.5 * (lo + hi);
-                if mid <= lo || mid >= hi {
-                    break;
-                }
-                let fm = f(mid);
-                if fm == 0.0 {
-                    lo = mid;
-                    hi = mid;
-                    break;
-                }
-                if (fm < 0.0) == (flo < 0.0) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            out.push(t0 + (t1 - t0) * 0.5 * (lo + hi));
+            // Exactly one root (Descartes' rule of signs in the Bernstein basis).
+            let t = solve_bracketed(|t| bernstein_eval(c, t), 0.0, 1.0, a, b);
+            out.push(t0 + (t1 - t0) * t);
             return;
         }
         if depth >= 40 || t1 - t0 < 1e-14 {
@@ -71,24 +72,24 @@ fn sign_changes(c: &[f64], out: &mut Vec<f64>) {
             }
             return;
         }
-        let pts: Vec<Point> = c.iter().map(|&v| [v, 0.0]).collect();
-        let (l, r) = de_casteljau(&pts, 0.5);
-        let l: Vec<f64> = l.iter().map(|p| p[0]).collect();
-        let r: Vec<f64> = r.iter().map(|p| p[0]).collect();
+        let n = c.len();
+        let (l, r) = halve(c);
         let mid = 0.5 * (t0 + t1);
-        rec(&l, t0, mid, depth + 1, out);
+        rec(&l[..n], t0, mid, depth + 1, out);
         // A root exactly at the midpoint is a crossing if the signs around it differ.
-        if l[l.len() - 1] == 0.0 && (l[0] < 0.0) != (r[r.len() - 1] < 0.0) {
+        if l[n - 1] == 0.0 && (l[0] < 0.0) != (r[n - 1] < 0.0) {
             out.push(mid);
         }
-        rec(&r, mid, t1, depth + 1, out);
+        rec(&r[..n], mid, t1, depth + 1, out);
     }
+    assert!(c.len() <= MAX_COEFFS, "degree above the supported maximum");
     rec(c, 0.0, 1.0, 0, out);
 }
 
 fn bernstein_eval(c: &[f64], t: f64) -> f64 {
-    let mut w = c.to_vec();
-    let n = w.len();
+    let n = c.len();
+    let mut w = [0.0; MAX_COEFFS];
+    w[..n].copy_from_slice(c);
     for level in 1..n {
         for k in 0..n - level {
             w[k] += t * (w[k + 1] - w[k]);
@@ -97,11 +98,87 @@ fn bernstein_eval(c: &[f64], t: f64) -> f64 {
     w[0]
 }
 
+/// The root of `f` in `[a, b]`, where `f(a) = fa` and `f(b) = fb` have opposite signs: the
+/// Illinois variant of regula falsi, with a bisection every third step so that the bracket
+/// always shrinks, until it is a few ulps wide.
+fn solve_bracketed(
+    f: impl Fn(f64) -> f64,
+    mut a: f64,
+    mut b: f64,
+    mut fa: f64,
+    mut fb: f64,
+) -> f64 {
+    let mut side = 0;
+    for step in 0..200 {
+        let mut t = if step % 3 == 2 {
+            0.5 * (a + b)
+        } else {
+            (a * fb - b * fa) / (fb - fa)
+        };
+        if !(t > a && t < b) {
+            t = 0.5 * (a + b);
+            if !(t > a && t < b) {
+                break;
+            }
+        }
+        let ft = f(t);
+        if ft == 0.0 {
+            return t;
+        }
+        if (ft < 0.0) == (fa < 0.0) {
+            (a, fa) = (t, ft);
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        } else {
+            (b, fb) = (t, ft);
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        }
+        if b - a <= 4.0 * f64::EPSILON * a.abs().max(b.abs()).max(1e-300) {
+            break;
+        }
+    }
+    if fa.abs() <= fb.abs() { a } else { b }
+}
+
 /// Parameters in `(0, 1)` where `seg` crosses the line `axis = c` (sign changes only).
 pub fn crossings(seg: &Segment, axis: usize, c: f64) -> Vec<f64> {
     let mut out = Vec::new();
     sign_changes(&seg.crossing_bernstein(axis, c), &mut out);
     out
+}
+
+/// The parameters in `(0, 1)` where coordinate `axis` of `seg` has a turning point, sorted:
+/// between them the coordinate is monotone.
+fn turning_points(seg: &Segment, axis: usize, out: &mut Vec<f64>) {
+    out.clear();
+    match seg {
+        Segment::Bezier(p) if p.len() == 2 => {}
+        Segment::Bezier(p) => {
+            // The derivative's Bernstein coefficients are n (p_{k+1} − p_k).
+            let mut d = [0.0; MAX_COEFFS];
+            for k in 0..p.len() - 1 {
+                d[k] = p[k + 1][axis] - p[k][axis];
+            }
+            sign_changes(&d[..p.len() - 1], out);
+        }
+        Segment::Conic(p, w) => {
+            // x = N/D with N = a0 + a1 t + a2 t², D = 1 + d1 t + d2 t²: the sign of x' is that
+            // of N'D − N D' = (a1 − a0 d1) + 2 (a2 − a0 d2) t + (a2 d1 − a1 d2) t².
+            let (x0, x1, x2) = (p[0][axis], p[1][axis], p[2][axis]);
+            let (a0, a1, a2) = (x0, 2.0 * (w * x1 - x0), x0 - 2.0 * w * x1 + x2);
+            let (d1, d2) = (2.0 * (w - 1.0), 2.0 - 2.0 * w);
+            let c = [a1 - a0 * d1, 2.0 * (a2 - a0 * d2), a2 * d1 - a1 * d2];
+            // To the Bernstein basis of degree 2: b0 = c0, b1 = c0 + c1/2, b2 = c0 + c1 + c2.
+            let b = [c[0], c[0] + 0.5 * c[1], c[0] + c[1] + c[2]];
+            sign_changes(&b, out);
+        }
+    }
+    out.sort_by(f64::total_cmp);
 }
 
 fn set_start(seg: &mut Segment, p: Point) {
@@ -121,26 +198,114 @@ fn set_end(seg: &mut Segment, p: Point) {
     }
 }
 
+/// The cells that can affect an image: columns `x.0 ..= x.1` and rows `y.0 ..= y.1`.
+///
+/// Cutting drops the parts of a segment left of these columns or outside these rows (no pixel
+/// sees them: contributions only propagate leftwards, along their own row). Parts right of the
+/// columns only propagate, and the propagated contribution of a piece depends on its end
+/// points' `y` alone (§2.1), so they are replaced by vertical lines in column `x.1 + 1`. The work
+/// of cutting is thus bounded by the window, however far a segment reaches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Window {
+    /// First and last column.
+    pub x: (i64, i64),
+    /// First and last row.
+    pub y: (i64, i64),
+}
+
+impl Window {
+    /// No clipping (within the range of `i64` cell indices that `f64` coordinates reach).
+    pub const ALL: Window = Window {
+        x: (-(1 << 60), 1 << 60),
+        y: (-(1 << 60), 1 << 60),
+    };
+
+    /// The cells that affect the pixels `col0 .. col0 + width × row0 .. row0 + rows` (given as
+    /// `(col0, width)` and `(row0, rows)`) through a filter whose pieces have offsets `pieces`
+    /// (pixel `ℓ`'s piece `(i, j)` lies in cell `ℓ + (i, j)`).
+    pub fn for_pixels(
+        (col0, width): (i64, usize),
+        (row0, rows): (i64, usize),
+        pieces: &[(i32, i32)],
+    ) -> Window {
+        let (mut i0, mut i1, mut j0, mut j1) = (i64::MAX, i64::MIN, i64::MAX, i64::MIN);
+        for &(i, j) in pieces {
+            (i0, i1) = (i0.min(i as i64), i1.max(i as i64));
+            (j0, j1) = (j0.min(j as i64), j1.max(j as i64));
+        }
+        Window {
+            x: (col0 + i0, col0 + width as i64 - 1 + i1),
+            y: (row0 + j0, row0 + rows as i64 - 1 + j1),
+        }
+    }
+}
+
 /// Cuts `seg` at the grid lines `offset + k` and returns its pieces, each in its cell's local
 /// coordinates.
 pub fn cut(seg: &Segment, offset: f64, out: &mut Vec<CutPiece>) {
-    // Crossing parameters with the axis and the line value they lie on.
+    cut_in(seg, offset, &Window::ALL, out)
+}
+
+/// Cuts `seg` at the grid lines `offset + k` within `window` (see [`Window`]) and returns its
+/// pieces, each in its cell's local coordinates.
+pub fn cut_in(seg: &Segment, offset: f64, window: &Window, out: &mut Vec<CutPiece>) {
+    let pts = seg.points();
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in pts {
+        for axis in 0..2 {
+            lo[axis] = lo[axis].min(p[axis]);
+            hi[axis] = hi[axis].max(p[axis]);
+        }
+    }
+    // The curve lies in the hull of its control points (conics too: the weights are positive).
+    let edge = |k: i64| offset + k as f64;
+    if hi[1] <= edge(window.y.0) || lo[1] >= edge(window.y.1 + 1) || hi[0] <= edge(window.x.0) {
+        return;
+    }
+    // Crossing parameters with the axis and the line value they lie on. Only lines inside the
+    // window and its borders are cut.
     let mut cuts: Vec<(f64, usize, f64)> = Vec::new();
-    let mut roots = Vec::new();
+    let mut turns = Vec::new();
+    let ranges = [window.x, window.y];
     for axis in 0..2 {
-        let (lo, hi) = seg
-            .points()
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-                (l.min(p[axis]), h.max(p[axis]))
-            });
-        let first = (lo - offset).floor() as i64 + 1;
-        let last = (hi - offset).ceil() as i64 - 1;
-        for k in first..=last {
-            let c = offset + k as f64;
-            roots.clear();
-            sign_changes(&seg.crossing_bernstein(axis, c), &mut roots);
-            cuts.extend(roots.iter().map(|&t| (t, axis, c)));
+        let first = ((lo[axis] - offset).floor() as i64)
+            .saturating_add(1)
+            .max(ranges[axis].0);
+        let last = ((hi[axis] - offset).ceil() as i64)
+            .saturating_sub(1)
+            .min(ranges[axis].1 + 1);
+        if first > last {
+            continue;
+        }
+        turning_points(seg, axis, &mut turns);
+        // Between turning points the coordinate is monotone: each line between the values at
+        // the ends is crossed exactly once.
+        let mut t0 = 0.0;
+        let mut v0 = pts[0][axis];
+        for k in 0..=turns.len() {
+            let t1 = if k < turns.len() { turns[k] } else { 1.0 };
+            let v1 = if k < turns.len() {
+                seg.eval(t1)[axis]
+            } else {
+                pts[pts.len() - 1][axis]
+            };
+            let (a, b) = (v0.min(v1), v0.max(v1));
+            let kf = ((a - offset).floor() as i64).saturating_add(1).max(first);
+            let kl = ((b - offset).ceil() as i64).saturating_sub(1).min(last);
+            for line in kf..=kl {
+                let c = edge(line);
+                if !(c > a && c < b) {
+                    continue;
+                }
+                let t = match seg {
+                    Segment::Bezier(p) if p.len() == 2 => {
+                        (c - p[0][axis]) / (p[1][axis] - p[0][axis])
+                    }
+                    _ => solve_bracketed(|t| seg.eval(t)[axis] - c, t0, t1, v0 - c, v1 - c),
+                };
+                cuts.push((t, axis, c));
+            }
+            (t0, v0) = (t1, v1);
         }
     }
     cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -165,15 +330,30 @@ pub fn cut(seg: &Segment, offset: f64, out: &mut Vec<CutPiece>) {
         if b <= a {
             continue;
         }
-        let mut piece = seg.subsegment(a, b);
-        set_start(&mut piece, pa);
-        set_end(&mut piece, pb);
         let mid = seg.eval(0.5 * (a + b));
         let cell = (
             (mid[0] - offset).floor() as i64,
             (mid[1] - offset).floor() as i64,
         );
-        let origin = [offset + cell.0 as f64, offset + cell.1 as f64];
+        if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
+            continue;
+        }
+        let (cell, piece) = if cell.0 > window.x.1 {
+            // Right of the window: only the end points' y matter.
+            let cell = (window.x.1 + 1, cell.1);
+            let x = edge(cell.0) + 0.5;
+            (cell, Segment::line([x, pa[1]], [x, pb[1]]))
+        } else if let Segment::Bezier(p) = seg
+            && p.len() == 2
+        {
+            (cell, Segment::line(pa, pb))
+        } else {
+            let mut piece = seg.subsegment(a, b);
+            set_start(&mut piece, pa);
+            set_end(&mut piece, pb);
+            (cell, piece)
+        };
+        let origin = [edge(cell.0), edge(cell.1)];
         out.push(CutPiece {
             cell,
             segment: piece.map(|q| [q[0] - origin[0], q[1] - origin[1]]),

@@ -10,9 +10,9 @@
 //! resolved here: such paths are integrated with the same per-contour weights, which is exact
 //! only away from the crossings (the SVG work resolves overlaps first).
 
-use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, in_cell_solid};
+use crate::accumulate::{ColourAccumulator, ColourPoly, in_cell_solid};
 use crate::curve::{Point, Segment};
-use crate::cut::{CutPiece, crossings, cut};
+use crate::cut::{CutPiece, Window, crossings, cut_in};
 use crate::filters::BOX;
 use crate::kernel::FilterKernels;
 use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
@@ -127,22 +127,84 @@ pub fn contour_weights(shape: &Shape) -> Vec<f64> {
 /// curves are cut).
 const BAND: usize = 16;
 
-/// The shape's contours cut to the filter grid, with their fill-rule weights.
-fn cut_shape(shape: &Shape, kernels: &dyn FilterKernels) -> Vec<(Vec<CutPiece>, f64)> {
-    let offset = kernels.info().offset;
-    shape
-        .contours
-        .iter()
-        .zip(contour_weights(shape))
-        .filter(|(_, w)| *w != 0.0)
-        .map(|(contour, w)| {
-            let mut pieces = Vec::new();
-            for seg in contour {
-                cut(seg, offset, &mut pieces);
-            }
-            (pieces, w)
+/// One shape cut to the filter grid: per contour, its fill-rule weight and its pieces sorted
+/// by cell row (stably, so the order of additions is fixed), plus the range of cells covered.
+struct ShapeCut {
+    contours: Vec<(f64, Vec<CutPiece>)>,
+    /// Smallest and largest cell column and row of any piece.
+    cols: (i64, i64),
+    rows: (i64, i64),
+}
+
+impl ShapeCut {
+    /// Cuts a shape within the cells that affect a `width × height` image.
+    fn new(shape: &Shape, kernels: &dyn FilterKernels, width: usize, height: usize) -> ShapeCut {
+        let info = kernels.info();
+        let window = Window::for_pixels((0, width), (0, height), info.pieces);
+        let (mut cols, mut rows) = ((i64::MAX, i64::MIN), (i64::MAX, i64::MIN));
+        let contours = shape
+            .contours
+            .iter()
+            .zip(contour_weights(shape))
+            .filter(|(_, w)| *w != 0.0)
+            .map(|(contour, w)| {
+                let mut pieces = Vec::new();
+                for seg in contour {
+                    cut_in(seg, info.offset, &window, &mut pieces);
+                }
+                pieces.sort_by_key(|p| p.cell.1);
+                for p in &pieces {
+                    cols = (cols.0.min(p.cell.0), cols.1.max(p.cell.0));
+                    rows = (rows.0.min(p.cell.1), rows.1.max(p.cell.1));
+                }
+                (w, pieces)
+            })
+            .collect();
+        ShapeCut {
+            contours,
+            cols,
+            rows,
+        }
+    }
+
+    /// Per contour, its weight and the pieces in the cell rows `rows.0 ..= rows.1`.
+    fn in_rows(&self, rows: (i64, i64)) -> impl Iterator<Item = (f64, &[CutPiece])> {
+        self.contours.iter().map(move |(w, p)| {
+            let a = p.partition_point(|q| q.cell.1 < rows.0);
+            let b = p.partition_point(|q| q.cell.1 <= rows.1);
+            (*w, &p[a..b])
         })
-        .collect()
+    }
+
+    /// The pixels this shape can change, within `band` (columns and rows, half-open), through a
+    /// filter whose piece offsets span `i` and `j`: a closed contour contributes nothing left of
+    /// its leftmost piece's reach (its propagated terms telescope to zero there).
+    fn pixels(
+        &self,
+        (i, j): ((i64, i64), (i64, i64)),
+        width: usize,
+        band: (usize, usize),
+    ) -> Option<((usize, usize), (usize, usize))> {
+        if self.cols.0 > self.cols.1 {
+            return None;
+        }
+        let x0 = (self.cols.0 - i.1).max(0);
+        let x1 = (self.cols.1 - i.0 + 1).min(width as i64);
+        let y0 = (self.rows.0 - j.1).max(band.0 as i64);
+        let y1 = (self.rows.1 - j.0 + 1).min(band.1 as i64);
+        (x0 < x1 && y0 < y1).then_some(((x0 as usize, x1 as usize), (y0 as usize, y1 as usize)))
+    }
+}
+
+/// The span of the filter's piece offsets: `((i_min, i_max), (j_min, j_max))`.
+fn piece_span(kernels: &dyn FilterKernels) -> ((i64, i64), (i64, i64)) {
+    let p = kernels.info().pieces;
+    let i = p.iter().map(|q| q.0 as i64);
+    let j = p.iter().map(|q| q.1 as i64);
+    (
+        (i.clone().min().unwrap_or(0), i.max().unwrap_or(0)),
+        (j.clone().min().unwrap_or(0), j.max().unwrap_or(0)),
+    )
 }
 
 /// Runs `band(row0, rows)` over bands of rows in parallel and concatenates the results (each
@@ -157,6 +219,70 @@ fn banded(height: usize, band: impl Fn(usize, usize) -> Vec<f64> + Sync) -> Vec<
     parts.concat()
 }
 
+/// Accumulates shapes band by band into `channels` premultiplied channels: in `sum` mode into
+/// one accumulator per band; in `over` mode one shape at a time, each in an accumulator covering
+/// only the pixels it can change, composited source-over (`channels − 1` is the alpha channel).
+fn accumulate_scene(
+    cuts: &[ShapeCut],
+    colours: &[Vec<ColourPoly>],
+    compose: Compose,
+    kernels: &dyn FilterKernels,
+    (width, height): (usize, usize),
+    channels: usize,
+) -> Vec<f64> {
+    let span = piece_span(kernels);
+    banded(height, |r0, rows| {
+        let cell_rows = (r0 as i64 + span.1.0, (r0 + rows) as i64 - 1 + span.1.1);
+        match compose {
+            Compose::Sum => {
+                let mut acc = ColourAccumulator::band(width, r0, rows, channels);
+                for (cut, colour) in cuts.iter().zip(colours) {
+                    for (w, pieces) in cut.in_rows(cell_rows) {
+                        acc.add_pieces(kernels, pieces, colour, w);
+                    }
+                }
+                acc.finish()
+            }
+            Compose::Over => {
+                let mut out = vec![0.0; width * rows * channels];
+                for (cut, colour) in cuts.iter().zip(colours) {
+                    let Some(((x0, x1), (y0, y1))) = cut.pixels(span, width, (r0, r0 + rows))
+                    else {
+                        continue;
+                    };
+                    let mut acc = ColourAccumulator::window(x0, x1 - x0, y0, y1 - y0, channels);
+                    let shape_rows = (y0 as i64 + span.1.0, y1 as i64 - 1 + span.1.1);
+                    for (w, pieces) in cut.in_rows(shape_rows) {
+                        acc.add_pieces(kernels, pieces, colour, w);
+                    }
+                    let src = acc.finish();
+                    let a = channels - 1;
+                    for (y, row) in src.chunks(channels * (x1 - x0)).enumerate() {
+                        let at = ((y0 - r0 + y) * width + x0) * channels;
+                        let dst = &mut out[at..at + row.len()];
+                        for (d, s) in dst.chunks_mut(channels).zip(row.chunks(channels)) {
+                            let keep = 1.0 - s[a];
+                            for (d, s) in d.iter_mut().zip(s) {
+                                *d = s + keep * *d;
+                            }
+                        }
+                    }
+                }
+                out
+            }
+        }
+    })
+}
+
+/// Cuts every shape of a scene, in parallel.
+fn cut_scene(scene: &Scene, kernels: &dyn FilterKernels) -> Vec<ShapeCut> {
+    scene
+        .shapes
+        .par_iter()
+        .map(|s| ShapeCut::new(s, kernels, scene.width, scene.height))
+        .collect()
+}
+
 /// The filtered fill indicator of one shape.
 pub fn coverage(
     shape: &Shape,
@@ -164,14 +290,9 @@ pub fn coverage(
     width: usize,
     height: usize,
 ) -> Vec<f64> {
-    let cut = cut_shape(shape, kernels);
-    banded(height, |r0, rows| {
-        let mut acc = Accumulator::band(width, r0, rows);
-        for (pieces, w) in &cut {
-            acc.add_pieces(kernels, pieces, *w);
-        }
-        acc.finish()
-    })
+    let cut = [ShapeCut::new(shape, kernels, width, height)];
+    let one = [vec![[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]]];
+    accumulate_scene(&cut, &one, Compose::Sum, kernels, (width, height), 1)
 }
 
 /// The filtered colour polynomials `colour` (one per channel, degree ≤ 2) over one shape.
@@ -182,14 +303,16 @@ pub fn colour_fill(
     width: usize,
     height: usize,
 ) -> Vec<f64> {
-    let cut = cut_shape(shape, kernels);
-    banded(height, |r0, rows| {
-        let mut acc = ColourAccumulator::band(width, r0, rows, colour.len());
-        for (pieces, w) in &cut {
-            acc.add_pieces(kernels, pieces, colour, *w);
-        }
-        acc.finish()
-    })
+    let cut = [ShapeCut::new(shape, kernels, width, height)];
+    let c = [colour.to_vec()];
+    accumulate_scene(
+        &cut,
+        &c,
+        Compose::Sum,
+        kernels,
+        (width, height),
+        colour.len(),
+    )
 }
 
 /// A pool of `threads` worker threads (0: one per core), for [`rayon::ThreadPool::install`]
@@ -221,35 +344,21 @@ pub fn render_coverage(
 /// The coverage mask of a scene: each shape's filtered coverage times its fill's alpha,
 /// summed or composited like the alpha channel of [`render`] (one channel, no colour work).
 pub fn render_mask(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<f64>, String> {
-    {
-        let (w, h) = (scene.width, scene.height);
-        let mut out = vec![0.0f64; w * h];
-        for shape in &scene.shapes {
-            let alpha: Vec<f64> = match &shape.fill {
-                Fill::Solid(c) => coverage(shape, kernels, w, h)
-                    .iter()
-                    .map(|v| v * c[3])
-                    .collect(),
-                Fill::Linear { .. } => {
-                    let alpha = premultiplied(&shape.fill)[3];
-                    colour_fill(shape, kernels, &[alpha], w, h)
-                }
-            };
-            for (o, a) in out.iter_mut().zip(alpha) {
-                *o = match scene.compose {
-                    Compose::Sum => *o + a,
-                    Compose::Over => a + (1.0 - a) * *o,
-                };
-            }
+    let cuts = cut_scene(scene, kernels);
+    let alphas: Vec<Vec<ColourPoly>> = scene
+        .shapes
+        .iter()
+        .map(|s| vec![premultiplied(&s.fill)[3]])
+        .collect();
+    let size = (scene.width, scene.height);
+    let mut out = accumulate_scene(&cuts, &alphas, scene.compose, kernels, size, 1);
+    let bg = scene.background[3];
+    if bg != 0.0 {
+        for o in &mut out {
+            *o += (1.0 - *o) * bg;
         }
-        let bg = scene.background[3];
-        if bg != 0.0 {
-            for o in &mut out {
-                *o += (1.0 - *o) * bg;
-            }
-        }
-        Ok(out)
     }
+    Ok(out)
 }
 
 /// The premultiplied channels of a fill as colour polynomials in scene coordinates:
@@ -298,40 +407,17 @@ pub fn render_threads(
     on_threads(threads, || render(scene, kernels))
 }
 
-/// Renders a scene with a filter.
+/// Renders a scene with a filter: premultiplied RGBA, over the background.
 pub fn render(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Image, String> {
     let (w, h) = (scene.width, scene.height);
-    let mut pixels = vec![[0.0f64; 4]; w * h];
-    for shape in &scene.shapes {
-        // The shape's filtered premultiplied colour, per pixel.
-        let src: Vec<[f64; 4]> = match &shape.fill {
-            Fill::Solid(c) => {
-                let premul = [c[0] * c[3], c[1] * c[3], c[2] * c[3], c[3]];
-                coverage(shape, kernels, w, h)
-                    .iter()
-                    .map(|a| premul.map(|p| a * p))
-                    .collect()
-            }
-            Fill::Linear { .. } => colour_fill(shape, kernels, &premultiplied(&shape.fill), w, h)
-                .chunks(4)
-                .map(|c| [c[0], c[1], c[2], c[3]])
-                .collect(),
-        };
-        for (px, s) in pixels.iter_mut().zip(&src) {
-            match scene.compose {
-                Compose::Sum => {
-                    for k in 0..4 {
-                        px[k] += s[k];
-                    }
-                }
-                Compose::Over => {
-                    for k in 0..4 {
-                        px[k] = s[k] + (1.0 - s[3]) * px[k];
-                    }
-                }
-            }
-        }
-    }
+    let cuts = cut_scene(scene, kernels);
+    let colours: Vec<Vec<ColourPoly>> = scene
+        .shapes
+        .iter()
+        .map(|s| premultiplied(&s.fill).to_vec())
+        .collect();
+    let flat = accumulate_scene(&cuts, &colours, scene.compose, kernels, (w, h), 4);
+    let mut pixels: Vec<[f64; 4]> = flat.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
     // Everything over the background.
     let b = scene.background;
     let bg = [b[0] * b[3], b[1] * b[3], b[2] * b[3], b[3]];
