@@ -163,6 +163,192 @@ pub fn de_casteljau(p: &[Point], t: f64) -> (Vec<Point>, Vec<Point>) {
     (left, right)
 }
 
+/// Most control points a [`Curve`] holds: degree 12, the filter compiler's limit, plus one.
+pub const MAX_POINTS: usize = 13;
+
+/// A segment held on the stack — the form cutting and accumulation work on, so that the hot
+/// loop allocates nothing. Same two kinds as [`Segment`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Curve {
+    pts: [Point; MAX_POINTS],
+    len: usize,
+    /// `Some(w)` for a standard-form conic (weights `1, w, 1`).
+    weight: Option<f64>,
+}
+
+impl Curve {
+    /// The segment's curve.
+    ///
+    /// # Panics
+    /// If a Bézier has more than [`MAX_POINTS`] control points (the scene reader rejects
+    /// degrees above the build's maximum, which is at most 12).
+    pub fn of(seg: &Segment) -> Curve {
+        let p = seg.points();
+        assert!(
+            p.len() <= MAX_POINTS,
+            "Bézier degree above the supported maximum"
+        );
+        let mut pts = [[0.0; 2]; MAX_POINTS];
+        pts[..p.len()].copy_from_slice(p);
+        Curve {
+            pts,
+            len: p.len(),
+            weight: match seg {
+                Segment::Bezier(_) => None,
+                Segment::Conic(_, w) => Some(*w),
+            },
+        }
+    }
+
+    /// A straight line.
+    pub fn line(a: Point, b: Point) -> Curve {
+        let mut pts = [[0.0; 2]; MAX_POINTS];
+        pts[0] = a;
+        pts[1] = b;
+        Curve {
+            pts,
+            len: 2,
+            weight: None,
+        }
+    }
+
+    /// The control points.
+    pub fn points(&self) -> &[Point] {
+        &self.pts[..self.len]
+    }
+
+    /// The conic weight, `None` for Béziers.
+    pub fn weight(&self) -> Option<f64> {
+        self.weight
+    }
+
+    /// Whether this is a straight line.
+    pub fn is_line(&self) -> bool {
+        self.len == 2 && self.weight.is_none()
+    }
+
+    /// First point.
+    pub fn start(&self) -> Point {
+        self.pts[0]
+    }
+
+    /// Last point.
+    pub fn end(&self) -> Point {
+        self.pts[self.len - 1]
+    }
+
+    /// Moves the first point (after cutting: snapping it onto its grid line).
+    pub fn set_start(&mut self, p: Point) {
+        self.pts[0] = p;
+    }
+
+    /// Moves the last point.
+    pub fn set_end(&mut self, p: Point) {
+        self.pts[self.len - 1] = p;
+    }
+
+    /// The point at parameter `t` (de Casteljau on the stack; the rational form for conics).
+    pub fn eval(&self, t: f64) -> Point {
+        match self.weight {
+            Some(w) => {
+                let p = &self.pts;
+                let (b0, b1, b2) = ((1.0 - t) * (1.0 - t), 2.0 * w * t * (1.0 - t), t * t);
+                let d = b0 + b1 + b2;
+                [
+                    (b0 * p[0][0] + b1 * p[1][0] + b2 * p[2][0]) / d,
+                    (b0 * p[0][1] + b1 * p[1][1] + b2 * p[2][1]) / d,
+                ]
+            }
+            None if self.len == 2 => {
+                let p = &self.pts;
+                [
+                    p[0][0] + t * (p[1][0] - p[0][0]),
+                    p[0][1] + t * (p[1][1] - p[0][1]),
+                ]
+            }
+            None => {
+                let n = self.len;
+                let mut w = self.pts;
+                for level in 1..n {
+                    for k in 0..n - level {
+                        w[k][0] += t * (w[k + 1][0] - w[k][0]);
+                        w[k][1] += t * (w[k + 1][1] - w[k][1]);
+                    }
+                }
+                w[0]
+            }
+        }
+    }
+
+    /// The part on `[a, b]` of the parameter (`0 ≤ a < b ≤ 1`), as [`Segment::subsegment`].
+    pub fn subcurve(&self, a: f64, b: f64) -> Curve {
+        match self.weight {
+            None if self.len == 2 => Curve::line(self.eval(a), self.eval(b)),
+            None => {
+                // Right part at a, then the left part of that at (b − a)/(1 − a).
+                let n = self.len;
+                let mut out = *self;
+                if a > 0.0 {
+                    // De Casteljau at a: the last point of each level is the right part's.
+                    let mut work = self.pts;
+                    for level in 0..n {
+                        out.pts[n - 1 - level] = work[n - 1 - level];
+                        for k in 0..n - 1 - level {
+                            work[k][0] += a * (work[k + 1][0] - work[k][0]);
+                            work[k][1] += a * (work[k + 1][1] - work[k][1]);
+                        }
+                    }
+                }
+                let s = if a > 0.0 { (b - a) / (1.0 - a) } else { b };
+                if s < 1.0 {
+                    let mut work = out.pts;
+                    let mut left = [[0.0; 2]; MAX_POINTS];
+                    for (level, l) in left.iter_mut().enumerate().take(n) {
+                        *l = work[0];
+                        for k in 0..n - 1 - level {
+                            work[k][0] += s * (work[k + 1][0] - work[k][0]);
+                            work[k][1] += s * (work[k + 1][1] - work[k][1]);
+                        }
+                    }
+                    out.pts = left;
+                }
+                out
+            }
+            Some(w) => {
+                let p = &self.pts;
+                let Segment::Conic(q, wq) = Segment::Conic([p[0], p[1], p[2]], w).subsegment(a, b)
+                else {
+                    unreachable!("a conic's part is a conic")
+                };
+                let mut pts = [[0.0; 2]; MAX_POINTS];
+                pts[..3].copy_from_slice(&q);
+                Curve {
+                    pts,
+                    len: 3,
+                    weight: Some(wq),
+                }
+            }
+        }
+    }
+
+    /// Every control point moved by `(-dx, -dy)`.
+    pub fn translated(&self, dx: f64, dy: f64) -> Curve {
+        let mut out = *self;
+        for p in &mut out.pts[..self.len] {
+            *p = [p[0] - dx, p[1] - dy];
+        }
+        out
+    }
+
+    /// Back to an owned segment.
+    pub fn to_segment(&self) -> Segment {
+        match self.weight {
+            None => Segment::Bezier(self.points().to_vec()),
+            Some(w) => Segment::Conic([self.pts[0], self.pts[1], self.pts[2]], w),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -145,6 +145,108 @@ fn solve_bracketed(
     if fa.abs() <= fb.abs() { a } else { b }
 }
 
+/// Value and derivative at `t` of the polynomial with Bernstein coefficients `c`.
+fn bernstein_eval_d(c: &[f64], t: f64) -> (f64, f64) {
+    let n = c.len();
+    if n == 1 {
+        return (c[0], 0.0);
+    }
+    let mut w = [0.0; MAX_COEFFS];
+    w[..n].copy_from_slice(c);
+    for level in 1..n - 1 {
+        for k in 0..n - level {
+            w[k] += t * (w[k + 1] - w[k]);
+        }
+    }
+    // The last level: two values whose difference is the derivative over the degree.
+    let d = (n - 1) as f64 * (w[1] - w[0]);
+    (w[0] + t * (w[1] - w[0]), d)
+}
+
+/// The root in `[t0, t1]` of `A t² + B t + C`, known to change sign there (the values at the
+/// ends are `f0`, `f1`): the numerically stable quadratic formula, falling back to bracketing
+/// if rounding puts both roots outside.
+fn quadratic_root((a, b, c): (f64, f64, f64), (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
+    let slack = 1e-12;
+    let inside = |t: f64| t >= t0 - slack && t <= t1 + slack;
+    if a.abs() <= 1e-14 * (b.abs() + c.abs()) {
+        let t = -c / b;
+        if inside(t) {
+            return t.clamp(t0, t1);
+        }
+    } else {
+        let disc = (b * b - 4.0 * a * c).max(0.0);
+        let q = -0.5 * (b + disc.sqrt().copysign(b));
+        for t in [q / a, c / q] {
+            if t.is_finite() && inside(t) {
+                return t.clamp(t0, t1);
+            }
+        }
+    }
+    solve_bracketed(|t| (a * t + b) * t + c, t0, t1, f0, f1)
+}
+
+/// The parameter in `[t0, t1]` where coordinate `axis` of `seg` equals `c`, the coordinate
+/// being monotone there with `f0 = v(t0) − c` and `f1 = v(t1) − c` of opposite signs: closed
+/// forms for lines, quadratics and conics (whose crossing condition `X − c D = 0` is a
+/// quadratic), safeguarded Newton on the Bernstein coefficients for higher degrees.
+fn root_in(seg: &Segment, axis: usize, c: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
+    // The crossing polynomial's Bernstein coefficients.
+    let mut b = [0.0; MAX_COEFFS];
+    let n = match seg {
+        Segment::Bezier(p) => {
+            for (k, q) in p.iter().enumerate() {
+                b[k] = q[axis] - c;
+            }
+            p.len()
+        }
+        Segment::Conic(p, w) => {
+            b[..3].copy_from_slice(&[p[0][axis] - c, w * (p[1][axis] - c), p[2][axis] - c]);
+            3
+        }
+    };
+    match n {
+        2 => (b[0] / (b[0] - b[1])).clamp(t0, t1),
+        3 => quadratic_root(
+            (b[0] - 2.0 * b[1] + b[2], 2.0 * (b[1] - b[0]), b[0]),
+            (t0, t1),
+            (f0, f1),
+        ),
+        _ => {
+            // Newton from the regula falsi point, bisecting whenever a step leaves the
+            // bracket; the bracket shrinks every step.
+            let coeffs = &b[..n];
+            let (mut lo, mut hi, mut flo) = (t0, t1, f0);
+            let mut t = (t0 * f1 - t1 * f0) / (f1 - f0);
+            if !(t > lo && t < hi) {
+                t = 0.5 * (lo + hi);
+            }
+            for _ in 0..100 {
+                let (f, d) = bernstein_eval_d(coeffs, t);
+                if f == 0.0 {
+                    return t;
+                }
+                if (f < 0.0) == (flo < 0.0) {
+                    (lo, flo) = (t, f);
+                } else {
+                    hi = t;
+                }
+                let newton = t - f / d;
+                let next = if newton > lo && newton < hi {
+                    newton
+                } else {
+                    0.5 * (lo + hi)
+                };
+                if (next - t).abs() <= 2.0 * f64::EPSILON * t.abs().max(1e-300) || hi - lo <= 0.0 {
+                    return next;
+                }
+                t = next;
+            }
+            t
+        }
+    }
+}
+
 /// Parameters in `(0, 1)` where `seg` crosses the line `axis = c` (sign changes only).
 pub fn crossings(seg: &Segment, axis: usize, c: f64) -> Vec<f64> {
     let mut out = Vec::new();
@@ -297,12 +399,7 @@ pub fn cut_in(seg: &Segment, offset: f64, window: &Window, out: &mut Vec<CutPiec
                 if !(c > a && c < b) {
                     continue;
                 }
-                let t = match seg {
-                    Segment::Bezier(p) if p.len() == 2 => {
-                        (c - p[0][axis]) / (p[1][axis] - p[0][axis])
-                    }
-                    _ => solve_bracketed(|t| seg.eval(t)[axis] - c, t0, t1, v0 - c, v1 - c),
-                };
+                let t = root_in(seg, axis, c, (t0, t1), (v0 - c, v1 - c));
                 cuts.push((t, axis, c));
             }
             (t0, v0) = (t1, v1);

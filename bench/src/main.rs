@@ -1,0 +1,302 @@
+//! `cargo run --release -p polyraster-bench -- --out docs/bench`: renders the paper's scenes
+//! (at scales 1 and 8) and the Ghostscript tiger (1024²) with every standard filter, serial and
+//! parallel, coverage-only and RGBA, and the same geometry with tiny-skia, zeno and
+//! vello_common, all in one run; prints a markdown table (median times and ratios to tiny-skia
+//! and vello_common) and writes it with plots under `--out`.
+//!
+//! Timing: paths are built once outside the timing; a sample is one or more back-to-back
+//! renders (clearing the target and drawing every shape into it) lasting at least 5 ms; the
+//! reported time is the median of the samples' per-render times.
+
+mod peers;
+mod plots;
+mod tiger;
+
+use clap::Parser;
+use polyraster::kernel::FilterKernels;
+use polyraster::scene::Scene;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(about = "polyraster against tiny-skia, zeno and vello_common")]
+struct Args {
+    /// Directory for report.md and the plots.
+    #[arg(long, default_value = "docs/bench")]
+    out: std::path::PathBuf,
+    /// Filters to time (comma-separated; default: every standard filter).
+    #[arg(long, value_delimiter = ',')]
+    filters: Vec<String>,
+    /// Scales of the paper's scenes.
+    #[arg(long, value_delimiter = ',', default_values_t = [1.0, 8.0])]
+    scales: Vec<f64>,
+    /// Samples per measurement (the median is reported).
+    #[arg(long, default_value_t = 7)]
+    samples: usize,
+    /// Leave out the tiger.
+    #[arg(long)]
+    no_tiger: bool,
+}
+
+/// How closely a peer's coverage matches polyraster's exact box coverage (same geometry?).
+#[derive(Clone, Debug)]
+pub struct Agreement {
+    pub scene: String,
+    pub scale: f64,
+    pub renderer: String,
+    /// Mean and max |peer − polyraster box| coverage, in units of 1/255.
+    pub mean: f64,
+    pub max: f64,
+}
+
+/// One measured configuration.
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub scene: String,
+    pub scale: f64,
+    pub pixels: usize,
+    pub segments: usize,
+    pub renderer: String,
+    pub filter: String,
+    pub coverage: bool,
+    pub threads: usize,
+    pub ms: f64,
+}
+
+/// Median per-call time of `f` in milliseconds.
+fn time(samples: usize, mut f: impl FnMut()) -> f64 {
+    f();
+    let start = Instant::now();
+    f();
+    let once = start.elapsed().as_secs_f64();
+    let reps = ((0.005 / once.max(1e-9)).ceil() as usize).clamp(1, 10_000);
+    let mut per: Vec<f64> = (0..samples)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..reps {
+                f();
+            }
+            start.elapsed().as_secs_f64() * 1e3 / reps as f64
+        })
+        .collect();
+    per.sort_by(f64::total_cmp);
+    per[per.len() / 2]
+}
+
+fn segments(scene: &Scene) -> usize {
+    scene
+        .shapes
+        .iter()
+        .map(|s| s.contours.iter().map(Vec::len).sum::<usize>())
+        .sum()
+}
+
+struct Case {
+    name: String,
+    scale: f64,
+    scene: Scene,
+}
+
+fn main() {
+    let args = Args::parse();
+    let filters: Vec<&'static dyn FilterKernels> = if args.filters.is_empty() {
+        polyraster::filters::standard().to_vec()
+    } else {
+        args.filters
+            .iter()
+            .map(|n| {
+                polyraster::filters::by_name(n).unwrap_or_else(|| panic!("unknown filter {n}"))
+            })
+            .collect()
+    };
+    let mut cases = Vec::new();
+    for &scale in &args.scales {
+        for (name, scene) in polyraster::paper::all() {
+            // The shapes alone: the peers draw no background.
+            let scene = Scene {
+                background: [0.0; 4],
+                ..scene.scaled(scale)
+            };
+            cases.push(Case {
+                name: name.to_string(),
+                scale,
+                scene,
+            });
+        }
+    }
+    if !args.no_tiger {
+        cases.push(Case {
+            name: "tiger".into(),
+            scale: 1.0,
+            scene: tiger::scene(1024),
+        });
+    }
+    let pools: Vec<rayon::ThreadPool> = [1, 2]
+        .iter()
+        .map(|&t| polyraster::render::thread_pool(t).expect("thread pool"))
+        .collect();
+    let mut rows = Vec::new();
+    let mut agreement = Vec::new();
+    for case in &cases {
+        let s = &case.scene;
+        let row = |renderer: &str, filter: &str, coverage: bool, threads: usize, ms: f64| Row {
+            scene: case.name.clone(),
+            scale: case.scale,
+            pixels: s.width * s.height,
+            segments: segments(s),
+            renderer: renderer.into(),
+            filter: filter.into(),
+            coverage,
+            threads,
+            ms,
+        };
+        eprintln!(
+            "{} ×{} ({}×{}, {} segments)",
+            case.name,
+            case.scale,
+            s.width,
+            s.height,
+            segments(s)
+        );
+        // Peers.
+        let ts = peers::TinySkia::new(s);
+        let (mut mask, mut pixmap) = (ts.mask(), ts.pixmap());
+        rows.push(row(
+            "tiny-skia",
+            "-",
+            true,
+            1,
+            time(args.samples, || ts.coverage(&mut mask)),
+        ));
+        rows.push(row(
+            "tiny-skia",
+            "-",
+            false,
+            1,
+            time(args.samples, || ts.rgba(&mut pixmap)),
+        ));
+        let z = peers::Zeno::new(s);
+        let (mut target, mut rgba, mut scratch) = (
+            vec![0u8; s.width * s.height],
+            vec![0u8; 4 * s.width * s.height],
+            Vec::new(),
+        );
+        rows.push(row(
+            "zeno",
+            "-",
+            true,
+            1,
+            time(args.samples, || z.coverage(&mut target, &mut scratch)),
+        ));
+        rows.push(row(
+            "zeno",
+            "-",
+            false,
+            1,
+            time(args.samples, || z.rgba(&mut rgba, &mut scratch)),
+        ));
+        let v = peers::Vello::new(s);
+        let mut generator = v.generator();
+        let mut storage = vello_common::strip_generator::StripStorage::default();
+        rows.push(row(
+            "vello_common",
+            "-",
+            true,
+            1,
+            time(args.samples, || {
+                v.coverage(&mut target, &mut generator, &mut storage)
+            }),
+        ));
+        rows.push(row(
+            "vello_common",
+            "-",
+            false,
+            1,
+            time(args.samples, || {
+                v.rgba(&mut rgba, &mut generator, &mut storage)
+            }),
+        ));
+        // Same geometry: each peer's coverage against the exact box coverage.
+        let exact = polyraster::render::render_mask(s, polyraster::filters::BOX).expect("renders");
+        ts.coverage(&mut mask);
+        let tsc: Vec<u8> = mask.data().to_vec();
+        z.coverage(&mut target, &mut scratch);
+        let zc = target.clone();
+        v.coverage(&mut target, &mut generator, &mut storage);
+        for (name, cov) in [
+            ("tiny-skia", &tsc),
+            ("zeno", &zc),
+            ("vello_common", &target),
+        ] {
+            let d: Vec<f64> = exact
+                .iter()
+                .zip(cov.iter())
+                .map(|(e, c)| (e.clamp(0.0, 1.0) * 255.0 - f64::from(*c)).abs())
+                .collect();
+            agreement.push(Agreement {
+                scene: case.name.clone(),
+                scale: case.scale,
+                renderer: name.into(),
+                mean: d.iter().sum::<f64>() / d.len() as f64,
+                max: d.iter().copied().fold(0.0, f64::max),
+            });
+        }
+        // polyraster.
+        for k in &filters {
+            for (pool, threads) in pools.iter().zip([1, 2]) {
+                for coverage in [true, false] {
+                    let ms = pool.install(|| {
+                        time(args.samples, || {
+                            if coverage {
+                                std::hint::black_box(
+                                    polyraster::render::render_mask(s, *k).expect("renders"),
+                                );
+                            } else {
+                                std::hint::black_box(
+                                    polyraster::render::render(s, *k).expect("renders"),
+                                );
+                            }
+                        })
+                    });
+                    rows.push(row("polyraster", k.info().name, coverage, threads, ms));
+                }
+            }
+            eprintln!("  {:<18} done", k.info().name);
+        }
+        // The interpreted (run-time) path, for Fig. 5.
+        if case.name == "fig5_fan" {
+            for name in ["box", "mitchell"] {
+                let f = polyraster::library::standard_filter(name).expect("filter");
+                let interp = polyraster::interp::Interpreted::new(&f);
+                let ms = pools[0].install(|| {
+                    time(args.samples, || {
+                        std::hint::black_box(
+                            polyraster::render::render_mask(s, &interp).expect("renders"),
+                        );
+                    })
+                });
+                rows.push(row("polyraster (interpreted)", name, true, 1, ms));
+            }
+        }
+    }
+    // Time against pixel count: Fig. 5 at more scales, box, coverage, one thread.
+    let mut by_pixels = Vec::new();
+    for scale in [1.0, 2.0, 4.0, 8.0, 16.0] {
+        let s = polyraster::paper::fig5_fan().scaled(scale);
+        let ms = pools[0].install(|| {
+            time(args.samples.min(5), || {
+                std::hint::black_box(
+                    polyraster::render::render_mask(&s, polyraster::filters::BOX).expect("renders"),
+                );
+            })
+        });
+        let ts = peers::TinySkia::new(&s);
+        let mut mask = ts.mask();
+        let tms = time(args.samples.min(5), || ts.coverage(&mut mask));
+        by_pixels.push((s.width * s.height, ms, tms));
+    }
+    let report = plots::report(&rows, &agreement, &by_pixels);
+    std::fs::create_dir_all(&args.out).expect("output directory");
+    std::fs::write(args.out.join("report.md"), &report).expect("write report");
+    plots::write_all(&rows, &by_pixels, &args.out).expect("plots");
+    println!("{report}");
+}

@@ -1,0 +1,445 @@
+//! The report: a markdown table and SVG plots (plotters).
+
+use crate::{Agreement, Row};
+use plotters::prelude::*;
+use std::fmt::Write;
+use std::path::Path;
+
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let rustc = std::process::Command::new("rustc")
+        .arg("--version")
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_default();
+    format!("{cpu}, {cores} cores; {rustc}; release profile")
+}
+
+fn find<'a>(
+    rows: &'a [Row],
+    scene: &str,
+    scale: f64,
+    renderer: &str,
+    coverage: bool,
+) -> Option<&'a Row> {
+    rows.iter().find(|r| {
+        r.scene == scene && r.scale == scale && r.renderer == renderer && r.coverage == coverage
+    })
+}
+
+fn poly<'a>(
+    rows: &'a [Row],
+    scene: &str,
+    scale: f64,
+    filter: &str,
+    coverage: bool,
+    threads: usize,
+) -> Option<&'a Row> {
+    rows.iter().find(|r| {
+        r.scene == scene
+            && r.scale == scale
+            && r.renderer == "polyraster"
+            && r.filter == filter
+            && r.coverage == coverage
+            && r.threads == threads
+    })
+}
+
+/// The markdown report.
+pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f64)]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# polyraster benchmark report\n");
+    let _ = writeln!(s, "Machine: {}.\n", machine());
+    let _ = writeln!(
+        s,
+        "Command: `cargo run --release -p polyraster-bench -- --out docs/bench`. Median time per \
+         render (clear + every shape into one target), paths built outside the timing. Peers are \
+         single-threaded and draw 8-bit coverage; polyraster computes f64 exactly with the named \
+         filter. `× ts` and `× vello` are polyraster's time over tiny-skia's and vello_common's \
+         (same scene, scale and mode; below 1 is faster).\n"
+    );
+    // Summary against the issue's targets.
+    let mut cases: Vec<(String, f64)> = Vec::new();
+    for r in rows {
+        if !cases.iter().any(|c| c.0 == r.scene && c.1 == r.scale) {
+            cases.push((r.scene.clone(), r.scale));
+        }
+    }
+    let _ = writeln!(s, "## Box filter, coverage only, one thread\n");
+    let _ = writeln!(
+        s,
+        "| scene | scale | polyraster ms | tiny-skia ms | zeno ms | vello_common ms | × tiny-skia | × zeno | × vello |"
+    );
+    let _ = writeln!(
+        s,
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+    );
+    for (scene, scale) in &cases {
+        let (Some(p), Some(t), Some(z), Some(v)) = (
+            poly(rows, scene, *scale, "box", true, 1),
+            find(rows, scene, *scale, "tiny-skia", true),
+            find(rows, scene, *scale, "zeno", true),
+            find(rows, scene, *scale, "vello_common", true),
+        ) else {
+            continue;
+        };
+        let _ = writeln!(
+            s,
+            "| {scene} | {scale} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} |",
+            p.ms,
+            t.ms,
+            z.ms,
+            v.ms,
+            p.ms / t.ms,
+            p.ms / z.ms,
+            p.ms / v.ms
+        );
+    }
+    let _ = writeln!(s, "\n## Filters relative to box (coverage, one thread)\n");
+    let mut filters: Vec<String> = Vec::new();
+    for r in rows.iter().filter(|r| r.renderer == "polyraster") {
+        if !filters.contains(&r.filter) {
+            filters.push(r.filter.clone());
+        }
+    }
+    let _ = write!(s, "| scene | scale |");
+    for f in &filters {
+        let _ = write!(s, " {f} |");
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "|{}", " --- |".repeat(filters.len() + 2));
+    for (scene, scale) in &cases {
+        let Some(b) = poly(rows, scene, *scale, "box", true, 1) else {
+            continue;
+        };
+        let _ = write!(s, "| {scene} | {scale} |");
+        for f in &filters {
+            match poly(rows, scene, *scale, f, true, 1) {
+                Some(r) => {
+                    let _ = write!(s, " {:.1}× |", r.ms / b.ms);
+                }
+                None => {
+                    let _ = write!(s, " – |");
+                }
+            }
+        }
+        let _ = writeln!(s);
+    }
+    let _ = writeln!(s, "\n## Two threads against one (coverage)\n");
+    let _ = write!(s, "| scene | scale |");
+    for f in &filters {
+        let _ = write!(s, " {f} |");
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "|{}", " --- |".repeat(filters.len() + 2));
+    for (scene, scale) in &cases {
+        let _ = write!(s, "| {scene} | {scale} |");
+        for f in &filters {
+            match (
+                poly(rows, scene, *scale, f, true, 1),
+                poly(rows, scene, *scale, f, true, 2),
+            ) {
+                (Some(a), Some(b)) => {
+                    let _ = write!(s, " {:.2}× |", a.ms / b.ms);
+                }
+                _ => {
+                    let _ = write!(s, " – |");
+                }
+            }
+        }
+        let _ = writeln!(s);
+    }
+    let interp: Vec<&Row> = rows
+        .iter()
+        .filter(|r| r.renderer.contains("interpreted"))
+        .collect();
+    if !interp.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n## Generated against interpreted kernels (Fig. 5, coverage, one thread)\n"
+        );
+        let _ = writeln!(
+            s,
+            "| filter | scale | generated ms | interpreted ms | interpreted / generated |"
+        );
+        let _ = writeln!(s, "| --- | ---: | ---: | ---: | ---: |");
+        for r in interp {
+            if let Some(g) = poly(rows, &r.scene, r.scale, &r.filter, true, 1) {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {:.3} | {:.3} | {:.2}× |",
+                    r.filter,
+                    r.scale,
+                    g.ms,
+                    r.ms,
+                    r.ms / g.ms
+                );
+            }
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\n## Time against pixel count (Fig. 5 scaled, box, coverage, one thread)\n"
+    );
+    let _ = writeln!(s, "| pixels | polyraster ms | tiny-skia ms |");
+    let _ = writeln!(s, "| ---: | ---: | ---: |");
+    for (px, ms, t) in by_pixels {
+        let _ = writeln!(s, "| {px} | {ms:.3} | {t:.3} |");
+    }
+    let _ = writeln!(
+        s,
+        "\n## Same geometry: peers' coverage against polyraster's exact box coverage\n"
+    );
+    let _ = writeln!(
+        s,
+        "Mean and max |difference| per pixel in units of 1/255 (the peers antialias approximately; conics and Béziers of degree > 3 are converted for them within 0.01 px).\n"
+    );
+    let _ = writeln!(s, "| scene | scale | renderer | mean | max |");
+    let _ = writeln!(s, "| --- | ---: | --- | ---: | ---: |");
+    for a in agreement {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.3} | {:.0} |",
+            a.scene, a.scale, a.renderer, a.mean, a.max
+        );
+    }
+    let _ = writeln!(s, "\n## Every measurement\n");
+    let _ = writeln!(
+        s,
+        "| scene | scale | pixels | segments | renderer | filter | mode | threads | ms | × ts | × vello |"
+    );
+    let _ = writeln!(
+        s,
+        "| --- | ---: | ---: | ---: | --- | --- | --- | ---: | ---: | ---: | ---: |"
+    );
+    for r in rows {
+        let t = find(rows, &r.scene, r.scale, "tiny-skia", r.coverage);
+        let v = find(rows, &r.scene, r.scale, "vello_common", r.coverage);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.3} | {} | {} |",
+            r.scene,
+            r.scale,
+            r.pixels,
+            r.segments,
+            r.renderer,
+            r.filter,
+            if r.coverage { "coverage" } else { "rgba" },
+            r.threads,
+            r.ms,
+            t.map_or("–".into(), |t| format!("{:.2}", r.ms / t.ms)),
+            v.map_or("–".into(), |v| format!("{:.2}", r.ms / v.ms)),
+        );
+    }
+    s
+}
+
+type Res = Result<(), Box<dyn std::error::Error>>;
+
+fn scatter(
+    path: &Path,
+    title: &str,
+    (xl, yl): (&str, &str),
+    series: &[(String, Vec<(f64, f64)>)],
+    log: bool,
+) -> Res {
+    let root = SVGBackend::new(path, (720, 460)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let pts = series.iter().flat_map(|s| s.1.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in pts {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if x0 > x1 {
+        return Ok(());
+    }
+    let colors = [
+        &RED,
+        &BLUE,
+        &GREEN,
+        &MAGENTA,
+        &CYAN,
+        &BLACK,
+        &RGBColor(200, 120, 0),
+    ];
+    if log {
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(
+                (x0 * 0.8..x1 * 1.25).log_scale(),
+                (y0 * 0.8..y1 * 1.25).log_scale(),
+            )?;
+        chart.configure_mesh().x_desc(xl).y_desc(yl).draw()?;
+        for (k, (name, pts)) in series.iter().enumerate() {
+            let c = colors[k % colors.len()];
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c))?
+                .label(name.as_str())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+    } else {
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..x1 * 1.1, 0.0..y1 * 1.15)?;
+        chart.configure_mesh().x_desc(xl).y_desc(yl).draw()?;
+        for (k, (name, pts)) in series.iter().enumerate() {
+            let c = colors[k % colors.len()];
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c))?
+                .label(name.as_str())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn area(filter: &str) -> f64 {
+    let r = polyraster::filters::by_name(filter).map_or(0.5, |k| k.info().radius);
+    4.0 * r * r
+}
+
+/// Writes the four plots.
+pub fn write_all(rows: &[Row], by_pixels: &[(usize, f64, f64)], dir: &Path) -> Res {
+    // Time against filter area (Table 1's trend), Fig. 5, per scale.
+    let mut series = Vec::new();
+    for scale in [1.0, 8.0] {
+        let mut pts: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| {
+                r.scene == "fig5_fan"
+                    && r.scale == scale
+                    && r.renderer == "polyraster"
+                    && r.coverage
+                    && r.threads == 1
+            })
+            .map(|r| (area(&r.filter), r.ms))
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        if !pts.is_empty() {
+            series.push((format!("Fig. 5 ×{scale}"), pts));
+        }
+    }
+    scatter(
+        &dir.join("filter-area.svg"),
+        "Time against filter support area (coverage, 1 thread)",
+        ("support area (px²)", "ms"),
+        &series,
+        false,
+    )?;
+    // Speed-up against threads (Fig. 8), per filter on the largest scenes.
+    let mut series = Vec::new();
+    let mut names: Vec<String> = Vec::new();
+    for r in rows.iter().filter(|r| r.renderer == "polyraster") {
+        if !names.contains(&r.filter) {
+            names.push(r.filter.clone());
+        }
+    }
+    for f in names.iter().take(7) {
+        let mut pts = vec![(1.0, 1.0)];
+        let one: f64 = rows
+            .iter()
+            .filter(|r| {
+                r.renderer == "polyraster"
+                    && &r.filter == f
+                    && r.coverage
+                    && r.threads == 1
+                    && r.scale >= 8.0
+            })
+            .map(|r| r.ms)
+            .sum();
+        let two: f64 = rows
+            .iter()
+            .filter(|r| {
+                r.renderer == "polyraster"
+                    && &r.filter == f
+                    && r.coverage
+                    && r.threads == 2
+                    && r.scale >= 8.0
+            })
+            .map(|r| r.ms)
+            .sum();
+        if one > 0.0 && two > 0.0 {
+            pts.push((2.0, one / two));
+            series.push((f.clone(), pts));
+        }
+    }
+    series.push(("ideal".into(), vec![(1.0, 1.0), (2.0, 2.0)]));
+    scatter(
+        &dir.join("threads.svg"),
+        "Speed-up against threads (scale-8 scenes, coverage)",
+        ("threads", "speed-up"),
+        &series,
+        false,
+    )?;
+    // Time against segment count, box coverage one thread, and tiny-skia.
+    let mut series = Vec::new();
+    for renderer in ["polyraster", "tiny-skia", "vello_common"] {
+        let mut pts: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| {
+                r.renderer == renderer
+                    && r.coverage
+                    && r.threads == 1
+                    && (r.filter == "box" || r.filter == "-")
+            })
+            .map(|r| (r.segments as f64, r.ms))
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        series.push((renderer.to_string(), pts));
+    }
+    scatter(
+        &dir.join("segments.svg"),
+        "Time against segment count (box, coverage, 1 thread)",
+        ("segments", "ms"),
+        &series,
+        true,
+    )?;
+    // Time against pixel count.
+    let series = vec![
+        (
+            "polyraster box".to_string(),
+            by_pixels.iter().map(|p| (p.0 as f64, p.1)).collect(),
+        ),
+        (
+            "tiny-skia".to_string(),
+            by_pixels.iter().map(|p| (p.0 as f64, p.2)).collect(),
+        ),
+    ];
+    scatter(
+        &dir.join("pixels.svg"),
+        "Time against pixel count (Fig. 5 scaled, coverage, 1 thread)",
+        ("pixels", "ms"),
+        &series,
+        true,
+    )?;
+    Ok(())
+}
