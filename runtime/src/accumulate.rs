@@ -7,11 +7,11 @@
 //! column, so that geometry leaving the image on the right still counts for everything on its
 //! left; geometry left of the image affects nothing inside it.
 
-use crate::curve::Segment;
-use crate::cut::{CutPiece, Window, cut_in};
+use crate::curve::{Curve, Segment};
+use crate::cut::{CutPiece, Cutter, Window};
 use crate::kernel::{FilterInfo, FilterKernels};
 
-/// Whether a piece in the (band-relative) cell row `cy` reaches any of the rows `0..h`: the
+/// Whether a piece in the (window-relative) cell row `cy` reaches any of the rows `0..h`: the
 /// pixel rows it feeds are `cy − j` for the filter pieces' `j`.
 fn reaches_rows(info: &FilterInfo, cy: i64, h: i64) -> bool {
     info.pieces
@@ -21,9 +21,16 @@ fn reaches_rows(info: &FilterInfo, cy: i64, h: i64) -> bool {
 
 /// In-cell contributions of one cut piece, constant colour.
 pub fn in_cell_solid(kernels: &dyn FilterKernels, seg: &Segment, out: &mut [f64]) {
-    match seg {
-        Segment::Bezier(p) => kernels.bezier_solid(p, out),
-        Segment::Conic(p, w) => kernels.conic_solid(p, *w, out),
+    in_cell_solid_curve(kernels, &Curve::of(seg), out)
+}
+
+fn in_cell_solid_curve(kernels: &dyn FilterKernels, piece: &Curve, out: &mut [f64]) {
+    match piece.weight() {
+        None => kernels.bezier_solid(piece.points(), out),
+        Some(w) => {
+            let p = piece.points();
+            kernels.conic_solid(&[p[0], p[1], p[2]], w, out)
+        }
     }
 }
 
@@ -46,55 +53,24 @@ fn shifted(c: &ColourPoly, x0: f64, y0: f64) -> ColourPoly {
     ]
 }
 
-/// In-cell contributions `[F0, …, F5]` of one cut piece for colour polynomials; with
-/// `quadratic == false` only the linear kernels run and `F3..F5` are left zero.
-pub fn in_cell_colour(
+/// Cuts `seg` within the cells that affect the pixel window `(col0, width) × (row0, height)`
+/// and hands each piece to `add`.
+fn cut_for_window(
+    cutter: &mut Cutter,
     kernels: &dyn FilterKernels,
     seg: &Segment,
-    quadratic: bool,
-    lin: &mut Vec<[f64; 3]>,
-    out: &mut [[f64; 6]],
+    (col0, width): (i64, usize),
+    (row0, height): (i64, usize),
+    add: impl FnMut((i64, i64), &Curve),
 ) {
-    if quadratic {
-        match seg {
-            Segment::Bezier(p) => kernels.bezier_quadratic(p, out),
-            Segment::Conic(p, w) => kernels.conic_quadratic(p, *w, out),
-        }
-    } else {
-        lin.resize(out.len(), [0.0; 3]);
-        match seg {
-            Segment::Bezier(p) => kernels.bezier_linear(p, lin),
-            Segment::Conic(p, w) => kernels.conic_linear(p, *w, lin),
-        }
-        widen(lin, out);
-    }
+    let info = kernels.info();
+    let window = Window::for_pixels((col0, width), (row0, height), info.pieces);
+    cutter.cut(&Curve::of(seg), info.offset, &window, add);
 }
 
-/// Propagated contributions `[F0, …, F5]`, as [`in_cell_colour`].
-fn propagate_colour(
-    kernels: &dyn FilterKernels,
-    (y0, y1): (f64, f64),
-    quadratic: bool,
-    lin: &mut Vec<[f64; 3]>,
-    out: &mut [[f64; 6]],
-) {
-    if quadratic {
-        kernels.propagate_quadratic(y0, y1, out);
-    } else {
-        lin.resize(out.len(), [0.0; 3]);
-        kernels.propagate_linear(y0, y1, lin);
-        widen(lin, out);
-    }
-}
-
-fn widen(lin: &[[f64; 3]], out: &mut [[f64; 6]]) {
-    for (o, l) in out.iter_mut().zip(lin) {
-        *o = [l[0], l[1], l[2], 0.0, 0.0, 0.0];
-    }
-}
-
-/// A single-channel accumulation target (coverage, or one colour channel), for the image rows
-/// `row0 .. row0 + height` (a band, for parallel rendering; the whole image by default).
+/// A single-channel accumulation target (coverage, or one colour channel), for the pixels
+/// `col0 .. col0 + width × row0 .. row0 + height` (a band or a window, for parallel and
+/// per-shape rendering; the whole image by default).
 pub struct Accumulator {
     width: usize,
     height: usize,
@@ -103,7 +79,7 @@ pub struct Accumulator {
     in_cell: Vec<f64>,
     /// `(width + 1)` deposits per row: entry `x` applies to pixels `< x`.
     deposit: Vec<f64>,
-    pieces: Vec<CutPiece>,
+    cutter: Cutter,
     scratch: Vec<f64>,
     prop: Vec<f64>,
 }
@@ -130,7 +106,7 @@ impl Accumulator {
             row0: row0 as i64,
             in_cell: vec![0.0; width * height],
             deposit: vec![0.0; (width + 1) * height],
-            pieces: Vec::new(),
+            cutter: Cutter::new(),
             scratch: Vec::new(),
             prop: Vec::new(),
         }
@@ -138,48 +114,52 @@ impl Accumulator {
 
     /// Adds `weight ×` the filtered boundary integral of one segment (Eq. 4 for every piece).
     pub fn add_segment(&mut self, kernels: &dyn FilterKernels, seg: &Segment, weight: f64) {
-        let mut pieces = std::mem::take(&mut self.pieces);
-        pieces.clear();
-        let info = kernels.info();
-        let window = Window::for_pixels(
-            (self.col0, self.width),
-            (self.row0, self.height),
-            info.pieces,
-        );
-        cut_in(seg, info.offset, &window, &mut pieces);
-        self.add_pieces(kernels, &pieces, weight);
-        self.pieces = pieces;
+        let mut cutter = std::mem::take(&mut self.cutter);
+        let (cols, rows) = ((self.col0, self.width), (self.row0, self.height));
+        cut_for_window(&mut cutter, kernels, seg, cols, rows, |cell, piece| {
+            self.add_curve(kernels, cell, piece, weight)
+        });
+        self.cutter = cutter;
     }
 
     /// Adds `weight ×` the contributions of pieces already cut to the filter's grid.
     pub fn add_pieces(&mut self, kernels: &dyn FilterKernels, pieces: &[CutPiece], weight: f64) {
+        for p in pieces {
+            self.add_curve(kernels, p.cell, &Curve::of(&p.segment), weight);
+        }
+    }
+
+    /// Adds `weight ×` the contributions of one piece in `cell` (cell-local coordinates).
+    pub fn add_curve(
+        &mut self,
+        kernels: &dyn FilterKernels,
+        cell: (i64, i64),
+        piece: &Curve,
+        weight: f64,
+    ) {
         let info = kernels.info();
+        let (w, h) = (self.width as i64, self.height as i64);
+        let (cx, cy) = (cell.0 - self.col0, cell.1 - self.row0);
+        if !reaches_rows(info, cy, h) {
+            return;
+        }
         let np = info.pieces.len();
         self.scratch.resize(np, 0.0);
         self.prop.resize(np, 0.0);
-        let (w, h) = (self.width as i64, self.height as i64);
-        for piece in pieces {
-            let (cx, cy) = piece.cell;
-            let (cx, cy) = (cx - self.col0, cy - self.row0);
-            if !reaches_rows(info, cy, h) {
+        in_cell_solid_curve(kernels, piece, &mut self.scratch);
+        kernels.propagate_solid(piece.start()[1], piece.end()[1], &mut self.prop);
+        for (k, &(i, j)) in info.pieces.iter().enumerate() {
+            let (px, py) = (cx - i as i64, cy - j as i64);
+            if py < 0 || py >= h {
                 continue;
             }
-            in_cell_solid(kernels, &piece.segment, &mut self.scratch);
-            let (y0, y1) = (piece.segment.start()[1], piece.segment.end()[1]);
-            kernels.propagate_solid(y0, y1, &mut self.prop);
-            for (k, &(i, j)) in info.pieces.iter().enumerate() {
-                let (px, py) = (cx - i as i64, cy - j as i64);
-                if py < 0 || py >= h {
-                    continue;
-                }
-                let row = py as usize;
-                if (0..w).contains(&px) {
-                    self.in_cell[row * self.width + px as usize] += weight * self.scratch[k];
-                }
-                if px > 0 {
-                    let col = px.min(w) as usize;
-                    self.deposit[row * (self.width + 1) + col] += weight * self.prop[k];
-                }
+            let row = py as usize;
+            if (0..w).contains(&px) {
+                self.in_cell[row * self.width + px as usize] += weight * self.scratch[k];
+            }
+            if px > 0 {
+                let col = px.min(w) as usize;
+                self.deposit[row * (self.width + 1) + col] += weight * self.prop[k];
             }
         }
     }
@@ -199,12 +179,21 @@ impl Accumulator {
     }
 }
 
+/// How much of the kernel machinery a set of colours needs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Degree {
+    Constant,
+    Linear,
+    Quadratic,
+}
+
 /// A multi-channel target for colour polynomials of degree ≤ 2 ([`ColourPoly`], scene
 /// coordinates), one per channel. The in-cell part weights the kernels' parts by the colour
 /// re-expanded in the cell's local frame. The propagated part reaches pixel `ℓ` from the cell
 /// `ℓ + i`, where the colour's expansion is a polynomial in `ℓ` of degree ≤ 2; it is deposited
 /// as a constant, a slope and a curvature, so that the sweep adds `K + S·x + T·x²` at pixel
 /// `x` — for linear colours (`T = 0`) this is the paper's linear accumulator (Eq. 5).
+/// Constant colours use the solid kernels.
 pub struct ColourAccumulator {
     width: usize,
     height: usize,
@@ -214,12 +203,15 @@ pub struct ColourAccumulator {
     in_cell: Vec<f64>,
     /// `[K, S, T]` deposits, `(width + 1)` per row and channel.
     deposit: Vec<[f64; 3]>,
-    pieces: Vec<CutPiece>,
-    scratch: Vec<[f64; 6]>,
-    prop: Vec<[f64; 6]>,
-    lin: Vec<[f64; 3]>,
+    colour: Vec<ColourPoly>,
+    degree: Degree,
+    cutter: Cutter,
     solid: Vec<f64>,
     solid_prop: Vec<f64>,
+    lin: Vec<[f64; 3]>,
+    lin_prop: Vec<[f64; 3]>,
+    quad: Vec<[f64; 6]>,
+    quad_prop: Vec<[f64; 6]>,
 }
 
 impl ColourAccumulator {
@@ -245,13 +237,34 @@ impl ColourAccumulator {
             row0: row0 as i64,
             in_cell: vec![0.0; width * height * channels],
             deposit: vec![[0.0; 3]; (width + 1) * height * channels],
-            pieces: Vec::new(),
-            scratch: Vec::new(),
-            prop: Vec::new(),
-            lin: Vec::new(),
+            colour: vec![[0.0; 6]; channels],
+            degree: Degree::Constant,
+            cutter: Cutter::new(),
             solid: Vec::new(),
             solid_prop: Vec::new(),
+            lin: Vec::new(),
+            lin_prop: Vec::new(),
+            quad: Vec::new(),
+            quad_prop: Vec::new(),
         }
+    }
+
+    /// Sets the colour polynomials (one per channel) of the pieces added next.
+    pub fn set_colour(&mut self, colour: &[ColourPoly]) {
+        assert_eq!(
+            colour.len(),
+            self.channels,
+            "one colour function per channel"
+        );
+        self.colour.clear();
+        self.colour.extend_from_slice(colour);
+        self.degree = if colour.iter().any(|c| c[3..].iter().any(|&v| v != 0.0)) {
+            Degree::Quadratic
+        } else if colour.iter().any(|c| c[1..3].iter().any(|&v| v != 0.0)) {
+            Degree::Linear
+        } else {
+            Degree::Constant
+        };
     }
 
     /// Adds `weight ×` the boundary integral of one segment for the colours `colour` (one per
@@ -263,17 +276,13 @@ impl ColourAccumulator {
         colour: &[ColourPoly],
         weight: f64,
     ) {
-        let mut pieces = std::mem::take(&mut self.pieces);
-        pieces.clear();
-        let info = kernels.info();
-        let window = Window::for_pixels(
-            (self.col0, self.width),
-            (self.row0, self.height),
-            info.pieces,
-        );
-        cut_in(seg, info.offset, &window, &mut pieces);
-        self.add_pieces(kernels, &pieces, colour, weight);
-        self.pieces = pieces;
+        self.set_colour(colour);
+        let mut cutter = std::mem::take(&mut self.cutter);
+        let (cols, rows) = ((self.col0, self.width), (self.row0, self.height));
+        cut_for_window(&mut cutter, kernels, seg, cols, rows, |cell, piece| {
+            self.add_curve(kernels, cell, piece, weight)
+        });
+        self.cutter = cutter;
     }
 
     /// Adds `weight ×` the contributions of pieces already cut to the filter's grid.
@@ -284,110 +293,124 @@ impl ColourAccumulator {
         colour: &[ColourPoly],
         weight: f64,
     ) {
-        assert_eq!(
-            colour.len(),
-            self.channels,
-            "one colour function per channel"
-        );
-        let quadratic = colour.iter().any(|c| c[3..].iter().any(|&v| v != 0.0));
-        if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
-            self.add_constant(kernels, pieces, colour, weight);
-            return;
-        }
-        let info = kernels.info();
-        let o = info.offset;
-        let np = info.pieces.len();
-        self.scratch.resize(np, [0.0; 6]);
-        self.prop.resize(np, [0.0; 6]);
-        let (w, h, nc) = (self.width as i64, self.height as i64, self.channels);
-        for piece in pieces {
-            let (cx_abs, cy_abs) = piece.cell;
-            let (cx, cy) = (cx_abs - self.col0, cy_abs - self.row0);
-            if !reaches_rows(info, cy, h) {
-                continue;
-            }
-            let seg = &piece.segment;
-            in_cell_colour(kernels, seg, quadratic, &mut self.lin, &mut self.scratch);
-            let ends = (seg.start()[1], seg.end()[1]);
-            propagate_colour(kernels, ends, quadratic, &mut self.lin, &mut self.prop);
-            let (ox, oy) = (o + cx_abs as f64, o + cy_abs as f64);
-            for (k, &(i, j)) in info.pieces.iter().enumerate() {
-                let (px, py) = (cx - i as i64, cy - j as i64);
-                if py < 0 || py >= h {
-                    continue;
-                }
-                let row = py as usize;
-                let (v, p) = (&self.scratch[k], &self.prop[k]);
-                for (ch, c) in colour.iter().enumerate() {
-                    if (0..w).contains(&px) {
-                        let d = shifted(c, ox, oy);
-                        let value: f64 = d.iter().zip(v).map(|(d, v)| d * v).sum();
-                        self.in_cell[(row * self.width + px as usize) * nc + ch] += weight * value;
-                    }
-                    if px > 0 {
-                        // Pixel ℓ < px sees the segment from its piece cell ℓ + i, of origin
-                        // x = o + ℓ + i: the colour's expansion there, times the parts, is
-                        // K + S·ℓ + T·ℓ² (exactly: the expansion is quadratic in ℓ).
-                        let col = px.min(w) as usize;
-                        let d = shifted(c, o + i as f64, oy);
-                        let kk: f64 = d.iter().zip(p).map(|(d, p)| d * p).sum();
-                        let s = d[1] * p[0] + 2.0 * c[3] * p[1] + c[4] * p[2];
-                        let t = c[3] * p[0];
-                        let dep = &mut self.deposit[(row * (self.width + 1) + col) * nc + ch];
-                        dep[0] += weight * kk;
-                        dep[1] += weight * s;
-                        dep[2] += weight * t;
-                    }
-                }
-            }
+        self.set_colour(colour);
+        for p in pieces {
+            self.add_curve(kernels, p.cell, &Curve::of(&p.segment), weight);
         }
     }
 
-    /// Constant colours: the solid kernels, weighted per channel.
-    fn add_constant(
+    /// Adds `weight ×` the contributions of one piece in `cell` (cell-local coordinates), in
+    /// the colours last set.
+    pub fn add_curve(
         &mut self,
         kernels: &dyn FilterKernels,
-        pieces: &[CutPiece],
-        colour: &[ColourPoly],
+        cell: (i64, i64),
+        piece: &Curve,
         weight: f64,
     ) {
         let info = kernels.info();
-        let np = info.pieces.len();
         let (w, h, nc) = (self.width as i64, self.height as i64, self.channels);
-        let (mut value, mut prop) = (
-            std::mem::take(&mut self.solid),
-            std::mem::take(&mut self.solid_prop),
-        );
-        value.resize(np, 0.0);
-        prop.resize(np, 0.0);
-        for piece in pieces {
-            let (cx, cy) = (piece.cell.0 - self.col0, piece.cell.1 - self.row0);
-            if !reaches_rows(info, cy, h) {
+        let (cx, cy) = (cell.0 - self.col0, cell.1 - self.row0);
+        if !reaches_rows(info, cy, h) {
+            return;
+        }
+        let np = info.pieces.len();
+        let (y0, y1) = (piece.start()[1], piece.end()[1]);
+        // Kernel outputs per filter piece, widened to the six parts.
+        let parts: &[[f64; 6]] = match self.degree {
+            Degree::Constant => {
+                self.solid.resize(np, 0.0);
+                self.solid_prop.resize(np, 0.0);
+                in_cell_solid_curve(kernels, piece, &mut self.solid);
+                kernels.propagate_solid(y0, y1, &mut self.solid_prop);
+                for (k, &(i, j)) in info.pieces.iter().enumerate() {
+                    let (px, py) = (cx - i as i64, cy - j as i64);
+                    if py < 0 || py >= h {
+                        continue;
+                    }
+                    let row = py as usize;
+                    for (ch, c) in self.colour.iter().enumerate() {
+                        if (0..w).contains(&px) {
+                            self.in_cell[(row * self.width + px as usize) * nc + ch] +=
+                                weight * c[0] * self.solid[k];
+                        }
+                        if px > 0 {
+                            let col = px.min(w) as usize;
+                            self.deposit[(row * (self.width + 1) + col) * nc + ch][0] +=
+                                weight * c[0] * self.solid_prop[k];
+                        }
+                    }
+                }
+                return;
+            }
+            Degree::Linear => {
+                self.lin.resize(np, [0.0; 3]);
+                self.lin_prop.resize(np, [0.0; 3]);
+                self.quad.resize(2 * np, [0.0; 6]);
+                match piece.weight() {
+                    None => kernels.bezier_linear(piece.points(), &mut self.lin),
+                    Some(wt) => {
+                        let p = piece.points();
+                        kernels.conic_linear(&[p[0], p[1], p[2]], wt, &mut self.lin)
+                    }
+                }
+                kernels.propagate_linear(y0, y1, &mut self.lin_prop);
+                for k in 0..np {
+                    let (l, p) = (self.lin[k], self.lin_prop[k]);
+                    self.quad[k] = [l[0], l[1], l[2], 0.0, 0.0, 0.0];
+                    self.quad[np + k] = [p[0], p[1], p[2], 0.0, 0.0, 0.0];
+                }
+                &self.quad
+            }
+            Degree::Quadratic => {
+                self.quad.resize(np, [0.0; 6]);
+                self.quad_prop.resize(np, [0.0; 6]);
+                match piece.weight() {
+                    None => kernels.bezier_quadratic(piece.points(), &mut self.quad),
+                    Some(wt) => {
+                        let p = piece.points();
+                        kernels.conic_quadratic(&[p[0], p[1], p[2]], wt, &mut self.quad)
+                    }
+                }
+                kernels.propagate_quadratic(y0, y1, &mut self.quad_prop);
+                self.quad.truncate(np);
+                let prop = std::mem::take(&mut self.quad_prop);
+                self.quad.extend_from_slice(&prop);
+                self.quad_prop = prop;
+                &self.quad
+            }
+        };
+        let o = info.offset;
+        let (ox, oy) = (o + cell.0 as f64, o + cell.1 as f64);
+        for (k, &(i, j)) in info.pieces.iter().enumerate() {
+            let (px, py) = (cx - i as i64, cy - j as i64);
+            if py < 0 || py >= h {
                 continue;
             }
-            in_cell_solid(kernels, &piece.segment, &mut value);
-            let (y0, y1) = (piece.segment.start()[1], piece.segment.end()[1]);
-            kernels.propagate_solid(y0, y1, &mut prop);
-            for (k, &(i, j)) in info.pieces.iter().enumerate() {
-                let (px, py) = (cx - i as i64, cy - j as i64);
-                if py < 0 || py >= h {
-                    continue;
+            let row = py as usize;
+            let (v, p) = (&parts[k], &parts[np + k]);
+            for (ch, c) in self.colour.iter().enumerate() {
+                if (0..w).contains(&px) {
+                    let d = shifted(c, ox, oy);
+                    let value: f64 = d.iter().zip(v).map(|(d, v)| d * v).sum();
+                    self.in_cell[(row * self.width + px as usize) * nc + ch] += weight * value;
                 }
-                let row = py as usize;
-                for (ch, c) in colour.iter().enumerate() {
-                    if (0..w).contains(&px) {
-                        self.in_cell[(row * self.width + px as usize) * nc + ch] +=
-                            weight * c[0] * value[k];
-                    }
-                    if px > 0 {
-                        let col = px.min(w) as usize;
-                        self.deposit[(row * (self.width + 1) + col) * nc + ch][0] +=
-                            weight * c[0] * prop[k];
-                    }
+                if px > 0 {
+                    // Pixel ℓ < px sees the segment from its piece cell ℓ + i, of origin
+                    // x = o + ℓ + i: the colour's expansion there, times the parts, is
+                    // K + S·ℓ + T·ℓ² (exactly: the expansion is quadratic in ℓ).
+                    let col = px.min(w) as usize;
+                    let d = shifted(c, o + i as f64, oy);
+                    let kk: f64 = d.iter().zip(p).map(|(d, p)| d * p).sum();
+                    let s = d[1] * p[0] + 2.0 * c[3] * p[1] + c[4] * p[2];
+                    let t = c[3] * p[0];
+                    let dep = &mut self.deposit[(row * (self.width + 1) + col) * nc + ch];
+                    dep[0] += weight * kk;
+                    dep[1] += weight * s;
+                    dep[2] += weight * t;
                 }
             }
         }
-        (self.solid, self.solid_prop) = (value, prop);
     }
 
     /// Pixel values, row-major, `channels` per pixel.

@@ -8,7 +8,7 @@
 //! point at each cut is evaluated once and snapped to the line, and both neighbouring pieces
 //! end exactly there, so that propagated terms telescope exactly.
 
-use crate::curve::{Point, Segment};
+use crate::curve::{Curve, Point, Segment};
 
 /// A piece of a segment inside one cell, in that cell's local coordinates (`[0,1]²`).
 #[derive(Clone, Debug, PartialEq)]
@@ -190,17 +190,18 @@ fn quadratic_root((a, b, c): (f64, f64, f64), (t0, t1): (f64, f64), (f0, f1): (f
 /// being monotone there with `f0 = v(t0) − c` and `f1 = v(t1) − c` of opposite signs: closed
 /// forms for lines, quadratics and conics (whose crossing condition `X − c D = 0` is a
 /// quadratic), safeguarded Newton on the Bernstein coefficients for higher degrees.
-fn root_in(seg: &Segment, axis: usize, c: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
+fn root_in(seg: &Curve, axis: usize, c: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
     // The crossing polynomial's Bernstein coefficients.
     let mut b = [0.0; MAX_COEFFS];
-    let n = match seg {
-        Segment::Bezier(p) => {
+    let p = seg.points();
+    let n = match seg.weight() {
+        None => {
             for (k, q) in p.iter().enumerate() {
                 b[k] = q[axis] - c;
             }
             p.len()
         }
-        Segment::Conic(p, w) => {
+        Some(w) => {
             b[..3].copy_from_slice(&[p[0][axis] - c, w * (p[1][axis] - c), p[2][axis] - c]);
             3
         }
@@ -256,11 +257,12 @@ pub fn crossings(seg: &Segment, axis: usize, c: f64) -> Vec<f64> {
 
 /// The parameters in `(0, 1)` where coordinate `axis` of `seg` has a turning point, sorted:
 /// between them the coordinate is monotone.
-fn turning_points(seg: &Segment, axis: usize, out: &mut Vec<f64>) {
+fn turning_points(seg: &Curve, axis: usize, out: &mut Vec<f64>) {
     out.clear();
-    match seg {
-        Segment::Bezier(p) if p.len() == 2 => {}
-        Segment::Bezier(p) => {
+    let p = seg.points();
+    match seg.weight() {
+        None if p.len() == 2 => {}
+        None => {
             // The derivative's Bernstein coefficients are n (p_{k+1} − p_k).
             let mut d = [0.0; MAX_COEFFS];
             for k in 0..p.len() - 1 {
@@ -268,7 +270,7 @@ fn turning_points(seg: &Segment, axis: usize, out: &mut Vec<f64>) {
             }
             sign_changes(&d[..p.len() - 1], out);
         }
-        Segment::Conic(p, w) => {
+        Some(w) => {
             // x = N/D with N = a0 + a1 t + a2 t², D = 1 + d1 t + d2 t²: the sign of x' is that
             // of N'D − N D' = (a1 − a0 d1) + 2 (a2 − a0 d2) t + (a2 d1 − a1 d2) t².
             let (x0, x1, x2) = (p[0][axis], p[1][axis], p[2][axis]);
@@ -281,23 +283,6 @@ fn turning_points(seg: &Segment, axis: usize, out: &mut Vec<f64>) {
         }
     }
     out.sort_by(f64::total_cmp);
-}
-
-fn set_start(seg: &mut Segment, p: Point) {
-    match seg {
-        Segment::Bezier(q) => q[0] = p,
-        Segment::Conic(q, _) => q[0] = p,
-    }
-}
-
-fn set_end(seg: &mut Segment, p: Point) {
-    match seg {
-        Segment::Bezier(q) => {
-            let n = q.len();
-            q[n - 1] = p;
-        }
-        Segment::Conic(q, _) => q[2] = p,
-    }
 }
 
 /// The cells that can affect an image: columns `x.0 ..= x.1` and rows `y.0 ..= y.1`.
@@ -342,120 +327,348 @@ impl Window {
     }
 }
 
+/// Reusable scratch space for cutting, so that cutting allocates nothing once warm.
+#[derive(Default)]
+pub struct Cutter {
+    turns: Vec<f64>,
+    /// Crossing parameters with their axis and line.
+    cuts: Vec<(f64, usize, f64)>,
+    /// Parameter intervals of the segment inside the window's rows.
+    inside: Vec<(f64, f64)>,
+    params: Vec<(f64, Point)>,
+}
+
+impl Cutter {
+    /// An empty cutter.
+    pub fn new() -> Cutter {
+        Cutter::default()
+    }
+
+    /// Cuts `seg` at the grid lines `offset + k` within `window` (see [`Window`]) and calls
+    /// `emit(cell, piece)` for each piece in order along the segment, the piece in its cell's
+    /// local coordinates (`[0,1]²`).
+    pub fn cut(
+        &mut self,
+        seg: &Curve,
+        offset: f64,
+        window: &Window,
+        mut emit: impl FnMut((i64, i64), &Curve),
+    ) {
+        if seg.is_line() {
+            return cut_line(seg.start(), seg.end(), offset, window, emit);
+        }
+        let pts = seg.points();
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in pts {
+            for axis in 0..2 {
+                lo[axis] = lo[axis].min(p[axis]);
+                hi[axis] = hi[axis].max(p[axis]);
+            }
+        }
+        // The curve lies in the hull of its control points (conics too: positive weights).
+        let edge = |k: i64| offset + k as f64;
+        let (top, bottom) = (edge(window.y.0), edge(window.y.1 + 1));
+        if hi[1] <= top || lo[1] >= bottom || hi[0] <= edge(window.x.0) {
+            return;
+        }
+        self.cuts.clear();
+        // Horizontal lines inside the window's rows and on its borders, then the parameter
+        // intervals between them that lie inside the rows: only there are vertical lines cut.
+        self.crossings(seg, 1, offset, (lo[1], hi[1]), window.y, &[(0.0, 1.0)]);
+        self.inside.clear();
+        if lo[1] >= top && hi[1] <= bottom {
+            self.inside.push((0.0, 1.0));
+        } else {
+            self.cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut t0 = 0.0;
+            for k in 0..=self.cuts.len() {
+                let t1 = self.cuts.get(k).map_or(1.0, |c| c.0);
+                if t1 > t0 {
+                    let y = seg.eval(0.5 * (t0 + t1))[1];
+                    if y > top && y < bottom {
+                        match self.inside.last_mut() {
+                            Some(last) if last.1 == t0 => last.1 = t1,
+                            _ => self.inside.push((t0, t1)),
+                        }
+                    }
+                }
+                t0 = t1;
+            }
+        }
+        let inside = std::mem::take(&mut self.inside);
+        self.crossings(seg, 0, offset, (lo[0], hi[0]), window.x, &inside);
+        self.inside = inside;
+        self.cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Cut points, snapped to their lines; coincident crossings (corners) merge.
+        self.params.clear();
+        self.params.push((0.0, seg.start()));
+        for &(t, axis, c) in &self.cuts {
+            if t <= 0.0 || t >= 1.0 {
+                continue;
+            }
+            let mut p = seg.eval(t);
+            p[axis] = c;
+            let last = self.params.len() - 1;
+            if t - self.params[last].0 < 1e-15 && last > 0 {
+                self.params[last].1[axis] = c;
+                continue;
+            }
+            self.params.push((t, p));
+        }
+        self.params.push((1.0, seg.end()));
+        for k in 0..self.params.len() - 1 {
+            let ((a, pa), (b, pb)) = (self.params[k], self.params[k + 1]);
+            if b <= a {
+                continue;
+            }
+            let mid = if seg.is_line() {
+                [0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1])]
+            } else {
+                seg.eval(0.5 * (a + b))
+            };
+            let cell = (
+                (mid[0] - offset).floor() as i64,
+                (mid[1] - offset).floor() as i64,
+            );
+            if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
+                continue;
+            }
+            let (cell, piece) = if cell.0 > window.x.1 {
+                // Right of the window: only the end points' y matter.
+                let cell = (window.x.1 + 1, cell.1);
+                let x = edge(cell.0) + 0.5;
+                (cell, Curve::line([x, pa[1]], [x, pb[1]]))
+            } else if seg.is_line() {
+                (cell, Curve::line(pa, pb))
+            } else {
+                let mut piece = seg.subcurve(a, b);
+                piece.set_start(pa);
+                piece.set_end(pb);
+                (cell, piece)
+            };
+            emit(cell, &piece.translated(edge(cell.0), edge(cell.1)));
+        }
+    }
+
+    /// Appends the crossings of `seg` with the lines `offset + k` of `axis`, `k` in
+    /// `range.0 ..= range.1 + 1` (the window's lines and borders), found only within the
+    /// parameter intervals `within`. `span` is the control points' range on that axis.
+    fn crossings(
+        &mut self,
+        seg: &Curve,
+        axis: usize,
+        offset: f64,
+        span: (f64, f64),
+        range: (i64, i64),
+        within: &[(f64, f64)],
+    ) {
+        let first = ((span.0 - offset).floor() as i64)
+            .saturating_add(1)
+            .max(range.0);
+        let last = ((span.1 - offset).ceil() as i64)
+            .saturating_sub(1)
+            .min(range.1 + 1);
+        if first > last || within.is_empty() {
+            return;
+        }
+        turning_points(seg, axis, &mut self.turns);
+        // Between turning points the coordinate is monotone: each line between the values at
+        // the ends of an interval is crossed exactly once in it.
+        let turns = std::mem::take(&mut self.turns);
+        for &(w0, w1) in within {
+            let mut t0 = w0;
+            let mut v0 = if w0 == 0.0 {
+                seg.start()[axis]
+            } else {
+                seg.eval(w0)[axis]
+            };
+            let stops = turns
+                .iter()
+                .copied()
+                .filter(|&t| t > w0 && t < w1)
+                .chain([w1]);
+            for t1 in stops {
+                let v1 = if t1 == 1.0 {
+                    seg.end()[axis]
+                } else {
+                    seg.eval(t1)[axis]
+                };
+                let (a, b) = (v0.min(v1), v0.max(v1));
+                let kf = ((a - offset).floor() as i64).saturating_add(1).max(first);
+                let kl = ((b - offset).ceil() as i64).saturating_sub(1).min(last);
+                for line in kf..=kl {
+                    let c = offset + line as f64;
+                    if c > a && c < b {
+                        let t = root_in(seg, axis, c, (t0, t1), (v0 - c, v1 - c));
+                        self.cuts.push((t, axis, c));
+                    }
+                }
+                (t0, v0) = (t1, v1);
+            }
+        }
+        self.turns = turns;
+    }
+}
+
+/// The line fast path of [`Cutter::cut`]: the line is first clipped to the window's rows and to
+/// the right of its first column, then walked cell by cell, merging its (monotone) crossings
+/// with vertical and horizontal grid lines in parameter order; no sorting, no root finding.
+/// Horizontal lines contribute nothing (`dy = 0` in every integral) and are skipped.
+fn cut_line(
+    p0: Point,
+    p1: Point,
+    offset: f64,
+    window: &Window,
+    mut emit: impl FnMut((i64, i64), &Curve),
+) {
+    let (dx, dy) = (p1[0] - p0[0], p1[1] - p0[1]);
+    if dy == 0.0 {
+        return;
+    }
+    let edge = |k: i64| offset + k as f64;
+    let (top, bottom, left) = (edge(window.y.0), edge(window.y.1 + 1), edge(window.x.0));
+    // Clip the parameter range: rows, then the left border; the clipped ends are snapped.
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    let (mut a, mut b) = (p0, p1);
+    let (ty_top, ty_bottom) = ((top - p0[1]) / dy, (bottom - p0[1]) / dy);
+    let (enter, leave) = if dy > 0.0 {
+        ((ty_top, top), (ty_bottom, bottom))
+    } else {
+        ((ty_bottom, bottom), (ty_top, top))
+    };
+    if enter.0 > t0 {
+        t0 = enter.0;
+        a = [p0[0] + t0 * dx, enter.1];
+    }
+    if leave.0 < t1 {
+        t1 = leave.0;
+        b = [p0[0] + t1 * dx, leave.1];
+    }
+    if t0 >= t1 {
+        return;
+    }
+    if a[0] <= left && b[0] <= left {
+        return;
+    }
+    if dx != 0.0 {
+        let tl = (left - p0[0]) / dx;
+        if dx > 0.0 && tl > t0 {
+            t0 = tl;
+            a = [left, p0[1] + tl * dy];
+        } else if dx < 0.0 && tl < t1 {
+            t1 = tl;
+            b = [left, p0[1] + tl * dy];
+        }
+        if t0 >= t1 {
+            return;
+        }
+    }
+    let right = edge(window.x.1 + 1);
+    // The lines crossed, in parameter order: x lines between a and b up to the right border,
+    // y lines between a and b.
+    let cell_of = |v: f64| (v - offset).floor() as i64;
+    let (xa, xb) = (a[0].min(right), b[0].min(right));
+    let (mut kx, kx_end, sx) = if dx > 0.0 {
+        (
+            cell_of(xa) + 1,
+            cell_of(xb) + if edge(cell_of(xb)) == xb { 0 } else { 1 },
+            1,
+        )
+    } else {
+        (
+            cell_of(xa) + if edge(cell_of(xa)) == xa { -1 } else { 0 },
+            cell_of(xb),
+            -1,
+        )
+    };
+    let (ya, yb) = (a[1], b[1]);
+    let (mut ky, ky_end, sy) = if dy > 0.0 {
+        (
+            cell_of(ya) + 1,
+            cell_of(yb) + if edge(cell_of(yb)) == yb { 0 } else { 1 },
+            1,
+        )
+    } else {
+        (
+            cell_of(ya) + if edge(cell_of(ya)) == ya { -1 } else { 0 },
+            cell_of(yb),
+            -1,
+        )
+    };
+    let x_done = |k: i64| if sx > 0 { k >= kx_end } else { k <= kx_end };
+    let y_done = |k: i64| if sy > 0 { k >= ky_end } else { k <= ky_end };
+    let tx = |k: i64| (edge(k) - p0[0]) / dx;
+    let ty = |k: i64| (edge(k) - p0[1]) / dy;
+    let mut start = a;
+    let piece_end = |end: Point, emit: &mut dyn FnMut((i64, i64), &Curve), start: Point| {
+        let mid = [0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1])];
+        let cell = (cell_of(mid[0]), cell_of(mid[1]));
+        if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
+            return;
+        }
+        if cell.0 > window.x.1 {
+            let cell = (window.x.1 + 1, cell.1);
+            emit(
+                cell,
+                &Curve::line([0.5, start[1] - edge(cell.1)], [0.5, end[1] - edge(cell.1)]),
+            );
+        } else {
+            let (ox, oy) = (edge(cell.0), edge(cell.1));
+            emit(
+                cell,
+                &Curve::line([start[0] - ox, start[1] - oy], [end[0] - ox, end[1] - oy]),
+            );
+        }
+    };
+    let mut emit_dyn = |cell: (i64, i64), c: &Curve| emit(cell, c);
+    loop {
+        let next_x = if dx != 0.0 && !x_done(kx) {
+            tx(kx)
+        } else {
+            f64::INFINITY
+        };
+        let next_y = if !y_done(ky) { ty(ky) } else { f64::INFINITY };
+        let t = next_x.min(next_y);
+        if !(t < t1) {
+            break;
+        }
+        let p = if (next_x - next_y).abs() < 1e-15 {
+            // A grid corner.
+            let p = [edge(kx), edge(ky)];
+            kx += sx;
+            ky += sy;
+            p
+        } else if next_x < next_y {
+            let p = [edge(kx), p0[1] + t * dy];
+            kx += sx;
+            p
+        } else {
+            let p = [p0[0] + t * dx, edge(ky)];
+            ky += sy;
+            p
+        };
+        if t > t0 {
+            piece_end(p, &mut emit_dyn, start);
+            start = p;
+        }
+    }
+    piece_end(b, &mut emit_dyn, start);
+}
+
 /// Cuts `seg` at the grid lines `offset + k` and returns its pieces, each in its cell's local
-/// coordinates.
+/// coordinates (a convenience over [`Cutter`], which allocates nothing).
 pub fn cut(seg: &Segment, offset: f64, out: &mut Vec<CutPiece>) {
     cut_in(seg, offset, &Window::ALL, out)
 }
 
-/// Cuts `seg` at the grid lines `offset + k` within `window` (see [`Window`]) and returns its
-/// pieces, each in its cell's local coordinates.
+/// As [`cut`], within `window`.
 pub fn cut_in(seg: &Segment, offset: f64, window: &Window, out: &mut Vec<CutPiece>) {
-    let pts = seg.points();
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in pts {
-        for axis in 0..2 {
-            lo[axis] = lo[axis].min(p[axis]);
-            hi[axis] = hi[axis].max(p[axis]);
-        }
-    }
-    // The curve lies in the hull of its control points (conics too: the weights are positive).
-    let edge = |k: i64| offset + k as f64;
-    if hi[1] <= edge(window.y.0) || lo[1] >= edge(window.y.1 + 1) || hi[0] <= edge(window.x.0) {
-        return;
-    }
-    // Crossing parameters with the axis and the line value they lie on. Only lines inside the
-    // window and its borders are cut.
-    let mut cuts: Vec<(f64, usize, f64)> = Vec::new();
-    let mut turns = Vec::new();
-    let ranges = [window.x, window.y];
-    for axis in 0..2 {
-        let first = ((lo[axis] - offset).floor() as i64)
-            .saturating_add(1)
-            .max(ranges[axis].0);
-        let last = ((hi[axis] - offset).ceil() as i64)
-            .saturating_sub(1)
-            .min(ranges[axis].1 + 1);
-        if first > last {
-            continue;
-        }
-        turning_points(seg, axis, &mut turns);
-        // Between turning points the coordinate is monotone: each line between the values at
-        // the ends is crossed exactly once.
-        let mut t0 = 0.0;
-        let mut v0 = pts[0][axis];
-        for k in 0..=turns.len() {
-            let t1 = if k < turns.len() { turns[k] } else { 1.0 };
-            let v1 = if k < turns.len() {
-                seg.eval(t1)[axis]
-            } else {
-                pts[pts.len() - 1][axis]
-            };
-            let (a, b) = (v0.min(v1), v0.max(v1));
-            let kf = ((a - offset).floor() as i64).saturating_add(1).max(first);
-            let kl = ((b - offset).ceil() as i64).saturating_sub(1).min(last);
-            for line in kf..=kl {
-                let c = edge(line);
-                if !(c > a && c < b) {
-                    continue;
-                }
-                let t = root_in(seg, axis, c, (t0, t1), (v0 - c, v1 - c));
-                cuts.push((t, axis, c));
-            }
-            (t0, v0) = (t1, v1);
-        }
-    }
-    cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    // Cut points, snapped to their lines; coincident crossings (corners) merge.
-    let mut params: Vec<(f64, Point)> = vec![(0.0, seg.start())];
-    for (t, axis, c) in cuts {
-        if t <= 0.0 || t >= 1.0 {
-            continue;
-        }
-        let mut p = seg.eval(t);
-        p[axis] = c;
-        let last = params.len() - 1;
-        if t - params[last].0 < 1e-15 && last > 0 {
-            params[last].1[axis] = c;
-            continue;
-        }
-        params.push((t, p));
-    }
-    params.push((1.0, seg.end()));
-    for w in params.windows(2) {
-        let ((a, pa), (b, pb)) = (w[0], w[1]);
-        if b <= a {
-            continue;
-        }
-        let mid = seg.eval(0.5 * (a + b));
-        let cell = (
-            (mid[0] - offset).floor() as i64,
-            (mid[1] - offset).floor() as i64,
-        );
-        if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
-            continue;
-        }
-        let (cell, piece) = if cell.0 > window.x.1 {
-            // Right of the window: only the end points' y matter.
-            let cell = (window.x.1 + 1, cell.1);
-            let x = edge(cell.0) + 0.5;
-            (cell, Segment::line([x, pa[1]], [x, pb[1]]))
-        } else if let Segment::Bezier(p) = seg
-            && p.len() == 2
-        {
-            (cell, Segment::line(pa, pb))
-        } else {
-            let mut piece = seg.subsegment(a, b);
-            set_start(&mut piece, pa);
-            set_end(&mut piece, pb);
-            (cell, piece)
-        };
-        let origin = [edge(cell.0), edge(cell.1)];
+    Cutter::new().cut(&Curve::of(seg), offset, window, |cell, piece| {
         out.push(CutPiece {
             cell,
-            segment: piece.map(|q| [q[0] - origin[0], q[1] - origin[1]]),
-        });
-    }
+            segment: piece.to_segment(),
+        })
+    });
 }
 
 #[cfg(test)]

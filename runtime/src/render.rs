@@ -11,8 +11,8 @@
 //! only away from the crossings (the SVG work resolves overlaps first).
 
 use crate::accumulate::{ColourAccumulator, ColourPoly, in_cell_solid};
-use crate::curve::{Point, Segment};
-use crate::cut::{CutPiece, Window, crossings, cut_in};
+use crate::curve::{Curve, Point, Segment};
+use crate::cut::{Cutter, Window, crossings};
 use crate::filters::BOX;
 use crate::kernel::FilterKernels;
 use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
@@ -127,72 +127,81 @@ pub fn contour_weights(shape: &Shape) -> Vec<f64> {
 /// curves are cut).
 const BAND: usize = 16;
 
-/// One shape cut to the filter grid: per contour, its fill-rule weight and its pieces sorted
-/// by cell row (stably, so the order of additions is fixed), plus the range of cells covered.
-struct ShapeCut {
-    contours: Vec<(f64, Vec<CutPiece>)>,
-    /// Smallest and largest cell column and row of any piece.
-    cols: (i64, i64),
-    rows: (i64, i64),
+/// One shape ready for the bands: per contour its fill-rule weight and its segments as
+/// [`Curve`]s, and the hull of its control points.
+struct Prepared {
+    contours: Vec<(f64, Vec<Curve>)>,
+    /// `[x_min, y_min, x_max, y_max]` of the control points.
+    hull: [f64; 4],
 }
 
-impl ShapeCut {
-    /// Cuts a shape within the cells that affect a `width × height` image.
-    fn new(shape: &Shape, kernels: &dyn FilterKernels, width: usize, height: usize) -> ShapeCut {
-        let info = kernels.info();
-        let window = Window::for_pixels((0, width), (0, height), info.pieces);
-        let (mut cols, mut rows) = ((i64::MAX, i64::MIN), (i64::MAX, i64::MIN));
+impl Prepared {
+    fn new(shape: &Shape) -> Prepared {
+        let mut hull = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
         let contours = shape
             .contours
             .iter()
             .zip(contour_weights(shape))
             .filter(|(_, w)| *w != 0.0)
-            .map(|(contour, w)| {
-                let mut pieces = Vec::new();
-                for seg in contour {
-                    cut_in(seg, info.offset, &window, &mut pieces);
+            .map(|(c, w)| {
+                for p in c.iter().flat_map(Segment::points) {
+                    hull = [
+                        hull[0].min(p[0]),
+                        hull[1].min(p[1]),
+                        hull[2].max(p[0]),
+                        hull[3].max(p[1]),
+                    ];
                 }
-                pieces.sort_by_key(|p| p.cell.1);
-                for p in &pieces {
-                    cols = (cols.0.min(p.cell.0), cols.1.max(p.cell.0));
-                    rows = (rows.0.min(p.cell.1), rows.1.max(p.cell.1));
-                }
-                (w, pieces)
+                (w, c.iter().map(Curve::of).collect())
             })
             .collect();
-        ShapeCut {
-            contours,
-            cols,
-            rows,
-        }
+        Prepared { contours, hull }
     }
 
-    /// Per contour, its weight and the pieces in the cell rows `rows.0 ..= rows.1`.
-    fn in_rows(&self, rows: (i64, i64)) -> impl Iterator<Item = (f64, &[CutPiece])> {
-        self.contours.iter().map(move |(w, p)| {
-            let a = p.partition_point(|q| q.cell.1 < rows.0);
-            let b = p.partition_point(|q| q.cell.1 <= rows.1);
-            (*w, &p[a..b])
-        })
-    }
-
-    /// The pixels this shape can change, within `band` (columns and rows, half-open), through a
-    /// filter whose piece offsets span `i` and `j`: a closed contour contributes nothing left of
-    /// its leftmost piece's reach (its propagated terms telescope to zero there).
+    /// The pixels this shape can change within the rows `band` (half-open), through a filter
+    /// with cell offset `offset` and piece offsets spanning `i` and `j`: the cells its hull
+    /// covers, widened by the filter, within the image. (Left of its leftmost cell a closed
+    /// contour contributes nothing: its propagated terms telescope to zero there.)
     fn pixels(
         &self,
+        offset: f64,
         (i, j): ((i64, i64), (i64, i64)),
         width: usize,
         band: (usize, usize),
     ) -> Option<((usize, usize), (usize, usize))> {
-        if self.cols.0 > self.cols.1 {
+        if !(self.hull[0] <= self.hull[2]) {
             return None;
         }
-        let x0 = (self.cols.0 - i.1).max(0);
-        let x1 = (self.cols.1 - i.0 + 1).min(width as i64);
-        let y0 = (self.rows.0 - j.1).max(band.0 as i64);
-        let y1 = (self.rows.1 - j.0 + 1).min(band.1 as i64);
+        let cell = |v: f64| ((v - offset).floor().clamp(-1e15, 1e15)) as i64;
+        let x0 = (cell(self.hull[0]) - i.1).max(0);
+        let x1 = (cell(self.hull[2]) - i.0 + 1).min(width as i64);
+        let y0 = (cell(self.hull[1]) - j.1).max(band.0 as i64);
+        let y1 = (cell(self.hull[3]) - j.0 + 1).min(band.1 as i64);
         (x0 < x1 && y0 < y1).then_some(((x0 as usize, x1 as usize), (y0 as usize, y1 as usize)))
+    }
+
+    /// Cuts every contour within the cells that affect `pixels` and adds the pieces.
+    fn add_to(
+        &self,
+        acc: &mut ColourAccumulator,
+        cutter: &mut Cutter,
+        kernels: &dyn FilterKernels,
+        (cols, rows): ((i64, usize), (i64, usize)),
+    ) {
+        let info = kernels.info();
+        let window = Window::for_pixels(cols, rows, info.pieces);
+        for (w, curves) in &self.contours {
+            for c in curves {
+                cutter.cut(c, info.offset, &window, |cell, piece| {
+                    acc.add_curve(kernels, cell, piece, *w)
+                });
+            }
+        }
     }
 }
 
@@ -219,11 +228,12 @@ fn banded(height: usize, band: impl Fn(usize, usize) -> Vec<f64> + Sync) -> Vec<
     parts.concat()
 }
 
-/// Accumulates shapes band by band into `channels` premultiplied channels: in `sum` mode into
-/// one accumulator per band; in `over` mode one shape at a time, each in an accumulator covering
-/// only the pixels it can change, composited source-over (`channels − 1` is the alpha channel).
+/// Accumulates shapes band by band into `channels` premultiplied channels: each band cuts the
+/// segments that reach it within its own cells (§2.2), in `sum` mode into one accumulator, in
+/// `over` mode one shape at a time into an accumulator covering only the pixels the shape can
+/// change, composited source-over (`channels − 1` is the alpha channel).
 fn accumulate_scene(
-    cuts: &[ShapeCut],
+    shapes: &[Prepared],
     colours: &[Vec<ColourPoly>],
     compose: Compose,
     kernels: &dyn FilterKernels,
@@ -231,30 +241,34 @@ fn accumulate_scene(
     channels: usize,
 ) -> Vec<f64> {
     let span = piece_span(kernels);
+    let offset = kernels.info().offset;
     banded(height, |r0, rows| {
-        let cell_rows = (r0 as i64 + span.1.0, (r0 + rows) as i64 - 1 + span.1.1);
+        let mut cutter = Cutter::new();
         match compose {
             Compose::Sum => {
                 let mut acc = ColourAccumulator::band(width, r0, rows, channels);
-                for (cut, colour) in cuts.iter().zip(colours) {
-                    for (w, pieces) in cut.in_rows(cell_rows) {
-                        acc.add_pieces(kernels, pieces, colour, w);
+                for (shape, colour) in shapes.iter().zip(colours) {
+                    if shape.pixels(offset, span, width, (r0, r0 + rows)).is_none() {
+                        continue;
                     }
+                    acc.set_colour(colour);
+                    let window = ((0, width), (r0 as i64, rows));
+                    shape.add_to(&mut acc, &mut cutter, kernels, window);
                 }
                 acc.finish()
             }
             Compose::Over => {
                 let mut out = vec![0.0; width * rows * channels];
-                for (cut, colour) in cuts.iter().zip(colours) {
-                    let Some(((x0, x1), (y0, y1))) = cut.pixels(span, width, (r0, r0 + rows))
+                for (shape, colour) in shapes.iter().zip(colours) {
+                    let Some(((x0, x1), (y0, y1))) =
+                        shape.pixels(offset, span, width, (r0, r0 + rows))
                     else {
                         continue;
                     };
                     let mut acc = ColourAccumulator::window(x0, x1 - x0, y0, y1 - y0, channels);
-                    let shape_rows = (y0 as i64 + span.1.0, y1 as i64 - 1 + span.1.1);
-                    for (w, pieces) in cut.in_rows(shape_rows) {
-                        acc.add_pieces(kernels, pieces, colour, w);
-                    }
+                    acc.set_colour(colour);
+                    let window = ((x0 as i64, x1 - x0), (y0 as i64, y1 - y0));
+                    shape.add_to(&mut acc, &mut cutter, kernels, window);
                     let src = acc.finish();
                     let a = channels - 1;
                     for (y, row) in src.chunks(channels * (x1 - x0)).enumerate() {
@@ -274,13 +288,9 @@ fn accumulate_scene(
     })
 }
 
-/// Cuts every shape of a scene, in parallel.
-fn cut_scene(scene: &Scene, kernels: &dyn FilterKernels) -> Vec<ShapeCut> {
-    scene
-        .shapes
-        .par_iter()
-        .map(|s| ShapeCut::new(s, kernels, scene.width, scene.height))
-        .collect()
+/// Prepares every shape of a scene, in parallel (fill-rule settlement is per shape).
+fn prepare_scene(scene: &Scene) -> Vec<Prepared> {
+    scene.shapes.par_iter().map(Prepared::new).collect()
 }
 
 /// The filtered fill indicator of one shape.
@@ -290,9 +300,9 @@ pub fn coverage(
     width: usize,
     height: usize,
 ) -> Vec<f64> {
-    let cut = [ShapeCut::new(shape, kernels, width, height)];
     let one = [vec![[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]]];
-    accumulate_scene(&cut, &one, Compose::Sum, kernels, (width, height), 1)
+    let shapes = [Prepared::new(shape)];
+    accumulate_scene(&shapes, &one, Compose::Sum, kernels, (width, height), 1)
 }
 
 /// The filtered colour polynomials `colour` (one per channel, degree ≤ 2) over one shape.
@@ -303,10 +313,10 @@ pub fn colour_fill(
     width: usize,
     height: usize,
 ) -> Vec<f64> {
-    let cut = [ShapeCut::new(shape, kernels, width, height)];
     let c = [colour.to_vec()];
+    let shapes = [Prepared::new(shape)];
     accumulate_scene(
-        &cut,
+        &shapes,
         &c,
         Compose::Sum,
         kernels,
@@ -344,7 +354,7 @@ pub fn render_coverage(
 /// The coverage mask of a scene: each shape's filtered coverage times its fill's alpha,
 /// summed or composited like the alpha channel of [`render`] (one channel, no colour work).
 pub fn render_mask(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<f64>, String> {
-    let cuts = cut_scene(scene, kernels);
+    let cuts = prepare_scene(scene);
     let alphas: Vec<Vec<ColourPoly>> = scene
         .shapes
         .iter()
@@ -410,7 +420,7 @@ pub fn render_threads(
 /// Renders a scene with a filter: premultiplied RGBA, over the background.
 pub fn render(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Image, String> {
     let (w, h) = (scene.width, scene.height);
-    let cuts = cut_scene(scene, kernels);
+    let cuts = prepare_scene(scene);
     let colours: Vec<Vec<ColourPoly>> = scene
         .shapes
         .iter()
