@@ -407,3 +407,32 @@ fn output_is_bitwise_identical_for_every_thread_count() {
         assert!(diff < 1e-13, "{}: {diff:e}", k.info().name);
     }
 }
+
+#[test]
+fn polygons_leaving_the_image_on_the_right_keep_their_last_column_exact() {
+    // Slanted quadrilaterals entering from inside and leaving through x = w at many slopes:
+    // the last column gets the exact clipped area, every column left of it the full spans.
+    let (w, h) = (10, 8);
+    for k in 0..24 {
+        let s = k as f64 * 0.37 - 4.0;
+        let poly = [
+            [6.3, 1.2],
+            [15.0 + s, 1.9 + 0.1 * s],
+            [14.0 - s, 6.7],
+            [7.1, 6.1],
+        ];
+        for kernels in [filters::BOX] {
+            let img = render(&polygon_segments(&poly), kernels, w, h);
+            for y in 0..h {
+                for x in 0..w {
+                    let want = pixel_area(&poly, x as f64, y as f64);
+                    let got = img[y * w + x];
+                    assert!(
+                        (got - want).abs() < 1e-12,
+                        "slope {s}: ({x}, {y}): {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+}

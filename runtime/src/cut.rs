@@ -563,23 +563,17 @@ fn cut_line(
             return;
         }
     }
-    let right = edge(window.x.1 + 1);
-    // The lines crossed, in parameter order: x lines between a and b up to the right border,
-    // y lines between a and b.
-    let cell_of = |v: f64| (v - offset).floor() as i64;
-    let (xa, xb) = (a[0].min(right), b[0].min(right));
+    // The lines crossed, in parameter order: x lines between a and b up to the right border
+    // (line window.x.1 + 1) included, y lines between a and b.
+    let cell_of = |v: f64| ((v - offset).floor()).clamp(-1e17, 1e17) as i64;
+    let last_x = window.x.1 + 1;
+    let (xa, xb) = (a[0], b[0]);
     let (mut kx, kx_end, sx) = if dx > 0.0 {
-        (
-            cell_of(xa) + 1,
-            cell_of(xb) + if edge(cell_of(xb)) == xb { 0 } else { 1 },
-            1,
-        )
+        let end = cell_of(xb) + if edge(cell_of(xb)) == xb { 0 } else { 1 };
+        (cell_of(xa) + 1, end.min(last_x + 1), 1)
     } else {
-        (
-            cell_of(xa) + if edge(cell_of(xa)) == xa { -1 } else { 0 },
-            cell_of(xb),
-            -1,
-        )
+        let first = cell_of(xa) + if edge(cell_of(xa)) == xa { -1 } else { 0 };
+        (first.min(last_x), cell_of(xb), -1)
     };
     let (ya, yb) = (a[1], b[1]);
     let (mut ky, ky_end, sy) = if dy > 0.0 {
