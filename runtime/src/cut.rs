@@ -623,7 +623,7 @@ fn cut_line(
         };
         let next_y = if !y_done(ky) { ty(ky) } else { f64::INFINITY };
         let t = next_x.min(next_y);
-        if !(t < t1) {
+        if t >= t1 {
             break;
         }
         let p = if (next_x - next_y).abs() < 1e-15 {

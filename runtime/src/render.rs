@@ -174,7 +174,7 @@ impl Prepared {
         width: usize,
         band: (usize, usize),
     ) -> Option<((usize, usize), (usize, usize))> {
-        if !(self.hull[0] <= self.hull[2]) {
+        if self.hull[0] > self.hull[2] {
             return None;
         }
         let cell = |v: f64| ((v - offset).floor().clamp(-1e15, 1e15)) as i64;
