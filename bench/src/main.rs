@@ -35,6 +35,10 @@ struct Args {
     /// Leave out the tiger.
     #[arg(long)]
     no_tiger: bool,
+    /// Write the tiger's fills at 1024² as a native scene file and exit (for profiling with
+    /// `polyraster render … --repeat N`).
+    #[arg(long, value_name = "FILE")]
+    dump_tiger: Option<std::path::PathBuf>,
 }
 
 /// How closely a peer's coverage matches polyraster's exact box coverage (same geometry?).
@@ -98,6 +102,10 @@ struct Case {
 
 fn main() {
     let args = Args::parse();
+    if let Some(path) = &args.dump_tiger {
+        std::fs::write(path, polyraster::scene::to_json(&tiger::scene(1024))).expect("write");
+        return;
+    }
     let filters: Vec<&'static dyn FilterKernels> = if args.filters.is_empty() {
         polyraster::filters::standard().to_vec()
     } else {

@@ -112,6 +112,16 @@ impl Accumulator {
         }
     }
 
+    /// Zeroes the target and moves it to the pixels `col0 .. col0 + width × row0 .. row0 +
+    /// rows`, keeping its memory.
+    pub fn reset(&mut self, col0: usize, width: usize, row0: usize, rows: usize) {
+        (self.col0, self.width, self.row0, self.height) = (col0 as i64, width, row0 as i64, rows);
+        self.in_cell.clear();
+        self.in_cell.resize(width * rows, 0.0);
+        self.deposit.clear();
+        self.deposit.resize((width + 1) * rows, 0.0);
+    }
+
     /// Adds `weight ×` the filtered boundary integral of one segment (Eq. 4 for every piece).
     pub fn add_segment(&mut self, kernels: &dyn FilterKernels, seg: &Segment, weight: f64) {
         let mut cutter = std::mem::take(&mut self.cutter);
@@ -166,7 +176,15 @@ impl Accumulator {
 
     /// The pixel values, row-major, after the right-to-left accumulator sweep.
     pub fn finish(&self) -> Vec<f64> {
-        let mut out = vec![0.0; self.width * self.height];
+        let mut out = Vec::new();
+        self.finish_into(&mut out);
+        out
+    }
+
+    /// [`Accumulator::finish`] into a reused buffer.
+    pub fn finish_into(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.resize(self.width * self.height, 0.0);
         for y in 0..self.height {
             let dep = &self.deposit[y * (self.width + 1)..(y + 1) * (self.width + 1)];
             let mut acc = 0.0;
@@ -175,7 +193,6 @@ impl Accumulator {
                 out[y * self.width + x] = self.in_cell[y * self.width + x] + acc;
             }
         }
-        out
     }
 }
 

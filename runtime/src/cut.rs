@@ -496,11 +496,17 @@ impl Cutter {
                 let (a, b) = (v0.min(v1), v0.max(v1));
                 let kf = ((a - offset).floor() as i64).saturating_add(1).max(first);
                 let kl = ((b - offset).ceil() as i64).saturating_sub(1).min(last);
-                for line in kf..=kl {
+                // Lines in parameter order, each root bracketed by the previous one.
+                let (mut lo, mut vlo) = (t0, v0);
+                let ascending = v1 > v0;
+                let count = (kl - kf + 1).max(0);
+                for n in 0..count {
+                    let line = if ascending { kf + n } else { kl - n };
                     let c = offset + line as f64;
                     if c > a && c < b {
-                        let t = root_in(seg, axis, c, (t0, t1), (v0 - c, v1 - c));
+                        let t = root_in(seg, axis, c, (lo, t1), (vlo - c, v1 - c));
                         self.cuts.push((t, axis, c));
+                        (lo, vlo) = (t, c);
                     }
                 }
                 (t0, v0) = (t1, v1);

@@ -10,7 +10,7 @@
 //! resolved here: such paths are integrated with the same per-contour weights, which is exact
 //! only away from the crossings (the SVG work resolves overlaps first).
 
-use crate::accumulate::{ColourAccumulator, ColourPoly, in_cell_solid};
+use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, in_cell_solid};
 use crate::curve::{Curve, Point, Segment};
 use crate::cut::{Cutter, Window, crossings};
 use crate::filters::BOX;
@@ -185,21 +185,20 @@ impl Prepared {
         (x0 < x1 && y0 < y1).then_some(((x0 as usize, x1 as usize), (y0 as usize, y1 as usize)))
     }
 
-    /// Cuts every contour within the cells that affect `pixels` and adds the pieces.
-    fn add_to(
+    /// Cuts every contour within the cells that affect `pixels` and hands the pieces, with
+    /// their contour's weight, to `add`.
+    fn cut_into(
         &self,
-        acc: &mut ColourAccumulator,
         cutter: &mut Cutter,
         kernels: &dyn FilterKernels,
         (cols, rows): ((i64, usize), (i64, usize)),
+        mut add: impl FnMut((i64, i64), &Curve, f64),
     ) {
         let info = kernels.info();
         let window = Window::for_pixels(cols, rows, info.pieces);
         for (w, curves) in &self.contours {
             for c in curves {
-                cutter.cut(c, info.offset, &window, |cell, piece| {
-                    acc.add_curve(kernels, cell, piece, *w)
-                });
+                cutter.cut(c, info.offset, &window, |cell, piece| add(cell, piece, *w));
             }
         }
     }
@@ -253,22 +252,49 @@ fn accumulate_scene(
                     }
                     acc.set_colour(colour);
                     let window = ((0, width), (r0 as i64, rows));
-                    shape.add_to(&mut acc, &mut cutter, kernels, window);
+                    shape.cut_into(&mut cutter, kernels, window, |cell, piece, w| {
+                        acc.add_curve(kernels, cell, piece, w)
+                    });
                 }
                 acc.finish()
             }
             Compose::Over => {
                 let mut out = vec![0.0; width * rows * channels];
+                // Constant colours: one coverage channel, then colour × coverage.
+                let mut coverage = Accumulator::window(0, 0, 0, 0);
+                let mut src = Vec::new();
                 for (shape, colour) in shapes.iter().zip(colours) {
                     let Some(((x0, x1), (y0, y1))) =
                         shape.pixels(offset, span, width, (r0, r0 + rows))
                     else {
                         continue;
                     };
+                    let window = ((x0 as i64, x1 - x0), (y0 as i64, y1 - y0));
+                    if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
+                        coverage.reset(x0, x1 - x0, y0, y1 - y0);
+                        shape.cut_into(&mut cutter, kernels, window, |cell, piece, w| {
+                            coverage.add_curve(kernels, cell, piece, w)
+                        });
+                        coverage.finish_into(&mut src);
+                        let c: Vec<f64> = colour.iter().map(|c| c[0]).collect();
+                        let keep_a = c[channels - 1];
+                        for (y, row) in src.chunks(x1 - x0).enumerate() {
+                            let at = ((y0 - r0 + y) * width + x0) * channels;
+                            let dst = &mut out[at..at + row.len() * channels];
+                            for (d, v) in dst.chunks_mut(channels).zip(row) {
+                                let keep = 1.0 - keep_a * v;
+                                for (d, c) in d.iter_mut().zip(&c) {
+                                    *d = c * v + keep * *d;
+                                }
+                            }
+                        }
+                        continue;
+                    }
                     let mut acc = ColourAccumulator::window(x0, x1 - x0, y0, y1 - y0, channels);
                     acc.set_colour(colour);
-                    let window = ((x0 as i64, x1 - x0), (y0 as i64, y1 - y0));
-                    shape.add_to(&mut acc, &mut cutter, kernels, window);
+                    shape.cut_into(&mut cutter, kernels, window, |cell, piece, w| {
+                        acc.add_curve(kernels, cell, piece, w)
+                    });
                     let src = acc.finish();
                     let a = channels - 1;
                     for (y, row) in src.chunks(channels * (x1 - x0)).enumerate() {
