@@ -1,6 +1,7 @@
 //! The report: a markdown table and SVG plots (plotters).
 
 use crate::{Agreement, Row};
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 use std::fmt::Write;
 use std::path::Path;
@@ -272,53 +273,51 @@ fn scatter(
         &BLACK,
         &RGBColor(200, 120, 0),
     ];
+    let mut builder = ChartBuilder::on(&root);
+    builder
+        .caption(title, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60);
     if log {
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(
-                (x0 * 0.8..x1 * 1.25).log_scale(),
-                (y0 * 0.8..y1 * 1.25).log_scale(),
-            )?;
-        chart.configure_mesh().x_desc(xl).y_desc(yl).draw()?;
-        for (k, (name, pts)) in series.iter().enumerate() {
-            let c = colors[k % colors.len()];
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), c))?
-                .label(name.as_str())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
-            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))?;
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
+        let chart = builder.build_cartesian_2d(
+            (x0 * 0.8..x1 * 1.25).log_scale(),
+            (y0 * 0.8..y1 * 1.25).log_scale(),
+        )?;
+        draw(chart, (xl, yl), series, &colors)?;
     } else {
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..x1 * 1.1, 0.0..y1 * 1.15)?;
-        chart.configure_mesh().x_desc(xl).y_desc(yl).draw()?;
-        for (k, (name, pts)) in series.iter().enumerate() {
-            let c = colors[k % colors.len()];
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), c))?
-                .label(name.as_str())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
-            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))?;
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
+        let chart = builder.build_cartesian_2d(0.0..x1 * 1.1, 0.0..y1 * 1.15)?;
+        draw(chart, (xl, yl), series, &colors)?;
     }
     root.present()?;
+    Ok(())
+}
+
+/// Axes, one line with dots per series, and the legend.
+fn draw<X, Y>(
+    mut chart: ChartContext<'_, SVGBackend<'_>, Cartesian2d<X, Y>>,
+    (xl, yl): (&str, &str),
+    series: &[(String, Vec<(f64, f64)>)],
+    colors: &[&RGBColor],
+) -> Res
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    chart.configure_mesh().x_desc(xl).y_desc(yl).draw()?;
+    for (k, (name, pts)) in series.iter().enumerate() {
+        let c = colors[k % colors.len()];
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c))?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
     Ok(())
 }
 
