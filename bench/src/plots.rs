@@ -265,13 +265,13 @@ fn scatter(
         return Ok(());
     }
     let colors = [
-        &RED,
-        &BLUE,
-        &GREEN,
-        &MAGENTA,
-        &CYAN,
-        &BLACK,
-        &RGBColor(200, 120, 0),
+        RED,
+        BLUE,
+        GREEN,
+        MAGENTA,
+        CYAN,
+        BLACK,
+        RGBColor(200, 120, 0),
     ];
     let mut builder = ChartBuilder::on(&root);
     builder
@@ -294,11 +294,11 @@ fn scatter(
 }
 
 /// Axes, one line with dots per series, and the legend.
-fn draw<X, Y>(
-    mut chart: ChartContext<'_, SVGBackend<'_>, Cartesian2d<X, Y>>,
+fn draw<'a, X, Y>(
+    mut chart: ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>,
     (xl, yl): (&str, &str),
     series: &[(String, Vec<(f64, f64)>)],
-    colors: &[&RGBColor],
+    colors: &[RGBColor],
 ) -> Res
 where
     X: Ranged<ValueType = f64> + ValueFormatter<f64>,
