@@ -218,8 +218,11 @@ pub struct ColourAccumulator {
     col0: i64,
     row0: i64,
     in_cell: Vec<f64>,
-    /// `[K, S, T]` deposits, `(width + 1)` per row and channel.
-    deposit: Vec<[f64; 3]>,
+    /// Constant deposits `K`, `(width + 1)` per row and channel.
+    deposit: Vec<f64>,
+    /// Slope and curvature deposits `[S, T]`, allocated only once a non-constant colour is
+    /// set.
+    deposit_st: Vec<[f64; 2]>,
     colour: Vec<ColourPoly>,
     degree: Degree,
     cutter: Cutter,
@@ -253,7 +256,8 @@ impl ColourAccumulator {
             col0: col0 as i64,
             row0: row0 as i64,
             in_cell: vec![0.0; width * height * channels],
-            deposit: vec![[0.0; 3]; (width + 1) * height * channels],
+            deposit: vec![0.0; (width + 1) * height * channels],
+            deposit_st: Vec::new(),
             colour: vec![[0.0; 6]; channels],
             degree: Degree::Constant,
             cutter: Cutter::new(),
@@ -282,6 +286,9 @@ impl ColourAccumulator {
         } else {
             Degree::Constant
         };
+        if self.degree != Degree::Constant && self.deposit_st.is_empty() {
+            self.deposit_st = vec![[0.0; 2]; self.deposit.len()];
+        }
     }
 
     /// Adds `weight ×` the boundary integral of one segment for the colours `colour` (one per
@@ -353,7 +360,7 @@ impl ColourAccumulator {
                         }
                         if px > 0 {
                             let col = px.min(w) as usize;
-                            self.deposit[(row * (self.width + 1) + col) * nc + ch][0] +=
+                            self.deposit[(row * (self.width + 1) + col) * nc + ch] +=
                                 weight * c[0] * self.solid_prop[k];
                         }
                     }
@@ -421,10 +428,10 @@ impl ColourAccumulator {
                     let kk: f64 = d.iter().zip(p).map(|(d, p)| d * p).sum();
                     let s = d[1] * p[0] + 2.0 * c[3] * p[1] + c[4] * p[2];
                     let t = c[3] * p[0];
-                    let dep = &mut self.deposit[(row * (self.width + 1) + col) * nc + ch];
-                    dep[0] += weight * kk;
-                    dep[1] += weight * s;
-                    dep[2] += weight * t;
+                    let at = (row * (self.width + 1) + col) * nc + ch;
+                    self.deposit[at] += weight * kk;
+                    self.deposit_st[at][0] += weight * s;
+                    self.deposit_st[at][1] += weight * t;
                 }
             }
         }
@@ -432,22 +439,32 @@ impl ColourAccumulator {
 
     /// Pixel values, row-major, `channels` per pixel.
     pub fn finish(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.width * self.height * self.channels];
+        self.finish_into(&mut out);
+        out
+    }
+
+    /// [`ColourAccumulator::finish`] into `out` (`width × height × channels` values).
+    pub fn finish_into(&self, out: &mut [f64]) {
         let nc = self.channels;
-        let mut out = vec![0.0; self.width * self.height * nc];
+        assert_eq!(out.len(), self.width * self.height * nc, "output size");
         for y in 0..self.height {
             for ch in 0..nc {
-                let mut acc = [0.0; 3];
+                let (mut k, mut s, mut t) = (0.0, 0.0, 0.0);
                 for x in (0..self.width).rev() {
-                    let d = self.deposit[(y * (self.width + 1) + x + 1) * nc + ch];
-                    for (a, d) in acc.iter_mut().zip(d) {
-                        *a += d;
-                    }
+                    let d = (y * (self.width + 1) + x + 1) * nc + ch;
+                    k += self.deposit[d];
                     let at = (y * self.width + x) * nc + ch;
-                    let xf = (self.col0 + x as i64) as f64;
-                    out[at] = self.in_cell[at] + acc[0] + (acc[1] + acc[2] * xf) * xf;
+                    if self.deposit_st.is_empty() {
+                        out[at] = self.in_cell[at] + k;
+                    } else {
+                        s += self.deposit_st[d][0];
+                        t += self.deposit_st[d][1];
+                        let xf = (self.col0 + x as i64) as f64;
+                        out[at] = self.in_cell[at] + k + (s + t * xf) * xf;
+                    }
                 }
             }
         }
-        out
     }
 }

@@ -218,13 +218,19 @@ fn piece_span(kernels: &dyn FilterKernels) -> ((i64, i64), (i64, i64)) {
 /// Runs `band(row0, rows)` over bands of rows in parallel and concatenates the results (each
 /// `rows × width × channels` values). Every pixel sees the same additions in the same order
 /// whatever the banding, so the output is bitwise identical for every thread count.
-fn banded(height: usize, band: impl Fn(usize, usize) -> Vec<f64> + Sync) -> Vec<f64> {
-    let starts: Vec<usize> = (0..height).step_by(BAND).collect();
-    let parts: Vec<Vec<f64>> = starts
-        .par_iter()
-        .map(|&r0| band(r0, BAND.min(height - r0)))
-        .collect();
-    parts.concat()
+fn banded(
+    height: usize,
+    row_len: usize,
+    band: impl Fn(usize, usize, &mut [f64]) + Sync,
+) -> Vec<f64> {
+    // Each band writes its rows of the one output buffer in place.
+    let mut out = vec![0.0; height * row_len];
+    if row_len > 0 {
+        out.par_chunks_mut(BAND * row_len)
+            .enumerate()
+            .for_each(|(b, rows)| band(b * BAND, rows.len() / row_len, rows));
+    }
+    out
 }
 
 /// Accumulates shapes band by band into `channels` premultiplied channels: each band cuts the
@@ -241,7 +247,7 @@ fn accumulate_scene(
 ) -> Vec<f64> {
     let span = piece_span(kernels);
     let offset = kernels.info().offset;
-    banded(height, |r0, rows| {
+    banded(height, width * channels, |r0, rows, out| {
         let mut cutter = Cutter::new();
         match compose {
             Compose::Sum => {
@@ -256,10 +262,9 @@ fn accumulate_scene(
                         acc.add_curve(kernels, cell, piece, w)
                     });
                 }
-                acc.finish()
+                acc.finish_into(out);
             }
             Compose::Over => {
-                let mut out = vec![0.0; width * rows * channels];
                 // Constant colours: one coverage channel, then colour × coverage.
                 let mut coverage = Accumulator::window(0, 0, 0, 0);
                 let mut src = Vec::new();
@@ -308,7 +313,6 @@ fn accumulate_scene(
                         }
                     }
                 }
-                out
             }
         }
     })
