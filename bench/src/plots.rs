@@ -364,28 +364,19 @@ pub fn write_all(rows: &[Row], by_pixels: &[(usize, f64, f64)], dir: &Path) -> R
     }
     for f in names.iter().take(7) {
         let mut pts = vec![(1.0, 1.0)];
-        let one: f64 = rows
-            .iter()
-            .filter(|r| {
-                r.renderer == "polyraster"
-                    && &r.filter == f
-                    && r.coverage
-                    && r.threads == 1
-                    && r.scale >= 8.0
-            })
-            .map(|r| r.ms)
-            .sum();
-        let two: f64 = rows
-            .iter()
-            .filter(|r| {
-                r.renderer == "polyraster"
-                    && &r.filter == f
-                    && r.coverage
-                    && r.threads == 2
-                    && r.scale >= 8.0
-            })
-            .map(|r| r.ms)
-            .sum();
+        let total = |threads: usize| -> f64 {
+            rows.iter()
+                .filter(|r| {
+                    r.renderer == "polyraster"
+                        && &r.filter == f
+                        && r.coverage
+                        && r.threads == threads
+                        && r.scale >= 8.0
+                })
+                .map(|r| r.ms)
+                .sum()
+        };
+        let (one, two) = (total(1), total(2));
         if one > 0.0 && two > 0.0 {
             pts.push((2.0, one / two));
             series.push((f.clone(), pts));
