@@ -8,7 +8,7 @@
 //! left; geometry left of the image affects nothing inside it.
 
 use crate::curve::{Curve, Segment};
-use crate::cut::{CutPiece, Cutter, Window};
+use crate::cut::{Cutter, Window};
 use crate::kernel::{FilterInfo, FilterKernels};
 
 /// Whether a piece in the (window-relative) cell row `cy` reaches any of the rows `0..h`: the
@@ -130,13 +130,6 @@ impl Accumulator {
             self.add_curve(kernels, cell, piece, weight)
         });
         self.cutter = cutter;
-    }
-
-    /// Adds `weight ×` the contributions of pieces already cut to the filter's grid.
-    pub fn add_pieces(&mut self, kernels: &dyn FilterKernels, pieces: &[CutPiece], weight: f64) {
-        for p in pieces {
-            self.add_curve(kernels, p.cell, &Curve::of(&p.segment), weight);
-        }
     }
 
     /// Adds `weight ×` the contributions of one piece in `cell` (cell-local coordinates).
@@ -307,20 +300,6 @@ impl ColourAccumulator {
             self.add_curve(kernels, cell, piece, weight)
         });
         self.cutter = cutter;
-    }
-
-    /// Adds `weight ×` the contributions of pieces already cut to the filter's grid.
-    pub fn add_pieces(
-        &mut self,
-        kernels: &dyn FilterKernels,
-        pieces: &[CutPiece],
-        colour: &[ColourPoly],
-        weight: f64,
-    ) {
-        self.set_colour(colour);
-        for p in pieces {
-            self.add_curve(kernels, p.cell, &Curve::of(&p.segment), weight);
-        }
     }
 
     /// Adds `weight ×` the contributions of one piece in `cell` (cell-local coordinates), in
