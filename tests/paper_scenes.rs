@@ -239,3 +239,26 @@ fn reference_against_closed_forms() {
         .fold(0.0, f64::max);
     assert!(diff > 0.05, "box and tent references differ by only {diff}");
 }
+
+#[test]
+fn overlapping_solid_shapes_composited_over() {
+    // The icon with its gradients replaced by solid colours: overlapping shapes in `over` mode,
+    // on the solid (one coverage channel per shape) path.
+    use polyraster::scene::Fill;
+    let mut icon = generated("gradient_icon");
+    for (k, shape) in icon.shapes.iter_mut().enumerate() {
+        let a = [1.0, 0.8, 0.6][k % 3];
+        shape.fill = Fill::Solid([0.2 + 0.3 * k as f64, 0.5, 0.9 - 0.3 * k as f64, a]);
+    }
+    icon.background = [0.1, 0.1, 0.1, 1.0];
+    check("solid icon (over)", &icon);
+    // Half outside the image on the left and on the top.
+    for sh in &mut icon.shapes {
+        for c in &mut sh.contours {
+            for seg in c.iter_mut() {
+                *seg = seg.map(|p| [p[0] - 30.5, p[1] - 20.25]);
+            }
+        }
+    }
+    check("solid icon, cut off (over)", &icon);
+}

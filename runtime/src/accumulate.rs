@@ -79,6 +79,8 @@ pub struct Accumulator {
     in_cell: Vec<f64>,
     /// `(width + 1)` deposits per row: entry `x` applies to pixels `< x`.
     deposit: Vec<f64>,
+    /// Per row, the half-open range of pixel columns that pieces touched (in-cell or deposit).
+    touched: Vec<(usize, usize)>,
     cutter: Cutter,
     scratch: Vec<f64>,
     prop: Vec<f64>,
@@ -106,6 +108,7 @@ impl Accumulator {
             row0: row0 as i64,
             in_cell: vec![0.0; width * height],
             deposit: vec![0.0; (width + 1) * height],
+            touched: vec![(usize::MAX, 0); height],
             cutter: Cutter::new(),
             scratch: Vec::new(),
             prop: Vec::new(),
@@ -120,6 +123,8 @@ impl Accumulator {
         self.in_cell.resize(width * rows, 0.0);
         self.deposit.clear();
         self.deposit.resize((width + 1) * rows, 0.0);
+        self.touched.clear();
+        self.touched.resize(rows, (usize::MAX, 0));
     }
 
     /// Adds `weight ×` the filtered boundary integral of one segment (Eq. 4 for every piece).
@@ -164,7 +169,32 @@ impl Accumulator {
                 let col = px.min(w) as usize;
                 self.deposit[row * (self.width + 1) + col] += weight * self.prop[k];
             }
+            let t = &mut self.touched[row];
+            let x = px.clamp(0, w) as usize;
+            *t = (t.0.min(x), t.1.max((x + 1).min(self.width)));
         }
+    }
+
+    /// For closed contours only: per row, the pixel span `lo..hi` outside which every value is
+    /// exactly zero, the row's values inside it written to `out[row][lo..hi]` (the rest of `out`
+    /// is left as it was). Right of every piece nothing was deposited; left of every piece the
+    /// deposits of a closed contour telescope to zero (every path through a cell row enters and
+    /// leaves it, §2.1), so the sweep is skipped there rather than summing rounding noise.
+    pub fn finish_spans(&self, out: &mut [f64]) -> &[(usize, usize)] {
+        for (y, &(lo, hi)) in self.touched.iter().enumerate() {
+            if lo >= hi {
+                continue;
+            }
+            let base = y * (self.width + 1);
+            let mut acc: f64 = self.deposit[base + hi + 1..base + self.width + 1]
+                .iter()
+                .sum();
+            for x in (lo..hi).rev() {
+                acc += self.deposit[base + x + 1];
+                out[y * self.width + x] = self.in_cell[y * self.width + x] + acc;
+            }
+        }
+        &self.touched
     }
 
     /// The pixel values, row-major, after the right-to-left accumulator sweep.

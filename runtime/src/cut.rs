@@ -262,6 +262,20 @@ fn turning_points(seg: &Curve, axis: usize, out: &mut Vec<f64>) {
     let p = seg.points();
     match seg.weight() {
         None if p.len() == 2 => {}
+        None if p.len() <= 4 => {
+            // Quadratics and cubics: the derivative is of degree ≤ 2, solved in closed form.
+            let d: Vec3 = if p.len() == 3 {
+                let (d0, d1) = (p[1][axis] - p[0][axis], p[2][axis] - p[1][axis]);
+                [d0, 0.5 * (d0 + d1), d1]
+            } else {
+                [
+                    p[1][axis] - p[0][axis],
+                    p[2][axis] - p[1][axis],
+                    p[3][axis] - p[2][axis],
+                ]
+            };
+            quadratic_bernstein_roots(d, out);
+        }
         None => {
             // The derivative's Bernstein coefficients are n (p_{k+1} − p_k).
             let mut d = [0.0; MAX_COEFFS];
@@ -279,10 +293,48 @@ fn turning_points(seg: &Curve, axis: usize, out: &mut Vec<f64>) {
             let c = [a1 - a0 * d1, 2.0 * (a2 - a0 * d2), a2 * d1 - a1 * d2];
             // To the Bernstein basis of degree 2: b0 = c0, b1 = c0 + c1/2, b2 = c0 + c1 + c2.
             let b = [c[0], c[0] + 0.5 * c[1], c[0] + c[1] + c[2]];
-            sign_changes(&b, out);
+            quadratic_bernstein_roots(b, out);
         }
     }
     out.sort_by(f64::total_cmp);
+}
+
+type Vec3 = [f64; 3];
+
+/// The roots in `(0, 1)` of the quadratic with Bernstein coefficients `b` (power form
+/// `A t² + B t + C`), in closed form by the stable formula. A nearly vanishing discriminant
+/// counts as a double root, so that a near-tangency is not missed (an extra split point where
+/// the coordinate is monotone anyway is harmless).
+fn quadratic_bernstein_roots(b: Vec3, out: &mut Vec<f64>) {
+    let (a, bb, c) = (b[0] - 2.0 * b[1] + b[2], 2.0 * (b[1] - b[0]), b[0]);
+    let scale = b[0].abs().max(b[1].abs()).max(b[2].abs());
+    if scale == 0.0 {
+        return;
+    }
+    let push = |t: f64, out: &mut Vec<f64>| {
+        if t > 0.0 && t < 1.0 {
+            out.push(t);
+        }
+    };
+    if a.abs() <= 1e-12 * scale {
+        if bb != 0.0 {
+            push(-c / bb, out);
+        }
+        return;
+    }
+    let disc = bb * bb - 4.0 * a * c;
+    if disc < -1e-12 * scale * scale {
+        return;
+    }
+    if disc <= 1e-12 * scale * scale {
+        push(-bb / (2.0 * a), out);
+        return;
+    }
+    let q = -0.5 * (bb + disc.sqrt().copysign(bb));
+    push(q / a, out);
+    if q != 0.0 {
+        push(c / q, out);
+    }
 }
 
 /// The cells that can affect an image: columns `x.0 ..= x.1` and rows `y.0 ..= y.1`.
@@ -368,7 +420,7 @@ impl Cutter {
         // The curve lies in the hull of its control points (conics too: positive weights).
         let edge = |k: i64| offset + k as f64;
         let (top, bottom) = (edge(window.y.0), edge(window.y.1 + 1));
-        if hi[1] <= top || lo[1] >= bottom || hi[0] <= edge(window.x.0) {
+        if hi[1] <= top || lo[1] >= bottom || hi[0] < edge(window.x.0) {
             return;
         }
         self.cuts.clear();
@@ -553,7 +605,7 @@ fn cut_line(
     if t0 >= t1 {
         return;
     }
-    if a[0] <= left && b[0] <= left {
+    if a[0] < left && b[0] < left {
         return;
     }
     if dx != 0.0 {

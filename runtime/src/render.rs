@@ -163,6 +163,11 @@ impl Prepared {
         Prepared { contours, hull }
     }
 
+    /// The cell column of the hull's left end.
+    fn left_cell(&self, offset: f64) -> i64 {
+        ((self.hull[0] - offset).floor().clamp(-1e15, 1e15)) as i64
+    }
+
     /// The pixels this shape can change within the rows `band` (half-open), through a filter
     /// with cell offset `offset` and piece offsets spanning `i` and `j`: the cells its hull
     /// covers, widened by the filter, within the image. (Left of its leftmost cell a closed
@@ -280,11 +285,28 @@ fn accumulate_scene(
                         shape.cut_into(&mut cutter, kernels, window, |cell, piece, w| {
                             coverage.add_curve(kernels, cell, piece, w)
                         });
-                        coverage.finish_into(&mut src);
+                        // Spans skip the sweep left of a row's pieces, valid when no piece of
+                        // the shape was dropped left of the window (the hull starts inside the
+                        // image); otherwise the whole window.
+                        let inside = shape.left_cell(offset) - span.0.1 >= 0;
+                        let full: Vec<(usize, usize)>;
+                        let spans: &[(usize, usize)] = if inside {
+                            // Values outside the spans are neither written nor read.
+                            src.resize((x1 - x0) * (y1 - y0), 0.0);
+                            coverage.finish_spans(&mut src)
+                        } else {
+                            coverage.finish_into(&mut src);
+                            full = vec![(0, x1 - x0); y1 - y0];
+                            &full
+                        };
                         let c: Vec<f64> = colour.iter().map(|c| c[0]).collect();
                         let keep_a = c[channels - 1];
-                        for (y, row) in src.chunks(x1 - x0).enumerate() {
-                            let at = ((y0 - r0 + y) * width + x0) * channels;
+                        for (y, &(lo, hi)) in spans.iter().enumerate() {
+                            if lo >= hi {
+                                continue;
+                            }
+                            let row = &src[y * (x1 - x0) + lo..y * (x1 - x0) + hi];
+                            let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
                             let dst = &mut out[at..at + row.len() * channels];
                             for (d, v) in dst.chunks_mut(channels).zip(row) {
                                 let keep = 1.0 - keep_a * v;
