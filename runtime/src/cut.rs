@@ -652,7 +652,8 @@ fn cut_line(
     let tx = |k: i64| (edge(k) - p0[0]) / dx;
     let ty = |k: i64| (edge(k) - p0[1]) / dy;
     let mut start = a;
-    let piece_end = |end: Point, emit: &mut dyn FnMut((i64, i64), &Curve), start: Point| {
+    // Emits the piece from `start` to `end`, in its cell's local coordinates.
+    let mut piece = |start: Point, end: Point| {
         let mid = [0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1])];
         let cell = (cell_of(mid[0]), cell_of(mid[1]));
         if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
@@ -672,7 +673,6 @@ fn cut_line(
             );
         }
     };
-    let mut emit_dyn = |cell: (i64, i64), c: &Curve| emit(cell, c);
     loop {
         let next_x = if dx != 0.0 && !x_done(kx) {
             tx(kx)
@@ -700,11 +700,11 @@ fn cut_line(
             p
         };
         if t > t0 {
-            piece_end(p, &mut emit_dyn, start);
+            piece(start, p);
             start = p;
         }
     }
-    piece_end(b, &mut emit_dyn, start);
+    piece(start, b);
 }
 
 /// Cuts `seg` at the grid lines `offset + k` and returns its pieces, each in its cell's local
