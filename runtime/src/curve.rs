@@ -266,17 +266,11 @@ impl Curve {
                     p[0][1] + t * (p[1][1] - p[0][1]),
                 ]
             }
-            None => {
-                let n = self.len;
-                let mut w = self.pts;
-                for level in 1..n {
-                    for k in 0..n - level {
-                        w[k][0] += t * (w[k + 1][0] - w[k][0]);
-                        w[k][1] += t * (w[k + 1][1] - w[k][1]);
-                    }
-                }
-                w[0]
-            }
+            None => match self.len {
+                3 => de_casteljau_point(self.fixed::<3>(), 3, t),
+                4 => de_casteljau_point(self.fixed::<4>(), 4, t),
+                n => de_casteljau_point(self.pts, n, t),
+            },
         }
     }
 
@@ -285,32 +279,15 @@ impl Curve {
         match self.weight {
             None if self.len == 2 => Curve::line(self.eval(a), self.eval(b)),
             None => {
-                // Right part at a, then the left part of that at (b − a)/(1 − a).
-                let n = self.len;
-                let mut out = *self;
-                if a > 0.0 {
-                    // De Casteljau at a: the last point of each level is the right part's.
-                    let mut work = self.pts;
-                    for level in 0..n {
-                        out.pts[n - 1 - level] = work[n - 1 - level];
-                        for k in 0..n - 1 - level {
-                            work[k][0] += a * (work[k + 1][0] - work[k][0]);
-                            work[k][1] += a * (work[k + 1][1] - work[k][1]);
-                        }
-                    }
-                }
-                let s = if a > 0.0 { (b - a) / (1.0 - a) } else { b };
-                if s < 1.0 {
-                    let mut work = out.pts;
-                    let mut left = [[0.0; 2]; MAX_POINTS];
-                    for (level, l) in left.iter_mut().enumerate().take(n) {
-                        *l = work[0];
-                        for k in 0..n - 1 - level {
-                            work[k][0] += s * (work[k + 1][0] - work[k][0]);
-                            work[k][1] += s * (work[k + 1][1] - work[k][1]);
-                        }
-                    }
-                    out.pts = left;
+                let mut out = Curve {
+                    pts: [[0.0; 2]; MAX_POINTS],
+                    len: self.len,
+                    weight: None,
+                };
+                match self.len {
+                    3 => out.pts[..3].copy_from_slice(&bezier_part(self.fixed::<3>(), 3, a, b)),
+                    4 => out.pts[..4].copy_from_slice(&bezier_part(self.fixed::<4>(), 4, a, b)),
+                    n => out.pts = bezier_part(self.pts, n, a, b),
                 }
                 out
             }
@@ -331,6 +308,11 @@ impl Curve {
         }
     }
 
+    /// The first `N` control points as an array (for the unrolled low-degree paths).
+    fn fixed<const N: usize>(&self) -> [Point; N] {
+        std::array::from_fn(|k| self.pts[k])
+    }
+
     /// Every control point moved by `(-dx, -dy)`.
     pub fn translated(&self, dx: f64, dy: f64) -> Curve {
         let mut out = *self;
@@ -347,6 +329,50 @@ impl Curve {
             Some(w) => Segment::Conic([self.pts[0], self.pts[1], self.pts[2]], w),
         }
     }
+}
+
+/// The point at `t` of the Bézier with the first `n` of the control points `w`, by
+/// de Casteljau (`N` fixed: unrolled for quadratics and cubics).
+#[inline(always)]
+fn de_casteljau_point<const N: usize>(mut w: [Point; N], n: usize, t: f64) -> Point {
+    for level in 1..n {
+        for k in 0..n - level {
+            w[k][0] += t * (w[k + 1][0] - w[k][0]);
+            w[k][1] += t * (w[k + 1][1] - w[k][1]);
+        }
+    }
+    w[0]
+}
+
+/// The control points of the part on `[a, b]` of the Bézier with the first `n` of the control
+/// points `p`: the right part at `a`, then the left part of that at `(b − a)/(1 − a)`, both by
+/// de Casteljau.
+#[inline(always)]
+fn bezier_part<const N: usize>(p: [Point; N], n: usize, a: f64, b: f64) -> [Point; N] {
+    let mut out = p;
+    if a > 0.0 {
+        // De Casteljau at a: the last point of each level is the right part's.
+        let mut work = p;
+        for level in 0..n {
+            out[n - 1 - level] = work[n - 1 - level];
+            for k in 0..n - 1 - level {
+                work[k][0] += a * (work[k + 1][0] - work[k][0]);
+                work[k][1] += a * (work[k + 1][1] - work[k][1]);
+            }
+        }
+    }
+    let s = if a > 0.0 { (b - a) / (1.0 - a) } else { b };
+    if s < 1.0 {
+        let mut work = out;
+        for (level, o) in out.iter_mut().enumerate().take(n) {
+            *o = work[0];
+            for k in 0..n - 1 - level {
+                work[k][0] += s * (work[k + 1][0] - work[k][0]);
+                work[k][1] += s * (work[k + 1][1] - work[k][1]);
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]

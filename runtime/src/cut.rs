@@ -190,7 +190,18 @@ fn quadratic_root((a, b, c): (f64, f64, f64), (t0, t1): (f64, f64), (f0, f1): (f
 /// being monotone there with `f0 = v(t0) − c` and `f1 = v(t1) − c` of opposite signs: closed
 /// forms for lines, quadratics and conics (whose crossing condition `X − c D = 0` is a
 /// quadratic), safeguarded Newton on the Bernstein coefficients for higher degrees.
-fn root_in(seg: &Curve, axis: usize, c: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
+///
+/// `slope` is `v'(t0)` when known (NaN otherwise): Newton then starts from the tangent's
+/// crossing, which for consecutive grid lines along a curve is already close. Returns the root
+/// and `v'` there (NaN for the closed forms).
+fn root_in(
+    seg: &Curve,
+    axis: usize,
+    c: f64,
+    (t0, t1): (f64, f64),
+    (f0, f1): (f64, f64),
+    slope: f64,
+) -> (f64, f64) {
     // The crossing polynomial's Bernstein coefficients.
     let mut b = [0.0; MAX_COEFFS];
     let p = seg.points();
@@ -206,46 +217,98 @@ fn root_in(seg: &Curve, axis: usize, c: f64, (t0, t1): (f64, f64), (f0, f1): (f6
             3
         }
     };
+    let start = {
+        let tangent = t0 - f0 / slope;
+        if tangent > t0 && tangent < t1 {
+            tangent
+        } else {
+            (t0 * f1 - t1 * f0) / (f1 - f0)
+        }
+    };
     match n {
-        2 => (b[0] / (b[0] - b[1])).clamp(t0, t1),
-        3 => quadratic_root(
-            (b[0] - 2.0 * b[1] + b[2], 2.0 * (b[1] - b[0]), b[0]),
-            (t0, t1),
-            (f0, f1),
+        2 => ((b[0] / (b[0] - b[1])).clamp(t0, t1), f64::NAN),
+        3 => (
+            quadratic_root(
+                (b[0] - 2.0 * b[1] + b[2], 2.0 * (b[1] - b[0]), b[0]),
+                (t0, t1),
+                (f0, f1),
+            ),
+            f64::NAN,
         ),
-        _ => {
-            // Newton from the regula falsi point, bisecting whenever a step leaves the
-            // bracket; the bracket shrinks every step.
-            let coeffs = &b[..n];
-            let (mut lo, mut hi, mut flo) = (t0, t1, f0);
-            let mut t = (t0 * f1 - t1 * f0) / (f1 - f0);
-            if !(t > lo && t < hi) {
-                t = 0.5 * (lo + hi);
+        4 => {
+            // The cubic in power form, `((k3 t + k2) t + k1) t + k0`, for Horner steps.
+            let k = [
+                b[0],
+                3.0 * (b[1] - b[0]),
+                3.0 * (b[0] - 2.0 * b[1] + b[2]),
+                b[3] - b[0] + 3.0 * (b[1] - b[2]),
+            ];
+            let fd = |t: f64| {
+                let f = ((k[3] * t + k[2]) * t + k[1]) * t + k[0];
+                let d = (3.0 * k[3] * t + 2.0 * k[2]) * t + k[1];
+                (f, d, 6.0 * k[3] * t + 2.0 * k[2])
+            };
+            newton_bracketed(fd, (t0, t1), f0, start)
+        }
+        _ => newton_bracketed(
+            |t| {
+                let (f, d) = bernstein_eval_d(&b[..n], t);
+                (f, d, f64::INFINITY)
+            },
+            (t0, t1),
+            f0,
+            start,
+        ),
+    }
+}
+
+/// The root in `[t0, t1]` of a function monotone there whose value at `t0` is `f0` (of the
+/// opposite sign to its value at `t1`), from `fd(t) = (f, f', f'')` (`f''` infinite when not
+/// known): Newton from `start`, bisecting whenever a step leaves the bracket, so that the
+/// bracket shrinks every step. It stops when a step no longer moves `t` or when the step's
+/// predicted error `|f''| s² / (2 |f'|)` (quadratic convergence) is below an ulp. Returns the
+/// root and `f'` there.
+#[inline(always)]
+fn newton_bracketed(
+    fd: impl Fn(f64) -> (f64, f64, f64),
+    (t0, t1): (f64, f64),
+    f0: f64,
+    start: f64,
+) -> (f64, f64) {
+    let (mut lo, mut hi, mut flo) = (t0, t1, f0);
+    let mut t = start;
+    if !(t > lo && t < hi) {
+        t = 0.5 * (lo + hi);
+    }
+    let mut slope = f64::NAN;
+    for _ in 0..100 {
+        let (f, d, dd) = fd(t);
+        slope = d;
+        if f == 0.0 {
+            return (t, d);
+        }
+        if (f < 0.0) == (flo < 0.0) {
+            (lo, flo) = (t, f);
+        } else {
+            hi = t;
+        }
+        let step = f / d;
+        let newton = t - step;
+        if newton > lo && newton < hi {
+            let ulp = 2.0 * f64::EPSILON * newton.abs().max(1e-300);
+            if step.abs() <= ulp || (dd * step * step).abs() <= ulp * 2.0 * d.abs() {
+                return (newton, d);
             }
-            for _ in 0..100 {
-                let (f, d) = bernstein_eval_d(coeffs, t);
-                if f == 0.0 {
-                    return t;
-                }
-                if (f < 0.0) == (flo < 0.0) {
-                    (lo, flo) = (t, f);
-                } else {
-                    hi = t;
-                }
-                let newton = t - f / d;
-                let next = if newton > lo && newton < hi {
-                    newton
-                } else {
-                    0.5 * (lo + hi)
-                };
-                if (next - t).abs() <= 2.0 * f64::EPSILON * t.abs().max(1e-300) || hi - lo <= 0.0 {
-                    return next;
-                }
-                t = next;
+            t = newton;
+        } else {
+            let mid = 0.5 * (lo + hi);
+            if hi - lo <= 0.0 || mid == t {
+                return (mid, d);
             }
-            t
+            t = mid;
         }
     }
+    (t, slope)
 }
 
 /// Parameters in `(0, 1)` where `seg` crosses the line `axis = c` (sign changes only).
@@ -549,16 +612,16 @@ impl Cutter {
                 let kf = ((a - offset).floor() as i64).saturating_add(1).max(first);
                 let kl = ((b - offset).ceil() as i64).saturating_sub(1).min(last);
                 // Lines in parameter order, each root bracketed by the previous one.
-                let (mut lo, mut vlo) = (t0, v0);
+                let (mut lo, mut vlo, mut slope) = (t0, v0, f64::NAN);
                 let ascending = v1 > v0;
                 let count = (kl - kf + 1).max(0);
                 for n in 0..count {
                     let line = if ascending { kf + n } else { kl - n };
                     let c = offset + line as f64;
                     if c > a && c < b {
-                        let t = root_in(seg, axis, c, (lo, t1), (vlo - c, v1 - c));
+                        let (t, d) = root_in(seg, axis, c, (lo, t1), (vlo - c, v1 - c), slope);
                         self.cuts.push((t, axis, c));
-                        (lo, vlo) = (t, c);
+                        (lo, vlo, slope) = (t, c, d);
                     }
                 }
                 (t0, v0) = (t1, v1);
