@@ -84,6 +84,11 @@ pub struct Accumulator {
     cutter: Cutter,
     scratch: Vec<f64>,
     prop: Vec<f64>,
+    /// One row's values, for [`Accumulator::drain_spans`].
+    row_values: Vec<f64>,
+    /// Whether every entry of `in_cell` and `deposit` is zero (and every `touched` empty), so
+    /// that [`Accumulator::reset`] need not clear them.
+    zeroed: bool,
 }
 
 impl Accumulator {
@@ -112,19 +117,28 @@ impl Accumulator {
             cutter: Cutter::new(),
             scratch: Vec::new(),
             prop: Vec::new(),
+            row_values: Vec::new(),
+            zeroed: true,
         }
     }
 
     /// Zeroes the target and moves it to the pixels `col0 .. col0 + width × row0 .. row0 +
-    /// rows`, keeping its memory.
+    /// rows`, keeping its memory (and not clearing it again after
+    /// [`Accumulator::drain_spans`], which leaves it zeroed).
     pub fn reset(&mut self, col0: usize, width: usize, row0: usize, rows: usize) {
         (self.col0, self.width, self.row0, self.height) = (col0 as i64, width, row0 as i64, rows);
-        self.in_cell.clear();
-        self.in_cell.resize(width * rows, 0.0);
-        self.deposit.clear();
-        self.deposit.resize((width + 1) * rows, 0.0);
-        self.touched.clear();
-        self.touched.resize(rows, (usize::MAX, 0));
+        let (cells, deposits) = (width * rows, (width + 1) * rows);
+        if !self.zeroed {
+            self.in_cell.clear();
+            self.deposit.clear();
+            self.touched.clear();
+        }
+        debug_assert!(self.in_cell.iter().chain(&self.deposit).all(|&v| v == 0.0));
+        self.in_cell.resize(cells.max(self.in_cell.len()), 0.0);
+        self.deposit.resize(deposits.max(self.deposit.len()), 0.0);
+        self.touched
+            .resize(rows.max(self.touched.len()), (usize::MAX, 0));
+        self.zeroed = true;
     }
 
     /// Adds `weight ×` the filtered boundary integral of one segment (Eq. 4 for every piece).
@@ -152,6 +166,7 @@ impl Accumulator {
             return;
         }
         let np = info.pieces.len();
+        self.zeroed = false;
         self.scratch.resize(np, 0.0);
         self.prop.resize(np, 0.0);
         in_cell_solid_curve(kernels, piece, &mut self.scratch);
@@ -175,26 +190,41 @@ impl Accumulator {
         }
     }
 
-    /// For closed contours only: per row, the pixel span `lo..hi` outside which every value is
-    /// exactly zero, the row's values inside it written to `out[row][lo..hi]` (the rest of `out`
-    /// is left as it was). Right of every piece nothing was deposited; left of every piece the
-    /// deposits of a closed contour telescope to zero (every path through a cell row enters and
-    /// leaves it, §2.1), so the sweep is skipped there rather than summing rounding noise.
-    pub fn finish_spans(&self, out: &mut [f64]) -> &[(usize, usize)] {
-        for (y, &(lo, hi)) in self.touched.iter().enumerate() {
-            if lo >= hi {
+    /// For closed contours only: per row `y`, the pixel span `lo..hi` outside which every value
+    /// is exactly zero, handed with the row's values inside it to `row(y, lo, values)`; the
+    /// target is left zeroed, ready for [`Accumulator::reset`] without clearing it again. Right
+    /// of every piece nothing was deposited; left of every piece the deposits of a closed
+    /// contour telescope to zero (every path through a cell row enters and leaves it, §2.1), so
+    /// the sweep is skipped there rather than summing rounding noise.
+    pub fn drain_spans(&mut self, mut row: impl FnMut(usize, usize, &[f64])) {
+        let mut values = std::mem::take(&mut self.row_values);
+        for y in 0..self.height {
+            let (lo, hi) = self.touched[y];
+            self.touched[y] = (usize::MAX, 0);
+            if lo == usize::MAX {
                 continue;
             }
-            let base = y * (self.width + 1);
-            let mut acc: f64 = self.deposit[base + hi + 1..base + self.width + 1]
-                .iter()
-                .sum();
-            for x in (lo..hi).rev() {
-                acc += self.deposit[base + x + 1];
-                out[y * self.width + x] = self.in_cell[y * self.width + x] + acc;
+            // Every deposit of the row lies in columns lo..=hi (a piece at column x marks
+            // x..x+1 touched; deposits right of the window go to column width, and mark
+            // width..width). A row touched only right of the window has lo = hi: its deposits
+            // telescope to zero but are cleared all the same.
+            let dep = &mut self.deposit[y * (self.width + 1)..][lo..=hi];
+            let cells = &mut self.in_cell[y * self.width..][lo..hi];
+            values.clear();
+            values.resize(hi - lo, 0.0);
+            let mut acc = 0.0;
+            for x in (0..hi - lo).rev() {
+                acc += dep[x + 1];
+                values[x] = cells[x] + acc;
+            }
+            dep.fill(0.0);
+            cells.fill(0.0);
+            if lo < hi {
+                row(y, lo, &values);
             }
         }
-        &self.touched
+        self.row_values = values;
+        self.zeroed = true;
     }
 
     /// The pixel values, row-major, after the right-to-left accumulator sweep.
@@ -218,6 +248,9 @@ impl Accumulator {
         }
     }
 }
+
+/// Most channels a [`ColourAccumulator`] holds (RGBA).
+pub const MAX_CHANNELS: usize = 4;
 
 /// How much of the kernel machinery a set of colours needs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -270,7 +303,14 @@ impl ColourAccumulator {
 
     /// A zeroed target for the pixels `col0 .. col0 + width × row0 .. row0 + rows`, as
     /// [`Accumulator::window`].
+    ///
+    /// # Panics
+    /// If `channels` is 0 or above [`MAX_CHANNELS`].
     pub fn window(col0: usize, width: usize, row0: usize, rows: usize, channels: usize) -> Self {
+        assert!(
+            (1..=MAX_CHANNELS).contains(&channels),
+            "1 to {MAX_CHANNELS} channels"
+        );
         let height = rows;
         ColourAccumulator {
             width,
@@ -356,21 +396,27 @@ impl ColourAccumulator {
                 self.solid_prop.resize(np, 0.0);
                 in_cell_solid_curve(kernels, piece, &mut self.solid);
                 kernels.propagate_solid(y0, y1, &mut self.solid_prop);
+                let mut wc = [0.0; MAX_CHANNELS];
+                for (wc, c) in wc.iter_mut().zip(&self.colour) {
+                    *wc = weight * c[0];
+                }
+                let wc = &wc[..nc];
                 for (k, &(i, j)) in info.pieces.iter().enumerate() {
                     let (px, py) = (cx - i as i64, cy - j as i64);
                     if py < 0 || py >= h {
                         continue;
                     }
                     let row = py as usize;
-                    for (ch, c) in self.colour.iter().enumerate() {
-                        if (0..w).contains(&px) {
-                            self.in_cell[(row * self.width + px as usize) * nc + ch] +=
-                                weight * c[0] * self.solid[k];
+                    if (0..w).contains(&px) {
+                        let at = (row * self.width + px as usize) * nc;
+                        for (d, c) in self.in_cell[at..at + nc].iter_mut().zip(wc) {
+                            *d += c * self.solid[k];
                         }
-                        if px > 0 {
-                            let col = px.min(w) as usize;
-                            self.deposit[(row * (self.width + 1) + col) * nc + ch] +=
-                                weight * c[0] * self.solid_prop[k];
+                    }
+                    if px > 0 {
+                        let at = (row * (self.width + 1) + px.min(w) as usize) * nc;
+                        for (d, c) in self.deposit[at..at + nc].iter_mut().zip(wc) {
+                            *d += c * self.solid_prop[k];
                         }
                     }
                 }

@@ -313,13 +313,11 @@ impl Curve {
         std::array::from_fn(|k| self.pts[k])
     }
 
-    /// Every control point moved by `(-dx, -dy)`.
-    pub fn translated(&self, dx: f64, dy: f64) -> Curve {
-        let mut out = *self;
-        for p in &mut out.pts[..self.len] {
+    /// Moves every control point by `(-dx, -dy)`.
+    pub fn translate(&mut self, dx: f64, dy: f64) {
+        for p in &mut self.pts[..self.len] {
             *p = [p[0] - dx, p[1] - dy];
         }
-        out
     }
 
     /// Back to an owned segment.

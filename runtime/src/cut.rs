@@ -19,6 +19,21 @@ pub struct CutPiece {
     pub segment: Segment,
 }
 
+/// `⌊x⌋` as an integer, saturating like `x.floor() as i64` (NaN gives 0), without the libm
+/// call that `floor` costs on targets without SSE 4.1.
+#[inline(always)]
+pub(crate) fn floor_i64(x: f64) -> i64 {
+    let i = x as i64;
+    i.saturating_sub(((i as f64) > x) as i64)
+}
+
+/// `⌈x⌉` as an integer, saturating like `x.ceil() as i64` (see [`floor_i64`]).
+#[inline(always)]
+fn ceil_i64(x: f64) -> i64 {
+    let i = x as i64;
+    i.saturating_add(((i as f64) < x) as i64)
+}
+
 /// Largest number of Bernstein coefficients handled on the stack (degree 12, the compiler's
 /// limit, plus one).
 const MAX_COEFFS: usize = 13;
@@ -446,8 +461,9 @@ impl Window {
 #[derive(Default)]
 pub struct Cutter {
     turns: Vec<f64>,
-    /// Crossing parameters with their axis and line.
+    /// Crossing parameters with their axis and line: horizontal lines, vertical lines.
     cuts: Vec<(f64, usize, f64)>,
+    xcuts: Vec<(f64, usize, f64)>,
     /// Parameter intervals of the segment inside the window's rows.
     inside: Vec<(f64, f64)>,
     params: Vec<(f64, Point)>,
@@ -494,7 +510,6 @@ impl Cutter {
         if lo[1] >= top && hi[1] <= bottom {
             self.inside.push((0.0, 1.0));
         } else {
-            self.cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
             let mut t0 = 0.0;
             for k in 0..=self.cuts.len() {
                 let t1 = self.cuts.get(k).map_or(1.0, |c| c.0);
@@ -510,14 +525,28 @@ impl Cutter {
                 t0 = t1;
             }
         }
+        // Both lists come out in parameter order; merged, y first on ties.
+        let ys = std::mem::replace(&mut self.cuts, std::mem::take(&mut self.xcuts));
+        self.cuts.clear();
         let inside = std::mem::take(&mut self.inside);
         self.crossings(seg, 0, offset, (lo[0], hi[0]), window.x, &inside);
         self.inside = inside;
-        self.cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let xs = std::mem::replace(&mut self.cuts, ys);
+        debug_assert!(xs.is_sorted_by(|a, b| a.0 <= b.0));
+        debug_assert!(self.cuts.is_sorted_by(|a, b| a.0 <= b.0));
         // Cut points, snapped to their lines; coincident crossings (corners) merge.
         self.params.clear();
         self.params.push((0.0, seg.start()));
-        for &(t, axis, c) in &self.cuts {
+        let (mut i, mut j) = (0, 0);
+        while i < self.cuts.len() || j < xs.len() {
+            let (t, axis, c) =
+                if j == xs.len() || (i < self.cuts.len() && self.cuts[i].0 <= xs[j].0) {
+                    i += 1;
+                    self.cuts[i - 1]
+                } else {
+                    j += 1;
+                    xs[j - 1]
+                };
             if t <= 0.0 || t >= 1.0 {
                 continue;
             }
@@ -530,6 +559,7 @@ impl Cutter {
             }
             self.params.push((t, p));
         }
+        self.xcuts = xs;
         self.params.push((1.0, seg.end()));
         for k in 0..self.params.len() - 1 {
             let ((a, pa), (b, pb)) = (self.params[k], self.params[k + 1]);
@@ -541,14 +571,11 @@ impl Cutter {
             } else {
                 seg.eval(0.5 * (a + b))
             };
-            let cell = (
-                (mid[0] - offset).floor() as i64,
-                (mid[1] - offset).floor() as i64,
-            );
+            let cell = (floor_i64(mid[0] - offset), floor_i64(mid[1] - offset));
             if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
                 continue;
             }
-            let (cell, piece) = if cell.0 > window.x.1 {
+            let (cell, mut piece) = if cell.0 > window.x.1 {
                 // Right of the window: only the end points' y matter.
                 let cell = (window.x.1 + 1, cell.1);
                 let x = edge(cell.0) + 0.5;
@@ -561,7 +588,8 @@ impl Cutter {
                 piece.set_end(pb);
                 (cell, piece)
             };
-            emit(cell, &piece.translated(edge(cell.0), edge(cell.1)));
+            piece.translate(edge(cell.0), edge(cell.1));
+            emit(cell, &piece);
         }
     }
 
@@ -577,12 +605,8 @@ impl Cutter {
         range: (i64, i64),
         within: &[(f64, f64)],
     ) {
-        let first = ((span.0 - offset).floor() as i64)
-            .saturating_add(1)
-            .max(range.0);
-        let last = ((span.1 - offset).ceil() as i64)
-            .saturating_sub(1)
-            .min(range.1 + 1);
+        let first = floor_i64(span.0 - offset).saturating_add(1).max(range.0);
+        let last = ceil_i64(span.1 - offset).saturating_sub(1).min(range.1 + 1);
         if first > last || within.is_empty() {
             return;
         }
@@ -609,8 +633,8 @@ impl Cutter {
                     seg.eval(t1)[axis]
                 };
                 let (a, b) = (v0.min(v1), v0.max(v1));
-                let kf = ((a - offset).floor() as i64).saturating_add(1).max(first);
-                let kl = ((b - offset).ceil() as i64).saturating_sub(1).min(last);
+                let kf = floor_i64(a - offset).saturating_add(1).max(first);
+                let kl = ceil_i64(b - offset).saturating_sub(1).min(last);
                 // Lines in parameter order, each root bracketed by the previous one.
                 let (mut lo, mut vlo, mut slope) = (t0, v0, f64::NAN);
                 let ascending = v1 > v0;
@@ -686,7 +710,7 @@ fn cut_line(
     }
     // The lines crossed, in parameter order: x lines between a and b up to the right border
     // (line window.x.1 + 1) included, y lines between a and b.
-    let cell_of = |v: f64| ((v - offset).floor()).clamp(-1e17, 1e17) as i64;
+    let cell_of = |v: f64| floor_i64((v - offset).clamp(-1e17, 1e17));
     let last_x = window.x.1 + 1;
     let (xa, xb) = (a[0], b[0]);
     let (mut kx, kx_end, sx) = if dx > 0.0 {
@@ -712,9 +736,12 @@ fn cut_line(
     };
     let x_done = |k: i64| if sx > 0 { k >= kx_end } else { k <= kx_end };
     let y_done = |k: i64| if sy > 0 { k >= ky_end } else { k <= ky_end };
-    let tx = |k: i64| (edge(k) - p0[0]) / dx;
-    let ty = |k: i64| (edge(k) - p0[1]) / dy;
+    let (rdx, rdy) = (1.0 / dx, 1.0 / dy);
+    let tx = |k: i64| (edge(k) - p0[0]) * rdx;
+    let ty = |k: i64| (edge(k) - p0[1]) * rdy;
     let mut start = a;
+    // One line, its end points rewritten for each piece (no fresh Curve per piece).
+    let mut line = Curve::line(a, b);
     // Emits the piece from `start` to `end`, in its cell's local coordinates.
     let mut piece = |start: Point, end: Point| {
         let mid = [0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1])];
@@ -724,16 +751,14 @@ fn cut_line(
         }
         if cell.0 > window.x.1 {
             let cell = (window.x.1 + 1, cell.1);
-            emit(
-                cell,
-                &Curve::line([0.5, start[1] - edge(cell.1)], [0.5, end[1] - edge(cell.1)]),
-            );
+            line.set_start([0.5, start[1] - edge(cell.1)]);
+            line.set_end([0.5, end[1] - edge(cell.1)]);
+            emit(cell, &line);
         } else {
             let (ox, oy) = (edge(cell.0), edge(cell.1));
-            emit(
-                cell,
-                &Curve::line([start[0] - ox, start[1] - oy], [end[0] - ox, end[1] - oy]),
-            );
+            line.set_start([start[0] - ox, start[1] - oy]);
+            line.set_end([end[0] - ox, end[1] - oy]);
+            emit(cell, &line);
         }
     };
     loop {
@@ -789,6 +814,39 @@ pub fn cut_in(seg: &Segment, offset: f64, window: &Window, out: &mut Vec<CutPiec
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn integer_floor_and_ceil_match_the_float_ones() {
+        for x in [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2.5,
+            -2.5,
+            1e-300,
+            -1e-300,
+            4503599627370497.0,
+            -4503599627370497.0,
+            9.3e18,
+            -9.3e18,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "floor {x}");
+            assert_eq!(ceil_i64(x), x.ceil() as i64, "ceil {x}");
+        }
+        for k in -1000..1000 {
+            let x = k as f64 * 0.37;
+            assert_eq!(floor_i64(x), x.floor() as i64);
+            assert_eq!(ceil_i64(x), x.ceil() as i64);
+        }
+    }
 
     #[test]
     fn a_diagonal_line_is_cut_at_every_grid_line() {

@@ -12,7 +12,7 @@
 
 use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, in_cell_solid};
 use crate::curve::{Curve, Point, Segment};
-use crate::cut::{Cutter, Window, crossings};
+use crate::cut::{Cutter, Window, crossings, floor_i64};
 use crate::filters::BOX;
 use crate::kernel::FilterKernels;
 use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
@@ -165,7 +165,7 @@ impl Prepared {
 
     /// The cell column of the hull's left end.
     fn left_cell(&self, offset: f64) -> i64 {
-        ((self.hull[0] - offset).floor().clamp(-1e15, 1e15)) as i64
+        floor_i64((self.hull[0] - offset).clamp(-1e15, 1e15))
     }
 
     /// The pixels this shape can change within the rows `band` (half-open), through a filter
@@ -182,7 +182,7 @@ impl Prepared {
         if self.hull[0] > self.hull[2] {
             return None;
         }
-        let cell = |v: f64| ((v - offset).floor().clamp(-1e15, 1e15)) as i64;
+        let cell = |v: f64| floor_i64((v - offset).clamp(-1e15, 1e15));
         let x0 = (cell(self.hull[0]) - i.1).max(0);
         let x1 = (cell(self.hull[2]) - i.0 + 1).min(width as i64);
         let y0 = (cell(self.hull[1]) - j.1).max(band.0 as i64);
@@ -238,6 +238,19 @@ fn banded(
     out
 }
 
+/// Source-over of a constant premultiplied colour `c` (`N` channels, alpha last) with
+/// coverage `values` onto `dst`.
+#[inline(always)]
+fn composite_solid<const N: usize>(dst: &mut [f64], values: &[f64], c: &[f64]) {
+    let c: [f64; N] = std::array::from_fn(|k| c[k]);
+    for (d, &v) in dst.chunks_exact_mut(N).zip(values) {
+        let keep = 1.0 - c[N - 1] * v;
+        for (d, c) in d.iter_mut().zip(&c) {
+            *d = c * v + keep * *d;
+        }
+    }
+}
+
 /// Accumulates shapes band by band into `channels` premultiplied channels: each band cuts the
 /// segments that reach it within its own cells (§2.2), in `sum` mode into one accumulator, in
 /// `over` mode one shape at a time into an accumulator covering only the pixels the shape can
@@ -288,31 +301,23 @@ fn accumulate_scene(
                         // Spans skip the sweep left of a row's pieces, valid when no piece of
                         // the shape was dropped left of the window (the hull starts inside the
                         // image); otherwise the whole window.
-                        let inside = shape.left_cell(offset) - span.0.1 >= 0;
-                        let full: Vec<(usize, usize)>;
-                        let spans: &[(usize, usize)] = if inside {
-                            // Values outside the spans are neither written nor read.
-                            src.resize((x1 - x0) * (y1 - y0), 0.0);
-                            coverage.finish_spans(&mut src)
+                        let c: Vec<f64> = colour.iter().map(|c| c[0]).collect();
+                        let w = x1 - x0;
+                        let mut row = |y: usize, lo: usize, values: &[f64]| {
+                            let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
+                            let dst = &mut out[at..at + values.len() * channels];
+                            match channels {
+                                1 => composite_solid::<1>(dst, values, &c),
+                                4 => composite_solid::<4>(dst, values, &c),
+                                _ => unreachable!("coverage or RGBA"),
+                            }
+                        };
+                        if shape.left_cell(offset) - span.0.1 >= 0 {
+                            coverage.drain_spans(row);
                         } else {
                             coverage.finish_into(&mut src);
-                            full = vec![(0, x1 - x0); y1 - y0];
-                            &full
-                        };
-                        let c: Vec<f64> = colour.iter().map(|c| c[0]).collect();
-                        let keep_a = c[channels - 1];
-                        for (y, &(lo, hi)) in spans.iter().enumerate() {
-                            if lo >= hi {
-                                continue;
-                            }
-                            let row = &src[y * (x1 - x0) + lo..y * (x1 - x0) + hi];
-                            let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
-                            let dst = &mut out[at..at + row.len() * channels];
-                            for (d, v) in dst.chunks_mut(channels).zip(row) {
-                                let keep = 1.0 - keep_a * v;
-                                for (d, c) in d.iter_mut().zip(&c) {
-                                    *d = c * v + keep * *d;
-                                }
+                            for (y, values) in src.chunks(w).enumerate() {
+                                row(y, 0, values);
                             }
                         }
                         continue;
