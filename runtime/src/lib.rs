@@ -22,3 +22,4 @@ pub mod output;
 pub mod paper;
 pub mod render;
 pub mod scene;
+pub mod svg;

@@ -19,9 +19,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a native scene file (.json) to PNG or OpenEXR.
+    /// Render a native scene file (.json) or an SVG file (.svg, .svgz) to PNG or OpenEXR.
     Render {
-        /// The scene file.
+        /// The scene or SVG file.
         scene: PathBuf,
         /// Output image, .png (8-bit) or .exr (32-bit float, premultiplied).
         #[arg(short, long)]
@@ -32,6 +32,13 @@ enum Command {
         /// Scale the scene and the output size.
         #[arg(long, default_value_t = 1.0)]
         scale: f64,
+        /// SVG only: the output width in pixels (the height keeps the aspect ratio unless
+        /// --height is given too, then the image fits inside both).
+        #[arg(long)]
+        width: Option<u32>,
+        /// SVG only: the output height in pixels (the width keeps the aspect ratio).
+        #[arg(long)]
+        height: Option<u32>,
         /// A filters.toml file whose filters are compiled at run time (and take precedence
         /// over the built-in ones of the same name).
         #[arg(long)]
@@ -92,24 +99,17 @@ fn main() -> ExitCode {
     }
 }
 
-/// `--repeat N`: one warm-up render, then `n` timed ones; prints the median to stderr.
+/// `--repeat N`: one warm-up run of `once` on a pool of `threads` threads, then `n` timed ones;
+/// prints the median to stderr.
 fn time_renders(
-    scene: &polyraster::scene::Scene,
-    kernels: &dyn polyraster::kernel::FilterKernels,
     threads: usize,
-    coverage: bool,
     n: usize,
+    once: impl Fn() -> Result<(), String> + Send + Sync,
 ) -> Result<(), String> {
-    use polyraster::render::{render, render_mask, thread_pool};
-    let pool = thread_pool(threads)?;
-    let once = || -> Result<(), String> {
-        if coverage {
-            std::hint::black_box(render_mask(scene, kernels)?);
-        } else {
-            std::hint::black_box(render(scene, kernels)?);
-        }
-        Ok(())
-    };
+    if n == 0 {
+        return Err("--repeat needs at least 1 run".into());
+    }
+    let pool = polyraster::render::thread_pool(threads)?;
     let mut ms = Vec::with_capacity(n);
     pool.install(|| -> Result<(), String> {
         once()?;
@@ -131,6 +131,30 @@ fn time_renders(
     Ok(())
 }
 
+/// Renders an SVG document (optionally timed, or as a coverage mask: its alpha channel) and
+/// writes it.
+fn render_svg(
+    doc: &polyraster::svg::Document,
+    kernels: &dyn polyraster::kernel::FilterKernels,
+    threads: usize,
+    coverage: bool,
+    repeat: Option<usize>,
+    output: &std::path::Path,
+) -> Result<(), String> {
+    if let Some(n) = repeat {
+        time_renders(threads, n, || {
+            std::hint::black_box(doc.render(kernels)?);
+            Ok(())
+        })?;
+    }
+    let img = doc.render_threads(kernels, threads)?;
+    if coverage {
+        let alpha: Vec<f64> = img.pixels.iter().map(|p| p[3]).collect();
+        return polyraster::output::write_mask(&alpha, img.width, img.height, output);
+    }
+    polyraster::output::write_image(&img, output)
+}
+
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Render {
@@ -138,6 +162,8 @@ fn run(cli: Cli) -> Result<(), String> {
             output,
             filter,
             scale,
+            width,
+            height,
             threads,
             filters: extra,
             coverage,
@@ -145,6 +171,16 @@ fn run(cli: Cli) -> Result<(), String> {
         } => {
             if !(scale.is_finite() && scale > 0.0) {
                 return Err(format!("--scale must be a positive number, not {scale}"));
+            }
+            let is_svg = scene
+                .extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| e.eq_ignore_ascii_case("svg") || e.eq_ignore_ascii_case("svgz"));
+            if !is_svg && (width.is_some() || height.is_some()) {
+                return Err("--width and --height are for SVG input; use --scale".into());
+            }
+            if (width.is_some() || height.is_some()) && scale != 1.0 {
+                return Err("give either --width/--height or --scale, not both".into());
             }
             let runtime: Option<polyraster::interp::Interpreted> = match &extra {
                 Some(path) => {
@@ -171,6 +207,19 @@ fn run(cli: Cli) -> Result<(), String> {
                     format!("unknown filter '{filter}' (known: {})", names.join(", "))
                 })?,
             };
+            if is_svg {
+                use polyraster::svg::OutputSize;
+                let size = match (width, height) {
+                    (Some(w), Some(h)) => OutputSize::Fit(w, h),
+                    (Some(w), None) => OutputSize::Width(w),
+                    (None, Some(h)) => OutputSize::Height(h),
+                    (None, None) if scale != 1.0 => OutputSize::Scale(scale),
+                    (None, None) => OutputSize::Original,
+                };
+                let doc = polyraster::svg::load(&scene, size)?;
+                return render_svg(&doc, kernels, threads, coverage, repeat, &output)
+                    .map_err(|e| format!("{}: {e}", scene.display()));
+            }
             let text =
                 std::fs::read_to_string(&scene).map_err(|e| format!("{}: {e}", scene.display()))?;
             let parsed = polyraster::scene::parse(&text, kernels.info().max_curve_degree)
@@ -181,11 +230,16 @@ fn run(cli: Cli) -> Result<(), String> {
                 parsed.scaled(scale)
             };
             if let Some(n) = repeat {
-                if n == 0 {
-                    return Err("--repeat needs at least 1 run".into());
-                }
-                time_renders(&parsed, kernels, threads, coverage, n)
-                    .map_err(|e| format!("{}: {e}", scene.display()))?;
+                use polyraster::render::{render, render_mask};
+                time_renders(threads, n, || {
+                    if coverage {
+                        std::hint::black_box(render_mask(&parsed, kernels)?);
+                    } else {
+                        std::hint::black_box(render(&parsed, kernels)?);
+                    }
+                    Ok(())
+                })
+                .map_err(|e| format!("{}: {e}", scene.display()))?;
             }
             if coverage {
                 let mask = polyraster::render::render_coverage(&parsed, kernels, threads)

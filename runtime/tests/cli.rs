@@ -221,3 +221,86 @@ fn repeat_prints_one_timing_line() {
     let r = render(&scene, &out, |c| c.args(["--repeat", "0"]));
     assert_eq!(r.status.code(), Some(1));
 }
+
+const SVG: &str = r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 40 20">
+  <rect x="2" y="2" width="20" height="10" fill="green" stroke="black"/>
+  <g opacity="0.5"><circle cx="30" cy="10" r="6" fill="blue"/></g>
+</svg>"#;
+
+#[test]
+fn renders_svg_at_the_requested_size() {
+    let svg = temp("good.svg");
+    std::fs::write(&svg, SVG).unwrap();
+    for (args, size) in [
+        (vec![], (40, 20)),
+        (vec!["--width", "100"], (100, 50)),
+        (vec!["--height", "30"], (60, 30)),
+        (vec!["--width", "100", "--height", "30"], (60, 30)),
+        (vec!["--scale", "2.5"], (100, 50)),
+    ] {
+        let out = temp("good-svg.png");
+        let r = render(&svg, &out, |c| c.args(&args).args(["--filter", "mitchell"]));
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let img = image::open(&out).unwrap().into_rgba8();
+        assert_eq!(img.dimensions(), size, "{args:?}");
+        // The rectangle's inside is opaque green, the half-transparent circle's blue.
+        let (w, h) = size;
+        let green = img.get_pixel(w * 12 / 40, h * 7 / 20);
+        assert_eq!(green.0, [0, 128, 0, 255], "{args:?}");
+        let blue = img.get_pixel(w * 30 / 40, h / 2);
+        assert!(
+            blue[2] == 255 && (127..=128).contains(&blue[3]),
+            "{args:?}: {blue:?}"
+        );
+    }
+}
+
+#[test]
+fn bad_svg_is_one_line_exit_1_and_no_file() {
+    let cases = [
+        (
+            "broken.svg",
+            "<svg xmlns=\"http://www.w3.org/2000/svg\"",
+            "not a valid SVG",
+        ),
+        (
+            "masked.svg",
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="9" height="9"><mask id="m"><rect width="4" height="4" fill="white"/></mask><g id="layer" mask="url(#m)"><rect width="9" height="9"/></g></svg>"#,
+            "group 'layer': masks are not supported",
+        ),
+        (
+            "image.svg",
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="9" height="9"><image id="photo" width="9" height="9" href="data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwADhgGAWjR9awAAAABJRU5ErkJggg=="/></svg>"#,
+            "image in group 'photo': images are not supported",
+        ),
+    ];
+    for (name, text, want) in cases {
+        let svg = temp(name);
+        std::fs::write(&svg, text).unwrap();
+        let out = temp(&format!("{name}.png"));
+        let r = render(&svg, &out, |c| c);
+        assert_eq!(r.status.code(), Some(1), "{name}");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{name}: {err}");
+        assert!(err.contains(name) && err.contains(want), "{name}: {err}");
+        assert!(!out.exists(), "{name}: output written");
+    }
+    // Size options: SVG only, and one kind at a time.
+    let scene = temp("sized.json");
+    std::fs::write(&scene, GOOD).unwrap();
+    let r = render(&scene, &temp("sized.png"), |c| c.args(["--width", "10"]));
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--width and --height are for SVG"));
+    let svg = temp("sized.svg");
+    std::fs::write(&svg, SVG).unwrap();
+    let r = render(&svg, &temp("sized.png"), |c| {
+        c.args(["--width", "10", "--scale", "2"])
+    });
+    assert_eq!(r.status.code(), Some(1));
+    let r = bin()
+        .args(["render", "/no/such/file.svg", "-o", "x.png"])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("/no/such/file.svg"));
+}

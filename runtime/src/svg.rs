@@ -1,0 +1,1340 @@
+//! SVG input: a file loaded with [`usvg`] (the parser of resvg) and converted into native
+//! [`Scene`]s that the exact renderer draws with any filter.
+//!
+//! usvg resolves the document for us: CSS, `use`, `display`/`visibility`, units, basic shapes
+//! turned into paths, and gradients brought to user space (`objectBoundingBox` folded into the
+//! gradient transform). What is left is a tree of groups and paths made of lines, quadratic and
+//! cubic Béziers. This module maps it to pixels as resvg does (same output size rules, pixel
+//! `(i, j)` covering `[i, i + 1] × [j, j + 1]`, sRGB colours, source-over composition on a
+//! transparent background) and renders it exactly:
+//!
+//! * **Geometry.** Every control point is mapped by the path's absolute transform followed by
+//!   the output scale. Affine maps send Béziers to Béziers, so no approximation is made here.
+//!   (usvg itself turns circles, ellipses and arcs into cubics within 0.1 user units.)
+//! * **Solid paint.** `fill`/`stroke` colour times `fill-opacity`/`stroke-opacity`, as one shape
+//!   of an [`Compose::Over`] scene; consecutive solid shapes share one scene.
+//! * **Linear gradients, exactly.** An SVG linear gradient is piecewise linear along its axis
+//!   `u`, with the stops and the spread method (pad, reflect, repeat) deciding the pieces. The
+//!   shape is cut along every stop line `u = const` that crosses it ([`split_loops`]) into
+//!   pieces that each carry one unbounded linear colour (the paper's `C0 + C1 x + C2 y`, for
+//!   colour and alpha, premultiplied exactly by the kernels as a quadratic). Cutting a closed
+//!   chain at a line and closing each run of it by a chord along that line preserves the
+//!   boundary integral exactly (the chords of the two sides cancel), so the pieces add up to the
+//!   whole shape; each piece is a single closed loop rendered with the sign it needs
+//!   ([`Compose::Sum`] of signed pieces), then the sum is composited source-over.
+//! * **Radial gradients, approximately.** Their colour is not polynomial in `x, y`: the shape's
+//!   exact filtered coverage is multiplied by the gradient colour evaluated at the pixel centre.
+//!   This is exact inside regions of constant colour and an approximation elsewhere (the
+//!   filtered colour is replaced by the colour at the filter's centre).
+//! * **Strokes.** A stroke becomes a fill outline through tiny-skia's stroker (re-exported by
+//!   usvg): widths, joins, caps, miter limits and dashes. The stroker works in the path's own
+//!   coordinates (the pen is round in user space), on the path scaled up by
+//!   `STROKE_OVERSAMPLING` × the device scale so that its tolerances (offset curves and round
+//!   joins are approximated by quadratics within a quarter of a unit) are `1 / (4 ·
+//!   STROKE_OVERSAMPLING)` device pixels. The outline is filled with the nonzero rule. The
+//!   stroker routes inner joins through the path's vertex, which makes a small self-overlapping
+//!   loop at every corner; between two straight segments that loop is removed exactly by
+//!   trimming both offset lines to their intersection ([`trim_inner_joins`]), so stroked
+//!   polygons (every rectangle frame) are exact. **Known limitation:** other self-overlapping
+//!   outlines (inner joins next to curves, strokes wider than a segment or than a curve's
+//!   radius of curvature, self-intersecting or overlapping dashes) break the renderer's
+//!   assumption that contours do not cross, and are counted twice where they overlap until the
+//!   boolean-operations stage resolves overlaps.
+//! * **Group opacity** is a layer: the group's content is rendered into its own premultiplied
+//!   image and composited with its opacity, source-over.
+//!
+//! Not supported, reported as an error naming the element: clip paths, masks, filters, blend
+//! modes other than normal, patterns, images and text (no fonts are loaded). An SVG that usvg
+//! rejects is an error too. Nothing here panics on bad input.
+
+use crate::curve::{Point, Segment};
+use crate::kernel::FilterKernels;
+use crate::render::{self, Image};
+use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
+use std::path::Path;
+use usvg::tiny_skia_path as tsp;
+
+/// How large the output image is, as resvg's command line chooses it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OutputSize {
+    /// The document's own size (rounded to whole pixels).
+    Original,
+    /// This width; the height keeps the aspect ratio (rounded up).
+    Width(u32),
+    /// This height; the width keeps the aspect ratio (rounded up).
+    Height(u32),
+    /// The largest size with the document's aspect ratio inside `width × height`.
+    Fit(u32, u32),
+    /// The document's size times this factor (rounded).
+    Scale(f64),
+}
+
+/// The stroker runs on the path scaled by this factor times the device scale (see the module
+/// docs): its quarter-unit tolerances become 1/256 of a device pixel.
+pub const STROKE_OVERSAMPLING: f64 = 64.0;
+
+/// The largest number of pixels of an output image.
+const MAX_PIXELS: u64 = 1 << 26;
+
+/// The largest number of colour pieces one gradient may be cut into (a repeated gradient over
+/// a large shape can ask for many).
+const MAX_GRADIENT_PIECES: usize = 1 << 14;
+
+/// An SVG document converted for rendering: the output size and the paint operations.
+#[derive(Clone, Debug)]
+pub struct Document {
+    /// Output width in pixels.
+    pub width: usize,
+    /// Output height in pixels.
+    pub height: usize,
+    items: Vec<Item>,
+}
+
+/// One paint operation, composited source-over onto what is below.
+#[derive(Clone, Debug)]
+enum Item {
+    /// Solid shapes, source-over in order (one native scene in `over` mode).
+    Over(Scene),
+    /// One painted element as a sum of signed pieces (a linear gradient cut along its stops).
+    Sum(Scene),
+    /// One shape painted with a radial gradient: exact coverage × colour at pixel centres.
+    Radial(Shape, Box<RadialPaint>),
+    /// A group with opacity: its content rendered alone, then composited with `opacity`.
+    Layer(f64, Vec<Item>),
+}
+
+/// A radial gradient in pixel coordinates.
+#[derive(Clone, Debug)]
+struct RadialPaint {
+    /// Pixel coordinates to gradient space.
+    inverse: Affine,
+    /// `cx, cy, r, fx, fy, fr` in gradient space.
+    geometry: [f64; 6],
+    ramp: Ramp,
+}
+
+/// An affine map `p ↦ (a x + c y + e, b x + d y + f)`, stored as `[a, b, c, d, e, f]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Affine([f64; 6]);
+
+impl Affine {
+    fn of(t: tsp::Transform) -> Affine {
+        Affine([t.sx, t.ky, t.kx, t.sy, t.tx, t.ty].map(f64::from))
+    }
+
+    fn scale(sx: f64, sy: f64) -> Affine {
+        Affine([sx, 0.0, 0.0, sy, 0.0, 0.0])
+    }
+
+    fn apply(&self, p: Point) -> Point {
+        let m = &self.0;
+        [
+            m[0] * p[0] + m[2] * p[1] + m[4],
+            m[1] * p[0] + m[3] * p[1] + m[5],
+        ]
+    }
+
+    /// `self ∘ other` (apply `other` first).
+    fn then_after(&self, other: &Affine) -> Affine {
+        let (a, b) = (&self.0, &other.0);
+        Affine([
+            a[0] * b[0] + a[2] * b[1],
+            a[1] * b[0] + a[3] * b[1],
+            a[0] * b[2] + a[2] * b[3],
+            a[1] * b[2] + a[3] * b[3],
+            a[0] * b[4] + a[2] * b[5] + a[4],
+            a[1] * b[4] + a[3] * b[5] + a[5],
+        ])
+    }
+
+    fn determinant(&self) -> f64 {
+        self.0[0] * self.0[3] - self.0[1] * self.0[2]
+    }
+
+    fn invert(&self) -> Option<Affine> {
+        let m = &self.0;
+        let det = self.determinant();
+        if !(det.is_finite() && det != 0.0) {
+            return None;
+        }
+        let (a, b, c, d) = (m[3] / det, -m[1] / det, -m[2] / det, m[0] / det);
+        let inv = Affine([a, b, c, d, -(a * m[4] + c * m[5]), -(b * m[4] + d * m[5])]);
+        inv.0.iter().all(|v| v.is_finite()).then_some(inv)
+    }
+
+    /// The larger of the lengths of the images of the unit axes (tiny-skia's resolution
+    /// scale).
+    fn max_scale(&self) -> f64 {
+        let m = &self.0;
+        m[0].hypot(m[2]).max(m[1].hypot(m[3]))
+    }
+}
+
+/// An affine function `u(x, y) = a x + b y + c`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Linear1 {
+    /// Coefficient of `x`.
+    pub a: f64,
+    /// Coefficient of `y`.
+    pub b: f64,
+    /// Constant.
+    pub c: f64,
+}
+
+impl Linear1 {
+    fn at(&self, p: Point) -> f64 {
+        self.a * p[0] + self.b * p[1] + self.c
+    }
+}
+
+/// A colour ramp along a gradient parameter: straight RGBA `c0 + c1 · u` on each interval.
+#[derive(Clone, Debug, PartialEq)]
+struct Ramp {
+    /// Stop offsets, non-decreasing in `[0, 1]` (at least one).
+    offsets: Vec<f64>,
+    /// Straight RGBA of each stop, opacities applied.
+    colours: Vec<[f64; 4]>,
+    spread: usvg::SpreadMethod,
+}
+
+/// One interval of a ramp: `[lo, hi]` with straight RGBA `c0 + c1 · u`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Interval {
+    lo: f64,
+    hi: f64,
+    c0: [f64; 4],
+    c1: [f64; 4],
+}
+
+impl Ramp {
+    /// The pattern on `[0, 1]` (before spreading): constant up to the first stop, linear
+    /// between stops, constant after the last; zero-length intervals (hard stops) left out.
+    fn base(&self) -> Vec<Interval> {
+        let (o, c) = (&self.offsets, &self.colours);
+        let n = o.len();
+        let mut out = Vec::new();
+        let constant = |lo: f64, hi: f64, col: [f64; 4]| Interval {
+            lo,
+            hi,
+            c0: col,
+            c1: [0.0; 4],
+        };
+        if o[0] > 0.0 {
+            out.push(constant(0.0, o[0], c[0]));
+        }
+        for k in 0..n - 1 {
+            let (lo, hi) = (o[k], o[k + 1]);
+            if hi > lo {
+                let c1: [f64; 4] = std::array::from_fn(|ch| (c[k + 1][ch] - c[k][ch]) / (hi - lo));
+                let c0: [f64; 4] = std::array::from_fn(|ch| c[k][ch] - c1[ch] * lo);
+                out.push(Interval { lo, hi, c0, c1 });
+            }
+        }
+        if o[n - 1] < 1.0 {
+            out.push(constant(o[n - 1], 1.0, c[n - 1]));
+        }
+        out
+    }
+
+    /// The intervals covering `[umin, umax]`, in increasing order, the spread method applied
+    /// (pad extends the end colours to ±∞).
+    fn intervals(&self, umin: f64, umax: f64) -> Result<Vec<Interval>, String> {
+        let base = self.base();
+        let mut out: Vec<Interval> = Vec::new();
+        match self.spread {
+            usvg::SpreadMethod::Pad => {
+                let (first, last) = (self.colours[0], self.colours[self.colours.len() - 1]);
+                let lo = self.offsets[0];
+                let hi = self.offsets[self.offsets.len() - 1];
+                out.push(Interval {
+                    lo: f64::NEG_INFINITY,
+                    hi: lo,
+                    c0: first,
+                    c1: [0.0; 4],
+                });
+                out.extend(base.iter().filter(|i| i.lo >= lo && i.hi <= hi).copied());
+                out.push(Interval {
+                    lo: hi,
+                    hi: f64::INFINITY,
+                    c0: last,
+                    c1: [0.0; 4],
+                });
+            }
+            spread => {
+                let (p0, p1) = (umin.floor(), umax.floor());
+                if !(p0.is_finite() && p1.is_finite()) || (p1 - p0) * base.len() as f64 > 1e6 {
+                    return Err(format!(
+                        "the gradient repeats {} times across the shape, too many to cut",
+                        p1 - p0
+                    ));
+                }
+                let mut p = p0;
+                while p <= p1 {
+                    let mirrored =
+                        spread == usvg::SpreadMethod::Reflect && (p as i64).rem_euclid(2) == 1;
+                    if mirrored {
+                        // c(u) = base(p + 1 − u).
+                        for i in base.iter().rev() {
+                            out.push(Interval {
+                                lo: p + 1.0 - i.hi,
+                                hi: p + 1.0 - i.lo,
+                                c0: std::array::from_fn(|ch| i.c0[ch] + i.c1[ch] * (p + 1.0)),
+                                c1: i.c1.map(|v| -v),
+                            });
+                        }
+                    } else {
+                        // c(u) = base(u − p).
+                        for i in &base {
+                            out.push(Interval {
+                                lo: p + i.lo,
+                                hi: p + i.hi,
+                                c0: std::array::from_fn(|ch| i.c0[ch] - i.c1[ch] * p),
+                                c1: i.c1,
+                            });
+                        }
+                    }
+                    p += 1.0;
+                }
+            }
+        }
+        out.retain(|i| i.hi > umin && i.lo < umax && i.hi > i.lo);
+        if out.len() > MAX_GRADIENT_PIECES {
+            return Err(format!(
+                "the gradient has {} colour pieces across the shape, more than {MAX_GRADIENT_PIECES}",
+                out.len()
+            ));
+        }
+        Ok(out)
+    }
+
+    /// The straight colour at gradient parameter `t` (spread applied).
+    fn colour(&self, t: f64) -> [f64; 4] {
+        let t = match self.spread {
+            usvg::SpreadMethod::Pad => t,
+            usvg::SpreadMethod::Repeat => t - t.floor(),
+            usvg::SpreadMethod::Reflect => {
+                let m = t.rem_euclid(2.0);
+                if m > 1.0 { 2.0 - m } else { m }
+            }
+        };
+        let (o, c) = (&self.offsets, &self.colours);
+        if t <= o[0] {
+            return c[0];
+        }
+        for k in 0..o.len() - 1 {
+            if t <= o[k + 1] {
+                let s = if o[k + 1] > o[k] {
+                    (t - o[k]) / (o[k + 1] - o[k])
+                } else {
+                    1.0
+                };
+                return std::array::from_fn(|ch| c[k][ch] + s * (c[k + 1][ch] - c[k][ch]));
+            }
+        }
+        c[o.len() - 1]
+    }
+}
+
+/// Splits closed loops at the line `u = t` into the loops of the part with `u ≤ t` and those
+/// of the part with `u ≥ t`.
+///
+/// Each segment is cut where it crosses the line and each piece is assigned to the side of its
+/// midpoint; every maximal run of consecutive pieces on one side is closed by the chord from
+/// its end back to its start, which lies on the line. As 1-chains the chords of the two sides
+/// cancel (each side's chords join the same crossing points along one line), so the boundary
+/// integral of a loop equals the sum over its parts, for any loop, simple or not, whatever its
+/// orientation. The loops returned are closed exactly (shared end points).
+pub fn split_loops(
+    loops: &[Vec<Segment>],
+    u: Linear1,
+    t: f64,
+) -> (Vec<Vec<Segment>>, Vec<Vec<Segment>>) {
+    let (mut below, mut above) = (Vec::new(), Vec::new());
+    for lp in loops {
+        split_loop(lp, u, t, &mut below, &mut above);
+    }
+    (below, above)
+}
+
+fn split_loop(
+    lp: &[Segment],
+    u: Linear1,
+    t: f64,
+    below: &mut Vec<Vec<Segment>>,
+    above: &mut Vec<Vec<Segment>>,
+) {
+    // Pieces and their side (true: u ≥ t).
+    let mut pieces: Vec<(Segment, bool)> = Vec::with_capacity(lp.len());
+    for seg in lp {
+        let vals: Vec<f64> = seg.points().iter().map(|&p| u.at(p)).collect();
+        let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if lo >= t {
+            pieces.push((seg.clone(), true));
+            continue;
+        }
+        if hi <= t {
+            pieces.push((seg.clone(), false));
+            continue;
+        }
+        // u along the segment is a 1-D curve of the same kind with control values `vals`.
+        let useg = match seg {
+            Segment::Bezier(_) => Segment::Bezier(vals.iter().map(|&v| [v, 0.0]).collect()),
+            Segment::Conic(_, w) => {
+                Segment::Conic([[vals[0], 0.0], [vals[1], 0.0], [vals[2], 0.0]], *w)
+            }
+        };
+        let mut ts: Vec<f64> = crate::cut::crossings(&useg, 0, t)
+            .into_iter()
+            .filter(|&s| s > 0.0 && s < 1.0)
+            .collect();
+        ts.dedup_by(|b, a| *b <= *a);
+        let mut prev = 0.0;
+        let first = pieces.len();
+        for &s in ts.iter().chain([1.0].iter()) {
+            if s <= prev {
+                continue;
+            }
+            let mut sub = if prev == 0.0 && s == 1.0 {
+                seg.clone()
+            } else {
+                seg.subsegment(prev, s)
+            };
+            // Pieces of one segment share their end points exactly.
+            if pieces.len() > first {
+                let end = pieces[pieces.len() - 1].0.end();
+                set_start(&mut sub, end);
+            }
+            if s == 1.0 {
+                set_end(&mut sub, seg.end());
+            }
+            let side = u.at(sub.eval(0.5)) >= t;
+            pieces.push((sub, side));
+            prev = s;
+        }
+        if pieces.len() > first {
+            set_start(&mut pieces[first].0, seg.start());
+        }
+    }
+    if pieces.is_empty() {
+        return;
+    }
+    let n = pieces.len();
+    let Some(start) = (0..n).find(|&k| pieces[k].1 != pieces[(k + n - 1) % n].1) else {
+        // The whole loop on one side.
+        let out = if pieces[0].1 { above } else { below };
+        out.push(lp.to_vec());
+        return;
+    };
+    let mut run: Vec<Segment> = Vec::new();
+    let mut side = pieces[start].1;
+    let close = |run: &mut Vec<Segment>, side: bool, below: &mut Vec<_>, above: &mut Vec<_>| {
+        let (a, b) = (run[run.len() - 1].end(), run[0].start());
+        if a != b {
+            run.push(Segment::line(a, b));
+        }
+        let out: &mut Vec<Vec<Segment>> = if side { above } else { below };
+        out.push(std::mem::take(run));
+    };
+    for k in 0..n {
+        let (seg, s) = &pieces[(start + k) % n];
+        if *s != side && !run.is_empty() {
+            close(&mut run, side, below, above);
+        }
+        side = *s;
+        run.push(seg.clone());
+    }
+    if !run.is_empty() {
+        close(&mut run, side, below, above);
+    }
+}
+
+fn set_start(seg: &mut Segment, p: Point) {
+    match seg {
+        Segment::Bezier(q) => q[0] = p,
+        Segment::Conic(q, _) => q[0] = p,
+    }
+}
+
+fn set_end(seg: &mut Segment, p: Point) {
+    match seg {
+        Segment::Bezier(q) => {
+            let n = q.len();
+            q[n - 1] = p
+        }
+        Segment::Conic(q, _) => q[2] = p,
+    }
+}
+
+/// Cuts a shape along the lines `u = lo, hi` of every interval of a colour ramp and returns
+/// the signed single-loop shapes whose [`Compose::Sum`] is the shape painted with the ramp's
+/// colour `c0 + c1 · u(x, y)` (straight RGBA), exactly.
+///
+/// The renderer integrates contour `C` of a shape with its fill-rule weight `w_C`
+/// ([`render::contour_weights`]); a shape made of one loop `L` alone is integrated with weight
+/// `sign(area L)`. So each loop cut from `C` becomes one shape whose alpha is multiplied by
+/// `w_C · sign(area L)`, and the sum of the loops is the weighted sum over the contours the
+/// renderer would compute for the uncut shape, restricted to each interval.
+fn gradient_pieces(shape: &Shape, u: Linear1, ramp: &Ramp) -> Result<Vec<Shape>, String> {
+    let weights = render::contour_weights(shape);
+    let vals = shape
+        .contours
+        .iter()
+        .flatten()
+        .flat_map(Segment::points)
+        .map(|&p| u.at(p));
+    let (umin, umax) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if umin > umax {
+        return Ok(Vec::new());
+    }
+    if !(umin.is_finite() && umax.is_finite()) {
+        return Err("the gradient is not finite over the shape".into());
+    }
+    let intervals = ramp.intervals(umin, umax)?;
+    let mut out = Vec::new();
+    for (contour, &w) in shape.contours.iter().zip(&weights) {
+        if w == 0.0 {
+            continue;
+        }
+        let mut rest = vec![contour.clone()];
+        for (k, iv) in intervals.iter().enumerate() {
+            let mine = if k + 1 < intervals.len() {
+                let (b, a) = split_loops(&rest, u, iv.hi);
+                rest = a;
+                b
+            } else {
+                std::mem::take(&mut rest)
+            };
+            let constant = iv.c1.iter().all(|&v| v == 0.0);
+            for lp in mine {
+                let area = render::signed_area(&lp);
+                if area == 0.0 || !area.is_finite() {
+                    continue;
+                }
+                let sign = w * area.signum();
+                let fill = if constant {
+                    let c = iv.c0;
+                    Fill::Solid([c[0], c[1], c[2], sign * c[3]])
+                } else {
+                    // Straight colour c0 + c1 (a x + b y + c) at the origin, with its slopes.
+                    let colour: [f64; 4] = std::array::from_fn(|ch| iv.c0[ch] + iv.c1[ch] * u.c);
+                    let dx: [f64; 4] = std::array::from_fn(|ch| iv.c1[ch] * u.a);
+                    let dy: [f64; 4] = std::array::from_fn(|ch| iv.c1[ch] * u.b);
+                    Fill::Linear {
+                        origin: [0.0, 0.0],
+                        color: [colour[0], colour[1], colour[2], sign * colour[3]],
+                        dx: [dx[0], dx[1], dx[2], sign * dx[3]],
+                        dy: [dy[0], dy[1], dy[2], sign * dy[3]],
+                    }
+                };
+                out.push(Shape {
+                    fill,
+                    fill_rule: FillRule::NonZero,
+                    contours: vec![lp],
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The closed contours of a tiny-skia path, every point mapped by `m`; open subpaths are
+/// closed by a line (as a fill closes them), zero-length lines dropped.
+fn contours(path: &tsp::Path, m: &Affine) -> Vec<Vec<Segment>> {
+    let mut out: Vec<Vec<Segment>> = Vec::new();
+    let mut current: Vec<Segment> = Vec::new();
+    let (mut start, mut last) = ([0.0; 2], [0.0; 2]);
+    let map = |q: tsp::Point| m.apply([f64::from(q.x), f64::from(q.y)]);
+    let close = |current: &mut Vec<Segment>, out: &mut Vec<Vec<Segment>>, last: Point, start| {
+        if current.is_empty() {
+            return;
+        }
+        if last != start {
+            current.push(Segment::line(last, start));
+        }
+        out.push(std::mem::take(current));
+    };
+    for seg in path.segments() {
+        match seg {
+            tsp::PathSegment::MoveTo(a) => {
+                close(&mut current, &mut out, last, start);
+                start = map(a);
+                last = start;
+            }
+            tsp::PathSegment::LineTo(a) => {
+                let a = map(a);
+                if a != last {
+                    current.push(Segment::line(last, a));
+                }
+                last = a;
+            }
+            tsp::PathSegment::QuadTo(a, b) => {
+                let (a, b) = (map(a), map(b));
+                current.push(Segment::Bezier(vec![last, a, b]));
+                last = b;
+            }
+            tsp::PathSegment::CubicTo(a, b, c) => {
+                let (a, b, c) = (map(a), map(b), map(c));
+                current.push(Segment::Bezier(vec![last, a, b, c]));
+                last = c;
+            }
+            tsp::PathSegment::Close => {
+                close(&mut current, &mut out, last, start);
+                last = start;
+            }
+        }
+    }
+    close(&mut current, &mut out, last, start);
+    out
+}
+
+/// Removes the detours through the vertex that the stroker makes at inner joins between two
+/// straight segments: the pattern `A → X`, `X → P`, `P → Y`, `Y → B` of lines with
+/// `|X − P| = |P − Y| = radius` (the two offset lines overshooting the inner corner, joined
+/// through the pivot `P`) becomes `A → C`, `C → B` where `C` is the intersection of the two
+/// offset lines, when it lies on both. The detour encloses a small loop that overlaps the rest
+/// of the outline; trimmed, the outline of a stroked polygon has no self-overlap.
+pub fn trim_inner_joins(contour: &mut Vec<Segment>, radius: f64) {
+    let is_line = |s: &Segment| matches!(s, Segment::Bezier(p) if p.len() == 2);
+    let near = |a: Point, b: Point| {
+        let d = (a[0] - b[0]).hypot(a[1] - b[1]);
+        (d - radius).abs() <= 1e-3 * radius
+    };
+    let mut k = 0;
+    while contour.len() >= 5 && k < contour.len() {
+        let n = contour.len();
+        let idx = [k, (k + 1) % n, (k + 2) % n, (k + 3) % n];
+        let [prev, d1, d2, next] = idx.map(|i| &contour[i]);
+        let detour = is_line(prev)
+            && is_line(d1)
+            && is_line(d2)
+            && is_line(next)
+            && near(d1.start(), d1.end())
+            && near(d2.start(), d2.end());
+        if detour {
+            let (a, x) = (prev.start(), prev.end());
+            let (y, b) = (next.start(), next.end());
+            // a + s (x − a) = y + r (b − y).
+            let (ux, uy) = (x[0] - a[0], x[1] - a[1]);
+            let (vx, vy) = (b[0] - y[0], b[1] - y[1]);
+            let den = ux * vy - uy * vx;
+            let (wx, wy) = (y[0] - a[0], y[1] - a[1]);
+            let s = (wx * vy - wy * vx) / den;
+            let r = (wx * uy - wy * ux) / den;
+            if den.abs() > 1e-12 * (ux.hypot(uy) * vx.hypot(vy))
+                && (0.0..=1.0).contains(&s)
+                && (0.0..=1.0).contains(&r)
+                && s > 0.0
+                && r < 1.0
+            {
+                let c = [a[0] + s * ux, a[1] + s * uy];
+                contour[idx[0]] = Segment::line(a, c);
+                contour[idx[3]] = Segment::line(c, b);
+                // Remove the two detour lines (higher index first).
+                let (i1, i2) = (idx[1], idx[2]);
+                contour.remove(i1.max(i2));
+                contour.remove(i1.min(i2));
+                if i1.min(i2) < k {
+                    k = k.saturating_sub(1);
+                }
+                continue;
+            }
+        }
+        k += 1;
+    }
+}
+
+/// The outline of a stroke as closed contours in pixel coordinates (see the module docs).
+fn stroke_outline(data: &tsp::Path, stroke: &usvg::Stroke, m: &Affine) -> Vec<Vec<Segment>> {
+    let device = m.max_scale();
+    if !(device.is_finite() && device > 0.0) {
+        return Vec::new();
+    }
+    let k = (STROKE_OVERSAMPLING * device) as f32;
+    let mut path = data.clone();
+    if let Some(array) = stroke.dasharray()
+        && let Some(dash) = tsp::StrokeDash::new(array.to_vec(), stroke.dashoffset())
+    {
+        match path.dash(&dash, k) {
+            Some(p) => path = p,
+            None => return Vec::new(),
+        }
+    }
+    let Some(path) = path.transform(tsp::Transform::from_scale(k, k)) else {
+        return Vec::new();
+    };
+    let mut pen = stroke.to_tiny_skia();
+    pen.dash = None;
+    pen.width *= k;
+    let Some(outline) = path.stroke(&pen, 1.0) else {
+        return Vec::new();
+    };
+    let mut cs = contours(&outline, &Affine::scale(1.0, 1.0));
+    let radius = f64::from(pen.width) / 2.0;
+    for c in &mut cs {
+        trim_inner_joins(c, radius);
+    }
+    let back = m.then_after(&Affine::scale(1.0 / f64::from(k), 1.0 / f64::from(k)));
+    cs.iter()
+        .map(|c| c.iter().map(|s| s.map(|p| back.apply(p))).collect())
+        .collect()
+}
+
+fn colour(c: usvg::Color, opacity: f64) -> [f64; 4] {
+    [
+        f64::from(c.red) / 255.0,
+        f64::from(c.green) / 255.0,
+        f64::from(c.blue) / 255.0,
+        opacity,
+    ]
+}
+
+fn ramp(g: &usvg::BaseGradient, opacity: f64) -> Result<Ramp, String> {
+    let stops = g.stops();
+    if stops.is_empty() {
+        return Err(format!("gradient '{}' has no stops", g.id()));
+    }
+    let mut offsets: Vec<f64> = Vec::with_capacity(stops.len());
+    for s in stops {
+        let o = f64::from(s.offset().get()).clamp(0.0, 1.0);
+        offsets.push(o.max(offsets.last().copied().unwrap_or(0.0)));
+    }
+    Ok(Ramp {
+        offsets,
+        colours: stops
+            .iter()
+            .map(|s| colour(s.color(), f64::from(s.opacity().get()) * opacity))
+            .collect(),
+        spread: g.spread_method(),
+    })
+}
+
+/// Converts the usvg tree into paint operations in pixel coordinates.
+struct Converter {
+    /// Root coordinates (the document's size) to pixels.
+    output: Affine,
+    width: usize,
+    height: usize,
+}
+
+/// How errors name an element: by its id, else by the id of the group holding it (usvg moves
+/// the id of an `<image>` or a `<use>` to a group it creates).
+fn describe(kind: &str, id: &str, parent: &str) -> String {
+    match (id.is_empty(), parent.is_empty()) {
+        (false, _) => format!("{kind} '{id}'"),
+        (true, false) => format!("{kind} in group '{parent}'"),
+        (true, true) => format!("an unnamed {kind}"),
+    }
+}
+
+impl Converter {
+    fn group(&self, g: &usvg::Group, out: &mut Vec<Item>) -> Result<(), String> {
+        for node in g.children() {
+            match node {
+                usvg::Node::Group(g) => {
+                    let what = || describe("group", g.id(), "");
+                    if g.clip_path().is_some() {
+                        return Err(format!("{}: clip paths are not supported yet", what()));
+                    }
+                    if g.mask().is_some() {
+                        return Err(format!("{}: masks are not supported yet", what()));
+                    }
+                    if !g.filters().is_empty() {
+                        return Err(format!("{}: filters are not supported", what()));
+                    }
+                    if g.blend_mode() != usvg::BlendMode::Normal {
+                        return Err(format!(
+                            "{}: blend mode {} is not supported",
+                            what(),
+                            g.blend_mode()
+                        ));
+                    }
+                    let opacity = f64::from(g.opacity().get());
+                    if opacity == 1.0 {
+                        self.group(g, out)?;
+                    } else {
+                        let mut inner = Vec::new();
+                        self.group(g, &mut inner)?;
+                        if !inner.is_empty() && opacity > 0.0 {
+                            out.push(Item::Layer(opacity, inner));
+                        }
+                    }
+                }
+                usvg::Node::Path(p) => self.path(p, g.id(), out)?,
+                usvg::Node::Image(i) => {
+                    return Err(format!(
+                        "{}: images are not supported",
+                        describe("image", i.id(), g.id())
+                    ));
+                }
+                usvg::Node::Text(t) => {
+                    return Err(format!(
+                        "{}: text is not supported (no fonts are loaded)",
+                        describe("text", t.id(), g.id())
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn path(&self, p: &usvg::Path, parent: &str, out: &mut Vec<Item>) -> Result<(), String> {
+        if !p.is_visible() {
+            return Ok(());
+        }
+        let what = || describe("path", p.id(), parent);
+        let m = self.output.then_after(&Affine::of(p.abs_transform()));
+        if m.invert().is_none() {
+            return Ok(());
+        }
+        let fill = |out: &mut Vec<Item>| -> Result<(), String> {
+            let Some(f) = p.fill() else { return Ok(()) };
+            let rule = match f.rule() {
+                usvg::FillRule::NonZero => FillRule::NonZero,
+                usvg::FillRule::EvenOdd => FillRule::EvenOdd,
+            };
+            let cs = contours(p.data(), &m);
+            self.paint(f.paint(), f64::from(f.opacity().get()), rule, cs, &m, out)
+                .map_err(|e| format!("{}: fill: {e}", what()))
+        };
+        let stroke = |out: &mut Vec<Item>| -> Result<(), String> {
+            let Some(s) = p.stroke() else { return Ok(()) };
+            let cs = stroke_outline(p.data(), s, &m);
+            self.paint(
+                s.paint(),
+                f64::from(s.opacity().get()),
+                FillRule::NonZero,
+                cs,
+                &m,
+                out,
+            )
+            .map_err(|e| format!("{}: stroke: {e}", what()))
+        };
+        match p.paint_order() {
+            usvg::PaintOrder::FillAndStroke => {
+                fill(out)?;
+                stroke(out)
+            }
+            usvg::PaintOrder::StrokeAndFill => {
+                stroke(out)?;
+                fill(out)
+            }
+        }
+    }
+
+    /// Adds the paint operation for `contours` (pixel coordinates) painted with `paint`;
+    /// `m` maps the path's user space to pixels.
+    fn paint(
+        &self,
+        paint: &usvg::Paint,
+        opacity: f64,
+        fill_rule: FillRule,
+        contours: Vec<Vec<Segment>>,
+        m: &Affine,
+        out: &mut Vec<Item>,
+    ) -> Result<(), String> {
+        if contours.is_empty() || opacity <= 0.0 {
+            return Ok(());
+        }
+        let shape = |fill| Shape {
+            fill,
+            fill_rule,
+            contours,
+        };
+        match paint {
+            usvg::Paint::Color(c) => {
+                let s = shape(Fill::Solid(colour(*c, opacity)));
+                if let Some(Item::Over(scene)) = out.last_mut() {
+                    scene.shapes.push(s);
+                } else {
+                    out.push(Item::Over(self.scene(Compose::Over, vec![s])));
+                }
+            }
+            usvg::Paint::LinearGradient(g) => {
+                let ramp = ramp(g, opacity)?;
+                // Gradient space → pixels, then pixels → gradient space.
+                let to_pixels = m.then_after(&Affine::of(g.transform()));
+                let Some(inv) = to_pixels.invert() else {
+                    return Err(format!(
+                        "linear gradient '{}': its transform is not invertible",
+                        g.id()
+                    ));
+                };
+                let (x1, y1, x2, y2) = (g.x1(), g.y1(), g.x2(), g.y2()).map4(f64::from);
+                let (dx, dy) = (x2 - x1, y2 - y1);
+                let len2 = dx * dx + dy * dy;
+                let s = shape(Fill::Solid([0.0; 4]));
+                if !(len2 > 0.0 && len2.is_finite()) {
+                    // A zero-length gradient vector paints the last stop's colour.
+                    let c = ramp.colours[ramp.colours.len() - 1];
+                    let s = Shape {
+                        fill: Fill::Solid(c),
+                        ..s
+                    };
+                    out.push(Item::Over(self.scene(Compose::Over, vec![s])));
+                    return Ok(());
+                }
+                // u(q) = ((q − p1) · d) / |d|² in gradient space, q = inv(p).
+                let i = &inv.0;
+                let u = Linear1 {
+                    a: (i[0] * dx + i[1] * dy) / len2,
+                    b: (i[2] * dx + i[3] * dy) / len2,
+                    c: ((i[4] - x1) * dx + (i[5] - y1) * dy) / len2,
+                };
+                let pieces = gradient_pieces(&s, u, &ramp)
+                    .map_err(|e| format!("linear gradient '{}': {e}", g.id()))?;
+                if !pieces.is_empty() {
+                    out.push(Item::Sum(self.scene(Compose::Sum, pieces)));
+                }
+            }
+            usvg::Paint::RadialGradient(g) => {
+                let ramp = ramp(g, opacity)?;
+                let to_pixels = m.then_after(&Affine::of(g.transform()));
+                let Some(inverse) = to_pixels.invert() else {
+                    return Err(format!(
+                        "radial gradient '{}': its transform is not invertible",
+                        g.id()
+                    ));
+                };
+                let geometry =
+                    [g.cx(), g.cy(), g.r().get(), g.fx(), g.fy(), g.fr().get()].map(f64::from);
+                out.push(Item::Radial(
+                    shape(Fill::Solid([1.0; 4])),
+                    Box::new(RadialPaint {
+                        inverse,
+                        geometry,
+                        ramp,
+                    }),
+                ));
+            }
+            usvg::Paint::Pattern(pt) => {
+                return Err(format!("pattern '{}' is not supported", pt.id()));
+            }
+        }
+        Ok(())
+    }
+
+    fn scene(&self, compose: Compose, shapes: Vec<Shape>) -> Scene {
+        Scene {
+            width: self.width,
+            height: self.height,
+            background: [0.0; 4],
+            compose,
+            shapes,
+        }
+    }
+}
+
+trait Map4 {
+    fn map4(self, f: impl Fn(f32) -> f64) -> (f64, f64, f64, f64);
+}
+
+impl Map4 for (f32, f32, f32, f32) {
+    fn map4(self, f: impl Fn(f32) -> f64) -> (f64, f64, f64, f64) {
+        (f(self.0), f(self.1), f(self.2), f(self.3))
+    }
+}
+
+/// The output size in pixels for a document of size `w × h`, as resvg's command line computes
+/// it (tiny-skia's `IntSize` rules, in `f32` like resvg).
+pub fn output_size(w: f32, h: f32, size: OutputSize) -> Result<(u32, u32), String> {
+    let (iw, ih) = ((w.round() as u32).max(1), (h.round() as u32).max(1));
+    let (out_w, out_h) = match size {
+        OutputSize::Original => (iw, ih),
+        OutputSize::Width(nw) => (nw, (nw as f32 * ih as f32 / iw as f32).ceil() as u32),
+        OutputSize::Height(nh) => ((nh as f32 * iw as f32 / ih as f32).ceil() as u32, nh),
+        OutputSize::Fit(fw, fh) => {
+            let rw = (fh as f32 * iw as f32 / ih as f32).ceil() as u32;
+            if rw >= fw {
+                (fw, (fw as f32 * ih as f32 / iw as f32).ceil() as u32)
+            } else {
+                (rw, fh)
+            }
+        }
+        OutputSize::Scale(s) => {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(format!("the scale must be a positive number, not {s}"));
+            }
+            (
+                (iw as f64 * s).round() as u32,
+                (ih as f64 * s).round() as u32,
+            )
+        }
+    };
+    if out_w == 0 || out_h == 0 {
+        return Err(format!("the output size {out_w}×{out_h} is empty"));
+    }
+    if u64::from(out_w) * u64::from(out_h) > MAX_PIXELS {
+        return Err(format!(
+            "the output size {out_w}×{out_h} is above the limit of {MAX_PIXELS} pixels"
+        ));
+    }
+    Ok((out_w, out_h))
+}
+
+/// Parses SVG data (plain or gzip-compressed) and converts it for an output of `size`.
+/// `resources` is the directory relative references resolve against. Errors name the element
+/// and the problem, not the file (see [`load`]).
+pub fn parse(data: &[u8], resources: Option<&Path>, size: OutputSize) -> Result<Document, String> {
+    let opt = usvg::Options {
+        resources_dir: resources.map(Path::to_path_buf),
+        ..usvg::Options::default()
+    };
+    let tree = usvg::Tree::from_data(data, &opt).map_err(|e| format!("not a valid SVG: {e}"))?;
+    let ts = tree.size();
+    let (w, h) = output_size(ts.width(), ts.height(), size)?;
+    let converter = Converter {
+        output: Affine::scale(
+            f64::from(w as f32 / ts.width()),
+            f64::from(h as f32 / ts.height()),
+        ),
+        width: w as usize,
+        height: h as usize,
+    };
+    let mut items = Vec::new();
+    converter.group(tree.root(), &mut items)?;
+    Ok(Document {
+        width: w as usize,
+        height: h as usize,
+        items,
+    })
+}
+
+/// Loads an SVG file; every error starts with the file's name.
+pub fn load(path: &Path, size: OutputSize) -> Result<Document, String> {
+    let named = |e: String| format!("{}: {e}", path.display());
+    let data = std::fs::read(path).map_err(|e| named(e.to_string()))?;
+    parse(&data, path.parent(), size).map_err(named)
+}
+
+/// `dst = opacity · src + (1 − opacity · src.alpha) · dst`, per pixel (premultiplied).
+fn composite(dst: &mut [[f64; 4]], src: &[[f64; 4]], opacity: f64) {
+    for (d, s) in dst.iter_mut().zip(src) {
+        let keep = 1.0 - opacity * s[3];
+        for k in 0..4 {
+            d[k] = opacity * s[k] + keep * d[k];
+        }
+    }
+}
+
+impl Document {
+    /// Renders the document with a filter on the current rayon pool: premultiplied RGBA on a
+    /// transparent background.
+    pub fn render(&self, kernels: &dyn FilterKernels) -> Result<Image, String> {
+        if kernels.info().max_curve_degree < 3 {
+            return Err(format!(
+                "filter '{}' supports Béziers up to degree {}, SVG needs cubics",
+                kernels.info().name,
+                kernels.info().max_curve_degree
+            ));
+        }
+        let pixels = self.render_items(&self.items, kernels)?;
+        Ok(Image {
+            width: self.width,
+            height: self.height,
+            pixels,
+        })
+    }
+
+    /// [`Document::render`] on `threads` threads (0: one per core).
+    pub fn render_threads(
+        &self,
+        kernels: &dyn FilterKernels,
+        threads: usize,
+    ) -> Result<Image, String> {
+        render::thread_pool(threads)?.install(|| self.render(kernels))
+    }
+
+    /// The number of native shapes the document was converted to (gradient pieces counted).
+    pub fn shape_count(&self) -> usize {
+        fn count(items: &[Item]) -> usize {
+            items
+                .iter()
+                .map(|i| match i {
+                    Item::Over(s) | Item::Sum(s) => s.shapes.len(),
+                    Item::Radial(..) => 1,
+                    Item::Layer(_, inner) => count(inner),
+                })
+                .sum()
+        }
+        count(&self.items)
+    }
+
+    fn render_items(
+        &self,
+        items: &[Item],
+        kernels: &dyn FilterKernels,
+    ) -> Result<Vec<[f64; 4]>, String> {
+        let (w, h) = (self.width, self.height);
+        let mut canvas: Option<Vec<[f64; 4]>> = None;
+        let mut put = |img: Vec<[f64; 4]>, opacity: f64| match &mut canvas {
+            None if opacity == 1.0 => canvas = Some(img),
+            None => {
+                let mut c = vec![[0.0; 4]; w * h];
+                composite(&mut c, &img, opacity);
+                canvas = Some(c);
+            }
+            Some(c) => composite(c, &img, opacity),
+        };
+        for item in items {
+            match item {
+                Item::Over(scene) | Item::Sum(scene) => {
+                    put(render::render(scene, kernels)?.pixels, 1.0)
+                }
+                Item::Radial(shape, paint) => {
+                    let cov = render::coverage(shape, kernels, w, h);
+                    let img = cov
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &v)| {
+                            if v == 0.0 {
+                                return [0.0; 4];
+                            }
+                            let centre = [(k % w) as f64 + 0.5, (k / w) as f64 + 0.5];
+                            let c = paint.colour_at(centre);
+                            let a = c[3] * v;
+                            [c[0] * a, c[1] * a, c[2] * a, a]
+                        })
+                        .collect();
+                    put(img, 1.0)
+                }
+                Item::Layer(opacity, inner) => put(self.render_items(inner, kernels)?, *opacity),
+            }
+        }
+        Ok(canvas.unwrap_or_else(|| vec![[0.0; 4]; w * h]))
+    }
+}
+
+impl RadialPaint {
+    /// The straight colour at pixel point `p`: the two-point conical gradient of SVG 2 (circles
+    /// from the focal circle `(f, fr)` at `t = 0` to `(c, r)` at `t = 1`; the largest `t` whose
+    /// circle passes through the point with a non-negative radius), transparent where no
+    /// circle does.
+    fn colour_at(&self, p: Point) -> [f64; 4] {
+        let q = self.inverse.apply(p);
+        let [cx, cy, r, fx, fy, fr] = self.geometry;
+        let (dx, dy, dr) = (cx - fx, cy - fy, r - fr);
+        let (ex, ey) = (q[0] - fx, q[1] - fy);
+        // |e − t d|² = (fr + t dr)²  ⇔  A t² − 2 B t + C = 0.
+        let a = dx * dx + dy * dy - dr * dr;
+        let b = ex * dx + ey * dy + fr * dr;
+        let c = ex * ex + ey * ey - fr * fr;
+        let ok = |t: f64| t.is_finite() && fr + t * dr >= 0.0;
+        let t = if a.abs() < 1e-12 * (dx * dx + dy * dy + dr * dr).max(1e-300) {
+            let t = c / (2.0 * b);
+            ok(t).then_some(t)
+        } else {
+            let disc = b * b - a * c;
+            if disc < 0.0 {
+                None
+            } else {
+                let s = disc.sqrt();
+                let (t1, t2) = ((b + s) / a, (b - s) / a);
+                let (hi, lo) = if t1 >= t2 { (t1, t2) } else { (t2, t1) };
+                if ok(hi) {
+                    Some(hi)
+                } else if ok(lo) {
+                    Some(lo)
+                } else {
+                    None
+                }
+            }
+        };
+        match t {
+            Some(t) => self.ramp.colour(t),
+            None => [0.0; 4],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::filters::BOX;
+
+    fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<Segment> {
+        let p = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
+        (0..4)
+            .map(|k| Segment::line(p[k], p[(k + 1) % 4]))
+            .collect()
+    }
+
+    #[test]
+    fn splitting_preserves_the_area_of_every_side() {
+        // A disc of conics and a cubic blob, cut by a slanted line.
+        let w = std::f64::consts::FRAC_1_SQRT_2;
+        let disc: Vec<Segment> = [[10.0, 5.0], [5.0, 10.0], [0.0, 5.0], [5.0, 0.0]]
+            .iter()
+            .zip([[10.0, 10.0], [0.0, 10.0], [0.0, 0.0], [10.0, 0.0]])
+            .zip([[5.0, 10.0], [0.0, 5.0], [5.0, 0.0], [10.0, 5.0]])
+            .map(|((&a, b), c)| Segment::Conic([a, b, c], w))
+            .collect();
+        let u = Linear1 {
+            a: 0.6,
+            b: 0.8,
+            c: -3.0,
+        };
+        for t in [-10.0, 0.5, 3.0, 7.3, 100.0] {
+            let (lo, hi) = split_loops(std::slice::from_ref(&disc), u, t);
+            let area = |ls: &[Vec<Segment>]| ls.iter().map(|l| render::signed_area(l)).sum::<f64>();
+            let total = render::signed_area(&disc);
+            assert!((area(&lo) + area(&hi) - total).abs() < 1e-12, "t = {t}");
+            for l in lo.iter().chain(&hi) {
+                for k in 0..l.len() {
+                    assert_eq!(l[k].end(), l[(k + 1) % l.len()].start(), "closed");
+                }
+            }
+            // Every point of each side is on its side.
+            for l in &lo {
+                for s in l {
+                    assert!(u.at(s.eval(0.5)) <= t + 1e-9);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn trimming_inner_joins_of_a_stroked_square() {
+        let path = {
+            let mut b = tsp::PathBuilder::new();
+            b.move_to(0.0, 0.0);
+            b.line_to(10.0, 0.0);
+            b.line_to(10.0, 10.0);
+            b.line_to(0.0, 10.0);
+            b.close();
+            b.finish().unwrap()
+        };
+        let pen = tsp::Stroke {
+            width: 2.0,
+            ..tsp::Stroke::default()
+        };
+        let outline = path.stroke(&pen, 1.0).unwrap();
+        let mut cs = contours(&outline, &Affine::scale(1.0, 1.0));
+        assert_eq!(cs.len(), 2);
+        for c in &mut cs {
+            trim_inner_joins(c, 1.0);
+            // No point of the outline is a vertex of the square (a pivot of the stroker).
+            for seg in c.iter() {
+                let p = seg.start();
+                assert!(!(p[0] % 10.0 == 0.0 && p[1] % 10.0 == 0.0), "{c:?}");
+            }
+        }
+        let areas: Vec<f64> = cs.iter().map(|c| render::signed_area(c).abs()).collect();
+        assert!(
+            (areas[0] - 144.0).abs() < 1e-9 && (areas[1] - 64.0).abs() < 1e-9,
+            "{areas:?}"
+        );
+        let shape = Shape {
+            fill: Fill::Solid([0.0, 0.0, 0.0, 1.0]),
+            fill_rule: FillRule::NonZero,
+            contours: cs
+                .iter()
+                .map(|c| {
+                    c.iter()
+                        .map(|s| s.map(|p| [p[0] + 2.0, p[1] + 2.0]))
+                        .collect()
+                })
+                .collect(),
+        };
+        let cov = render::coverage(&shape, BOX, 16, 16);
+        let total: f64 = cov.iter().sum();
+        assert!((total - 80.0).abs() < 1e-9, "{total}");
+        assert!(cov.iter().all(|&v| v <= 1.0 + 1e-12));
+    }
+
+    #[test]
+    fn gradient_pieces_sum_to_the_shape() {
+        // A square with a hole, a repeated two-stop gradient: the alpha pieces add up to the
+        // area, the coverage of each pixel to one.
+        let shape = Shape {
+            fill: Fill::Solid([0.0; 4]),
+            fill_rule: FillRule::EvenOdd,
+            contours: vec![square(1.0, 1.0, 9.0, 9.0), square(3.0, 3.0, 6.0, 6.0)],
+        };
+        let ramp = Ramp {
+            offsets: vec![0.2, 0.7],
+            colours: vec![[1.0, 0.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]],
+            spread: usvg::SpreadMethod::Repeat,
+        };
+        let u = Linear1 {
+            a: 0.21,
+            b: 0.13,
+            c: 0.05,
+        };
+        let pieces = gradient_pieces(&shape, u, &ramp).unwrap();
+        assert!(pieces.len() > 6);
+        let scene = Scene {
+            width: 10,
+            height: 10,
+            background: [0.0; 4],
+            compose: Compose::Sum,
+            shapes: pieces,
+        };
+        let img = render::render(&scene, BOX).unwrap();
+        let alpha: f64 = img.pixels.iter().map(|p| p[3]).sum();
+        assert!((alpha - 55.0).abs() < 1e-9, "{alpha}");
+        assert!((img.pixels[15][3] - 1.0).abs() < 1e-12);
+        assert!(img.pixels[44][3].abs() < 1e-12, "hole");
+    }
+
+    #[test]
+    fn output_sizes_follow_resvg() {
+        assert_eq!(
+            output_size(200.0, 100.0, OutputSize::Original),
+            Ok((200, 100))
+        );
+        assert_eq!(
+            output_size(200.0, 100.0, OutputSize::Width(300)),
+            Ok((300, 150))
+        );
+        assert_eq!(
+            output_size(200.0, 100.0, OutputSize::Height(25)),
+            Ok((50, 25))
+        );
+        assert_eq!(
+            output_size(200.0, 100.0, OutputSize::Fit(100, 100)),
+            Ok((100, 50))
+        );
+        assert_eq!(
+            output_size(200.0, 100.0, OutputSize::Scale(1.5)),
+            Ok((300, 150))
+        );
+        assert!(output_size(200.0, 100.0, OutputSize::Scale(-1.0)).is_err());
+        assert!(output_size(200.0, 100.0, OutputSize::Width(1 << 20)).is_err());
+    }
+
+    #[test]
+    fn unsupported_features_are_errors_naming_the_element() {
+        let svg = |body: &str| {
+            format!(
+                r#"<svg xmlns="http://www.w3.org/2000/svg" width="20" height="20">{body}</svg>"#
+            )
+        };
+        let cases = [
+            (
+                r#"<filter id="f"><feGaussianBlur stdDeviation="2"/></filter><g id="g1" filter="url(#f)"><rect width="5" height="5"/></g>"#,
+                "group 'g1': filters are not supported",
+            ),
+            (
+                r#"<mask id="m"><rect width="5" height="5" fill="white"/></mask><g id="g2" mask="url(#m)"><rect width="5" height="5"/></g>"#,
+                "group 'g2': masks are not supported",
+            ),
+            (
+                r#"<clipPath id="c"><rect width="5" height="5"/></clipPath><rect id="r1" clip-path="url(#c)" width="9" height="9"/>"#,
+                "clip paths are not supported",
+            ),
+            (
+                r#"<pattern id="p" width="4" height="4" patternUnits="userSpaceOnUse"><rect width="2" height="2"/></pattern><rect id="r2" width="9" height="9" fill="url(#p)"/>"#,
+                "path 'r2': fill: pattern 'p' is not supported",
+            ),
+        ];
+        for (body, want) in cases {
+            let e = parse(svg(body).as_bytes(), None, OutputSize::Original).unwrap_err();
+            assert!(e.contains(want), "{e}");
+        }
+        let e = parse(b"<svg", None, OutputSize::Original).unwrap_err();
+        assert!(e.starts_with("not a valid SVG"), "{e}");
+    }
+}
