@@ -466,6 +466,30 @@ fn set_end(seg: &mut Segment, p: Point) {
     }
 }
 
+/// Colour pieces narrower than this (in pixels) are painted with their mean colour: their
+/// linear colour's slopes would be so steep that the kernels' polynomial moments, taken about
+/// the image origin, lose every digit to cancellation. The error per pixel is below the
+/// piece's width (a fraction of 1e-4 of the colour step).
+const THIN_PIECE: f64 = 1e-4;
+
+/// The straight colour whose premultiplied value is the mean premultiplied colour across an
+/// interval (colour and alpha linear across it, so their product's mean has a `Δc Δa / 12`
+/// term).
+fn thin_mean(iv: &Interval) -> [f64; 4] {
+    let at = |u: f64| -> [f64; 4] { std::array::from_fn(|ch| iv.c0[ch] + iv.c1[ch] * u) };
+    let (l, h) = (at(iv.lo), at(iv.hi));
+    let alpha = 0.5 * (l[3] + h[3]);
+    let mut out = [0.0, 0.0, 0.0, alpha];
+    if alpha > 0.0 {
+        for ch in 0..3 {
+            let (dc, da) = (h[ch] - l[ch], h[3] - l[3]);
+            let mean = l[ch] * l[3] + 0.5 * (l[ch] * da + l[3] * dc) + dc * da / 3.0;
+            out[ch] = mean / alpha;
+        }
+    }
+    out
+}
+
 /// Cuts a shape along the lines `u = lo, hi` of every interval of a colour ramp and returns
 /// the signed single-loop shapes whose [`Compose::Sum`] is the shape painted with the ramp's
 /// colour `c0 + c1 · u(x, y)` (straight RGBA), exactly.
@@ -507,6 +531,13 @@ fn gradient_pieces(shape: &Shape, u: Linear1, ramp: &Ramp) -> Result<Vec<Shape>,
             } else {
                 std::mem::take(&mut rest)
             };
+            let width = (iv.hi - iv.lo) / u.a.hypot(u.b);
+            let (c0, c1) = if width < THIN_PIECE {
+                (thin_mean(iv), [0.0; 4])
+            } else {
+                (iv.c0, iv.c1)
+            };
+            let iv = Interval { c0, c1, ..*iv };
             let constant = iv.c1.iter().all(|&v| v == 0.0);
             for lp in mine {
                 let area = render::signed_area(&lp);
@@ -700,6 +731,13 @@ fn ramp(g: &usvg::BaseGradient, opacity: f64) -> Result<Ramp, String> {
     for s in stops {
         let o = f64::from(s.offset().get()).clamp(0.0, 1.0);
         offsets.push(o.max(offsets.last().copied().unwrap_or(0.0)));
+    }
+    // usvg separates equal offsets (a hard stop) by `f32::EPSILON`, for renderers that cannot
+    // draw a jump; a jump is exact here, so the separation is undone.
+    for k in (0..offsets.len() - 1).rev() {
+        if offsets[k + 1] - offsets[k] <= 2.0 * f64::from(f32::EPSILON) {
+            offsets[k] = offsets[k + 1];
+        }
     }
     Ok(Ramp {
         offsets,
