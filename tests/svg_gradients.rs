@@ -10,9 +10,10 @@
 //! integrated by 3-point Gauss–Legendre (exact for the quadratic); the row integral is a cubic
 //! in `y` between the heights where a stop line crosses the pixel's vertical sides, so the
 //! pixel's `y` range is cut there and integrated by 3-point Gauss–Legendre too. Every number
-//! in the SVG is exact in `f32`, so usvg's parsing rounds nothing.
+//! in the SVG is exact in `f32`, so usvg's parsing rounds nothing. Tent and Mitchell–Netravali
+//! (exact piecewise polynomials of unit integral) keep the total mass of every channel.
 
-use polyraster::filters::BOX;
+use polyraster::filters::{BOX, MITCHELL, TENT};
 use polyraster::svg::{self, OutputSize};
 
 const SIZE: usize = 32;
@@ -269,6 +270,23 @@ fn linear_gradients_match_an_independent_per_pixel_integral() {
             // Not trivially zero: the gradient changes across the image.
             let alpha: f64 = want.iter().map(|p| p[3]).sum();
             assert!(alpha > 10.0, "{alpha}");
+            // Every filter has unit mass: each channel's total is the integral of the colour
+            // over the rectangle (which lies inside the image with room for every filter).
+            let total = |pixels: &[[f64; 4]]| -> [f64; 4] {
+                std::array::from_fn(|ch| pixels.iter().map(|p| p[ch]).sum())
+            };
+            let exact = total(&want);
+            for (name, k) in [("tent", TENT), ("mitchell", MITCHELL)] {
+                let got = total(&doc.render(k).unwrap().pixels);
+                for ch in 0..4 {
+                    assert!(
+                        (got[ch] - exact[ch]).abs() <= 1e-9 * exact[3],
+                        "ramp {r}, {spread:?}, {name}: channel {ch} mass {}, exact {}",
+                        got[ch],
+                        exact[ch]
+                    );
+                }
+            }
         }
     }
 }

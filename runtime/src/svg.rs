@@ -21,7 +21,11 @@
 //!   chain at a line and closing each run of it by a chord along that line preserves the
 //!   boundary integral exactly (the chords of the two sides cancel), so the pieces add up to the
 //!   whole shape; each piece is a single closed loop rendered with the sign it needs
-//!   ([`Compose::Sum`] of signed pieces), then the sum is composited source-over.
+//!   ([`Compose::Sum`] of signed pieces), then the sum is composited source-over. Colour and
+//!   alpha are interpolated straight and premultiplied after, as tiny-skia does. A hard stop
+//!   (equal offsets) is an exact jump (usvg's `f32::EPSILON` separation of the offsets is
+//!   undone); pieces narrower than [`THIN_PIECE`] pixels take their mean colour, since their
+//!   slopes would cancel every digit in the kernels' moments.
 //! * **Radial gradients, approximately.** Their colour is not polynomial in `x, y`: the shape's
 //!   exact filtered coverage is multiplied by the gradient colour evaluated at the pixel centre.
 //!   This is exact inside regions of constant colour and an approximation elsewhere (the
@@ -470,7 +474,7 @@ fn set_end(seg: &mut Segment, p: Point) {
 /// linear colour's slopes would be so steep that the kernels' polynomial moments, taken about
 /// the image origin, lose every digit to cancellation. The error per pixel is below the
 /// piece's width (a fraction of 1e-4 of the colour step).
-const THIN_PIECE: f64 = 1e-4;
+pub const THIN_PIECE: f64 = 1e-4;
 
 /// The straight colour whose premultiplied value is the mean premultiplied colour across an
 /// interval (colour and alpha linear across it, so their product's mean has a `Δc Δa / 12`
@@ -1047,12 +1051,17 @@ pub fn load(path: &Path, size: OutputSize) -> Result<Document, String> {
     parse(&data, path.parent(), size).map_err(named)
 }
 
-/// `dst = opacity · src + (1 − opacity · src.alpha) · dst`, per pixel (premultiplied).
-fn composite(dst: &mut [[f64; 4]], src: &[[f64; 4]], opacity: f64) {
-    for (d, s) in dst.iter_mut().zip(src) {
-        let keep = 1.0 - opacity * s[3];
-        for k in 0..4 {
-            d[k] = opacity * s[k] + keep * d[k];
+/// `dst = opacity · src + (1 − opacity · src.alpha) · dst` per pixel (premultiplied), `src`
+/// covering the window `[x0, y0, x1, y1)` of `dst`, whose rows are `width` long.
+fn composite(dst: &mut [[f64; 4]], width: usize, src: &[[f64; 4]], win: [usize; 4], opacity: f64) {
+    let ww = win[2] - win[0];
+    for (y, row) in src.chunks(ww).enumerate() {
+        let at = (win[1] + y) * width + win[0];
+        for (d, s) in dst[at..at + ww].iter_mut().zip(row) {
+            let keep = 1.0 - opacity * s[3];
+            for k in 0..4 {
+                d[k] = opacity * s[k] + keep * d[k];
+            }
         }
     }
 }
@@ -1106,42 +1115,141 @@ impl Document {
         kernels: &dyn FilterKernels,
     ) -> Result<Vec<[f64; 4]>, String> {
         let (w, h) = (self.width, self.height);
-        let mut canvas: Option<Vec<[f64; 4]>> = None;
-        let mut put = |img: Vec<[f64; 4]>, opacity: f64| match &mut canvas {
-            None if opacity == 1.0 => canvas = Some(img),
-            None => {
-                let mut c = vec![[0.0; 4]; w * h];
-                composite(&mut c, &img, opacity);
-                canvas = Some(c);
-            }
-            Some(c) => composite(c, &img, opacity),
-        };
+        let full = [0, 0, w, h];
+        let mut canvas = vec![[0.0; 4]; w * h];
+        let radius = kernels.info().radius;
         for item in items {
             match item {
-                Item::Over(scene) | Item::Sum(scene) => {
-                    put(render::render(scene, kernels)?.pixels, 1.0)
+                Item::Over(scene) => {
+                    let img = render::render(scene, kernels)?;
+                    composite(&mut canvas, w, &img.pixels, full, 1.0);
+                }
+                Item::Sum(scene) => {
+                    // Only the pixels the pieces can reach: the pieces moved by a whole number
+                    // of pixels into a scene of that window's size.
+                    let Some(win) = window(&scene.shapes, radius, w, h) else {
+                        continue;
+                    };
+                    let local = Scene {
+                        width: win[2] - win[0],
+                        height: win[3] - win[1],
+                        shapes: scene.shapes.iter().map(|s| shifted(s, win)).collect(),
+                        ..scene.clone_empty()
+                    };
+                    let img = render::render(&local, kernels)?;
+                    composite(&mut canvas, w, &img.pixels, win, 1.0);
                 }
                 Item::Radial(shape, paint) => {
-                    let cov = render::coverage(shape, kernels, w, h);
-                    let img = cov
+                    let Some(win) = window(std::slice::from_ref(shape), radius, w, h) else {
+                        continue;
+                    };
+                    let ww = win[2] - win[0];
+                    let cov = render::coverage(&shifted(shape, win), kernels, ww, win[3] - win[1]);
+                    let img: Vec<[f64; 4]> = cov
                         .iter()
                         .enumerate()
                         .map(|(k, &v)| {
                             if v == 0.0 {
                                 return [0.0; 4];
                             }
-                            let centre = [(k % w) as f64 + 0.5, (k / w) as f64 + 0.5];
+                            let centre = [
+                                (win[0] + k % ww) as f64 + 0.5,
+                                (win[1] + k / ww) as f64 + 0.5,
+                            ];
                             let c = paint.colour_at(centre);
                             let a = c[3] * v;
                             [c[0] * a, c[1] * a, c[2] * a, a]
                         })
                         .collect();
-                    put(img, 1.0)
+                    composite(&mut canvas, w, &img, win, 1.0);
                 }
-                Item::Layer(opacity, inner) => put(self.render_items(inner, kernels)?, *opacity),
+                Item::Layer(opacity, inner) => {
+                    let img = self.render_items(inner, kernels)?;
+                    composite(&mut canvas, w, &img, full, *opacity);
+                }
             }
         }
-        Ok(canvas.unwrap_or_else(|| vec![[0.0; 4]; w * h]))
+        Ok(canvas)
+    }
+}
+
+impl Scene {
+    /// Size, background and composition of a scene, without its shapes.
+    fn clone_empty(&self) -> Scene {
+        Scene {
+            width: self.width,
+            height: self.height,
+            background: self.background,
+            compose: self.compose,
+            shapes: Vec::new(),
+        }
+    }
+}
+
+/// The pixels `[x0, y0, x1, y1)` that `shapes` can change through a filter of radius `radius`
+/// (their control points' hull widened by the radius and a pixel), within a `w × h` image.
+fn window(shapes: &[Shape], radius: f64, w: usize, h: usize) -> Option<[usize; 4]> {
+    let mut hull = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for p in shapes
+        .iter()
+        .flat_map(|s| s.contours.iter().flatten())
+        .flat_map(Segment::points)
+    {
+        hull = [
+            hull[0].min(p[0]),
+            hull[1].min(p[1]),
+            hull[2].max(p[0]),
+            hull[3].max(p[1]),
+        ];
+    }
+    if !(hull[0] <= hull[2] && hull[1] <= hull[3]) {
+        return None;
+    }
+    let lo = |v: f64, n: usize| (v - radius - 1.0).floor().clamp(0.0, n as f64) as usize;
+    let hi = |v: f64, n: usize| (v + radius + 1.0).ceil().clamp(0.0, n as f64) as usize;
+    let win = [
+        lo(hull[0], w),
+        lo(hull[1], h),
+        hi(hull[2], w),
+        hi(hull[3], h),
+    ];
+    (win[0] < win[2] && win[1] < win[3]).then_some(win)
+}
+
+/// A shape moved by the whole pixels `(−x0, −y0)` of a window, its colour kept at every point.
+fn shifted(shape: &Shape, win: [usize; 4]) -> Shape {
+    let (dx, dy) = (win[0] as f64, win[1] as f64);
+    let fill = match &shape.fill {
+        Fill::Solid(c) => Fill::Solid(*c),
+        Fill::Linear {
+            origin,
+            color,
+            dx: gx,
+            dy: gy,
+        } => Fill::Linear {
+            origin: [origin[0] - dx, origin[1] - dy],
+            color: *color,
+            dx: *gx,
+            dy: *gy,
+        },
+    };
+    Shape {
+        fill,
+        fill_rule: shape.fill_rule,
+        contours: shape
+            .contours
+            .iter()
+            .map(|c| {
+                c.iter()
+                    .map(|s| s.map(|p| [p[0] - dx, p[1] - dy]))
+                    .collect()
+            })
+            .collect(),
     }
 }
 
@@ -1374,5 +1482,47 @@ mod tests {
         }
         let e = parse(b"<svg", None, OutputSize::Original).unwrap_err();
         assert!(e.starts_with("not a valid SVG"), "{e}");
+    }
+
+    fn render_svg(body: &str, size: u32) -> Image {
+        let text = format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}">{body}</svg>"#
+        );
+        parse(text.as_bytes(), None, OutputSize::Original)
+            .unwrap()
+            .render(BOX)
+            .unwrap()
+    }
+
+    #[test]
+    fn group_opacity_is_a_layer() {
+        // Inside the group the blue square covers the red one; the group is then composited at
+        // half opacity, so the overlap shows half blue, not blue over half red.
+        let img = render_svg(
+            r#"<g opacity="0.5"><rect width="6" height="6" fill="red"/><rect x="2" y="2" width="6" height="6" fill="blue"/></g>"#,
+            8,
+        );
+        let px = |x: usize, y: usize| img.pixels[y * 8 + x];
+        assert_eq!(px(0, 0), [0.5, 0.0, 0.0, 0.5]);
+        assert_eq!(px(3, 3), [0.0, 0.0, 0.5, 0.5]);
+        assert_eq!(px(7, 7), [0.0, 0.0, 0.5, 0.5]);
+        assert_eq!(px(7, 0), [0.0; 4]);
+    }
+
+    #[test]
+    fn radial_gradients_are_the_colour_at_pixel_centres_times_coverage() {
+        let img = render_svg(
+            r#"<radialGradient id="g" gradientUnits="userSpaceOnUse" cx="8" cy="8" r="8"><stop offset="0" stop-color="black"/><stop offset="1" stop-color="white"/></radialGradient><rect x="0.5" width="15.5" height="16" fill="url(#g)"/>"#,
+            16,
+        );
+        for (x, y) in [(8, 8), (12, 8), (3, 14), (0, 0)] {
+            let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+            let t = ((cx - 8.0).hypot(cy - 8.0) / 8.0).min(1.0);
+            let cover = if x == 0 { 0.5 } else { 1.0 };
+            let p = img.pixels[y * 16 + x];
+            for (ch, want) in [t * cover, t * cover, t * cover, cover].iter().enumerate() {
+                assert!((p[ch] - want).abs() < 1e-6, "({x}, {y}): {p:?}, t = {t}");
+            }
+        }
     }
 }
