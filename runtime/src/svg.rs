@@ -49,7 +49,8 @@
 //!
 //! Not supported, reported as an error naming the element: clip paths, masks, filters, blend
 //! modes other than normal, patterns, images and text (no fonts are loaded). An SVG that usvg
-//! rejects is an error too. Nothing here panics on bad input.
+//! rejects is an error too. Nothing here panics on bad input. `shape-rendering` is ignored:
+//! every shape is filtered exactly.
 
 use crate::curve::{Point, Segment};
 use crate::kernel::FilterKernels;
@@ -904,7 +905,7 @@ impl Converter {
                         g.id()
                     ));
                 };
-                let (x1, y1, x2, y2) = (g.x1(), g.y1(), g.x2(), g.y2()).map4(f64::from);
+                let [x1, y1, x2, y2] = [g.x1(), g.y1(), g.x2(), g.y2()].map(f64::from);
                 let (dx, dy) = (x2 - x1, y2 - y1);
                 let len2 = dx * dx + dy * dy;
                 let s = shape(Fill::Solid([0.0; 4]));
@@ -966,16 +967,6 @@ impl Converter {
             compose,
             shapes,
         }
-    }
-}
-
-trait Map4 {
-    fn map4(self, f: impl Fn(f32) -> f64) -> (f64, f64, f64, f64);
-}
-
-impl Map4 for (f32, f32, f32, f32) {
-    fn map4(self, f: impl Fn(f32) -> f64) -> (f64, f64, f64, f64) {
-        (f(self.0), f(self.1), f(self.2), f(self.3))
     }
 }
 
@@ -1134,7 +1125,8 @@ impl Document {
                         width: win[2] - win[0],
                         height: win[3] - win[1],
                         shapes: scene.shapes.iter().map(|s| shifted(s, win)).collect(),
-                        ..scene.clone_empty()
+                        background: scene.background,
+                        compose: scene.compose,
                     };
                     let img = render::render(&local, kernels)?;
                     composite(&mut canvas, w, &img.pixels, win, 1.0);
@@ -1170,19 +1162,6 @@ impl Document {
             }
         }
         Ok(canvas)
-    }
-}
-
-impl Scene {
-    /// Size, background and composition of a scene, without its shapes.
-    fn clone_empty(&self) -> Scene {
-        Scene {
-            width: self.width,
-            height: self.height,
-            background: self.background,
-            compose: self.compose,
-            shapes: Vec::new(),
-        }
     }
 }
 
