@@ -38,6 +38,48 @@ impl Rng {
     }
 }
 
+type P = [f64; 2];
+
+fn clip(poly: &[P], inside: impl Fn(P) -> bool, cross: impl Fn(P, P) -> P) -> Vec<P> {
+    let mut out = Vec::new();
+    for k in 0..poly.len() {
+        let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+        match (inside(a), inside(b)) {
+            (true, true) => out.push(b),
+            (true, false) => out.push(cross(a, b)),
+            (false, true) => {
+                out.push(cross(a, b));
+                out.push(b);
+            }
+            (false, false) => {}
+        }
+    }
+    out
+}
+
+/// `poly ∩ [x0, x0+1] × [y0, y0+1]` by Sutherland–Hodgman clipping against the four edges.
+pub fn clip_to_pixel(poly: &[P], x0: f64, y0: f64) -> Vec<P> {
+    let at_x = |c: f64| move |a: P, b: P| [c, a[1] + (b[1] - a[1]) * (c - a[0]) / (b[0] - a[0])];
+    let at_y = |c: f64| move |a: P, b: P| [a[0] + (b[0] - a[0]) * (c - a[1]) / (b[1] - a[1]), c];
+    let mut p = clip(poly, |q| q[0] >= x0, at_x(x0));
+    p = clip(&p, |q| q[0] <= x0 + 1.0, at_x(x0 + 1.0));
+    p = clip(&p, |q| q[1] >= y0, at_y(y0));
+    clip(&p, |q| q[1] <= y0 + 1.0, at_y(y0 + 1.0))
+}
+
+/// Signed area of `poly ∩ [x0, x0+1] × [y0, y0+1]` by the shoelace formula on
+/// [`clip_to_pixel`] (the box filter's exact pixel value for a polygon).
+pub fn polygon_pixel_area(poly: &[P], x0: f64, y0: f64) -> f64 {
+    let p = clip_to_pixel(poly, x0, y0);
+    (0..p.len())
+        .map(|k| {
+            let (a, b) = (p[k], p[(k + 1) % p.len()]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        / 2.0
+}
+
 /// One term `c · x^a y^b` of a piece polynomial.
 pub type Term = (u32, u32, R);
 

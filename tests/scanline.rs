@@ -4,43 +4,9 @@
 use polyraster::accumulate::Accumulator;
 use polyraster::curve::Segment;
 use polyraster::filters;
-use polyraster_tests::Rng;
+use polyraster_tests::{Rng, clip_to_pixel, polygon_pixel_area};
 
 type P = [f64; 2];
-
-fn clip(poly: &[P], inside: impl Fn(P) -> bool, cross: impl Fn(P, P) -> P) -> Vec<P> {
-    let mut out = Vec::new();
-    for k in 0..poly.len() {
-        let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
-        match (inside(a), inside(b)) {
-            (true, true) => out.push(b),
-            (true, false) => out.push(cross(a, b)),
-            (false, true) => {
-                out.push(cross(a, b));
-                out.push(b);
-            }
-            (false, false) => {}
-        }
-    }
-    out
-}
-
-/// Signed area of `poly ∩ [x0, x0+1] × [y0, y0+1]`.
-fn pixel_area(poly: &[P], x0: f64, y0: f64) -> f64 {
-    let at_x = |c: f64| move |a: P, b: P| [c, a[1] + (b[1] - a[1]) * (c - a[0]) / (b[0] - a[0])];
-    let at_y = |c: f64| move |a: P, b: P| [a[0] + (b[0] - a[0]) * (c - a[1]) / (b[1] - a[1]), c];
-    let mut p = clip(poly, |q| q[0] >= x0, at_x(x0));
-    p = clip(&p, |q| q[0] <= x0 + 1.0, at_x(x0 + 1.0));
-    p = clip(&p, |q| q[1] >= y0, at_y(y0));
-    p = clip(&p, |q| q[1] <= y0 + 1.0, at_y(y0 + 1.0));
-    (0..p.len())
-        .map(|k| {
-            let (a, b) = (p[k], p[(k + 1) % p.len()]);
-            a[0] * b[1] - b[0] * a[1]
-        })
-        .sum::<f64>()
-        / 2.0
-}
 
 fn render(
     segs: &[Segment],
@@ -85,7 +51,7 @@ fn box_filter_equals_exact_pixel_areas_of_random_polygons() {
         let img = render(&polygon_segments(&poly), filters::BOX, w, h);
         for y in 0..h {
             for x in 0..w {
-                let want = pixel_area(&poly, x as f64, y as f64);
+                let want = polygon_pixel_area(&poly, x as f64, y as f64);
                 let got = img[y * w + x];
                 assert!(
                     (got - want).abs() < 1e-12,
@@ -288,12 +254,7 @@ fn box_filter_linear_colour_equals_the_exact_integral_over_each_pixel() {
 /// `∬_{poly ∩ pixel} Σ c_ab x^a y^b` for `c = [c00, c10, c01, c20, c11, c02]`, by the closed-form
 /// polygon moments (Green's theorem) of the clipped polygon.
 fn pixel_moment(poly: &[P], x0: f64, y0: f64, c: [f64; 6]) -> f64 {
-    let at_x = |v: f64| move |a: P, b: P| [v, a[1] + (b[1] - a[1]) * (v - a[0]) / (b[0] - a[0])];
-    let at_y = |v: f64| move |a: P, b: P| [a[0] + (b[0] - a[0]) * (v - a[1]) / (b[1] - a[1]), v];
-    let mut p = clip(poly, |q| q[0] >= x0, at_x(x0));
-    p = clip(&p, |q| q[0] <= x0 + 1.0, at_x(x0 + 1.0));
-    p = clip(&p, |q| q[1] >= y0, at_y(y0));
-    p = clip(&p, |q| q[1] <= y0 + 1.0, at_y(y0 + 1.0));
+    let p = clip_to_pixel(poly, x0, y0);
     let mut m = [0.0; 6];
     for k in 0..p.len() {
         let (u, v) = (p[k], p[(k + 1) % p.len()]);
@@ -425,7 +386,7 @@ fn polygons_leaving_the_image_on_the_right_keep_their_last_column_exact() {
             let img = render(&polygon_segments(&poly), kernels, w, h);
             for y in 0..h {
                 for x in 0..w {
-                    let want = pixel_area(&poly, x as f64, y as f64);
+                    let want = polygon_pixel_area(&poly, x as f64, y as f64);
                     let got = img[y * w + x];
                     assert!(
                         (got - want).abs() < 1e-12,

@@ -4,7 +4,8 @@
 //! parameter where it crosses such a line, found robustly on the Bernstein coefficients of
 //! `coordinate − line` (for conics, of the numerator `X − c·D`): subdivision discards intervals
 //! whose coefficients share a sign, and a bracketed bisection refines each isolated sign
-//! change. Tangencies (no sign change) need no cut; curves lying on a line produce none. The
+//! change. Tangencies (no sign change) need no cut, except a turning point exactly on a line
+//! (a cusp there may pass through it); curves lying on a line produce none. The
 //! point at each cut is evaluated once and snapped to the line, and both neighbouring pieces
 //! end exactly there, so that propagated terms telescope exactly.
 
@@ -648,6 +649,14 @@ impl Cutter {
                         (lo, vlo, slope) = (t, c, d);
                     }
                 }
+                // A turning point exactly on a line, which no interval's open range contains, is
+                // cut: the coordinate may pass through it (a cusp, a stationary inflection), and
+                // at a tangency the cut keeps the pieces' midpoints off the line (both pieces
+                // lie in the same cell).
+                let k = floor_i64(v1 - offset);
+                if t1 < w1 && offset + k as f64 == v1 && (first..=last).contains(&k) {
+                    self.cuts.push((t1, axis, v1));
+                }
                 (t0, v0) = (t1, v1);
             }
         }
@@ -876,13 +885,40 @@ mod tests {
     #[test]
     fn tangent_and_on_line_curves_need_no_cut() {
         let mut out = Vec::new();
-        // A parabola touching y = 1 from below at t = 1/2: y(t) = 0.5 + 2t(1−t)·1 → max 1.
+        // A parabola touching y = 0.9 from below at t = 1/2: y(t) = 0.5 + 2t(1−t)·0.8 → max
+        // 0.9, no line crossed.
+        cut(
+            &Segment::Bezier(vec![[0.2, 0.5], [0.5, 1.3], [0.8, 0.5]]),
+            0.0,
+            &mut out,
+        );
+        assert_eq!(out.len(), 1);
+        out.clear();
+        // Touching y = 1 exactly: cut at the tangency, both pieces in the same cell.
         cut(
             &Segment::Bezier(vec![[0.2, 0.5], [0.5, 1.5], [0.8, 0.5]]),
             0.0,
             &mut out,
         );
-        assert_eq!(out.len(), 1);
+        assert_eq!(out.len(), 2);
+        assert!(out.iter().all(|p| p.cell == (0, 0)));
+        out.clear();
+        // A cusp exactly on x = 4: (1,1) (7,7) (1,7) (7,1) has x' = 18(1 − 2t)² ≥ 0, zero at
+        // t = ½ where x = 4, a turning point of the derivative the coordinate passes through.
+        cut(
+            &Segment::Bezier(vec![[1.0, 1.0], [7.0, 7.0], [1.0, 7.0], [7.0, 1.0]]),
+            0.0,
+            &mut out,
+        );
+        let at_cusp = out
+            .iter()
+            .filter(|p| p.segment.start() == [0.0, 0.5])
+            .count();
+        assert_eq!(at_cusp, 1, "{out:?}");
+        assert!(out.iter().all(|p| {
+            let q = p.segment.eval(0.5);
+            (0.0..=1.0).contains(&q[0]) && (0.0..=1.0).contains(&q[1])
+        }));
         out.clear();
         // On the vertical grid line x = 0.5: cut only by the horizontal lines 1.5 and 2.5.
         cut(&Segment::line([0.5, 1.0], [0.5, 3.0]), 0.5, &mut out);
