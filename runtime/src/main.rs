@@ -55,6 +55,9 @@ enum Command {
         /// file are not timed).
         #[arg(long, value_name = "N")]
         repeat: Option<usize>,
+        /// Refuse canvases of more pixels than this, before allocating anything.
+        #[arg(long, value_name = "N", default_value_t = polyraster::scene::DEFAULT_PIXEL_BUDGET)]
+        max_pixels: u64,
     },
     /// Render the built-in demo: every standard filter's footprint, and the exact box-filtered
     /// coverage of a disc, computed from the generated kernels.
@@ -168,6 +171,7 @@ fn run(cli: Cli) -> Result<(), String> {
             filters: extra,
             coverage,
             repeat,
+            max_pixels,
         } => {
             if !(scale.is_finite() && scale > 0.0) {
                 return Err(format!("--scale must be a positive number, not {scale}"));
@@ -217,11 +221,25 @@ fn run(cli: Cli) -> Result<(), String> {
                     (None, None) => OutputSize::Original,
                 };
                 let doc = polyraster::svg::load(&scene, size)?;
+                polyraster::scene::check_pixel_budget(doc.width, doc.height, max_pixels)
+                    .map_err(|e| format!("{}: {e}", scene.display()))?;
                 return render_svg(&doc, kernels, threads, coverage, repeat, &output)
                     .map_err(|e| format!("{}: {e}", scene.display()));
             }
-            let text =
-                std::fs::read_to_string(&scene).map_err(|e| format!("{}: {e}", scene.display()))?;
+            let bytes = std::fs::read(&scene).map_err(|e| format!("{}: {e}", scene.display()))?;
+            let text = String::from_utf8(bytes).map_err(|_| {
+                format!(
+                    "{}: not a scene file: not UTF-8 text (scenes are JSON; SVG files end in \
+                     .svg or .svgz)",
+                    scene.display()
+                )
+            })?;
+            if text.trim_start().starts_with('<') {
+                return Err(format!(
+                    "{}: not a scene file: this is XML (SVG files must end in .svg or .svgz)",
+                    scene.display()
+                ));
+            }
             let parsed = polyraster::scene::parse(&text, kernels.info().max_curve_degree)
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
             let parsed = if scale == 1.0 {
@@ -229,6 +247,8 @@ fn run(cli: Cli) -> Result<(), String> {
             } else {
                 parsed.scaled(scale)
             };
+            polyraster::scene::check_pixel_budget(parsed.width, parsed.height, max_pixels)
+                .map_err(|e| format!("{}: {e}", scene.display()))?;
             if let Some(n) = repeat {
                 use polyraster::render::{render, render_mask};
                 time_renders(threads, n, || {

@@ -233,6 +233,23 @@ impl Scene {
     }
 }
 
+/// The default limit on a render's pixel count, `2^26` (8192 × 8192): the f64 RGBA image of
+/// such a render takes 2 GiB, comfortably within a 24 GiB machine with the 8-bit copy and the
+/// accumulators beside it. The command line's `--max-pixels` changes it.
+pub const DEFAULT_PIXEL_BUDGET: u64 = 1 << 26;
+
+/// Refuses a `width × height` canvas above `budget` pixels, before anything is allocated.
+pub fn check_pixel_budget(width: usize, height: usize, budget: u64) -> Result<(), String> {
+    let pixels = (width as u128) * (height as u128);
+    if pixels > u128::from(budget) {
+        return Err(format!(
+            "the canvas {width}×{height} ({pixels} pixels) is above the pixel budget of \
+             {budget} (raise it with --max-pixels)"
+        ));
+    }
+    Ok(())
+}
+
 /// Parses a scene document; `max_degree` is the largest Bézier degree the build supports.
 pub fn parse(text: &str, max_degree: usize) -> Result<Scene, SceneError> {
     let doc: Value = serde_json::from_str(text).map_err(|e| SceneError {

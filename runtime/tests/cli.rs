@@ -304,3 +304,88 @@ fn bad_svg_is_one_line_exit_1_and_no_file() {
     assert_eq!(r.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&r.stderr).contains("/no/such/file.svg"));
 }
+
+#[test]
+fn limits_and_mislabelled_files_are_refused_with_one_line() {
+    let good = temp("limits-good.json");
+    std::fs::write(&good, GOOD).unwrap();
+    // A Bézier of degree 8 from (7, 1) to (1, 5).
+    let nine = "[7, 1], [6, 2], [5, 1], [4, 2], [3, 1], [2, 2], [1, 1], [2, 4], [1, 5]";
+    let files: Vec<(&str, Vec<u8>)> = vec![
+        (
+            "huge.json",
+            br#"{"width": 100000, "height": 100000, "shapes": []}"#.to_vec(),
+        ),
+        ("nan.json", GOOD.replace("0.5", "NaN").into_bytes()),
+        ("inf.json", GOOD.replace("0.5", "1e999").into_bytes()),
+        (
+            "degree.json",
+            GOOD.replace(
+                r#"[[7, 1], [7, 5], [1, 5]], "weights": [1, 0.5, 1]"#,
+                &format!("[{nine}]"),
+            )
+            .into_bytes(),
+        ),
+        (
+            "png-bytes.json",
+            b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR\xff\xfe".to_vec(),
+        ),
+        (
+            "svg-text.json",
+            br#"<svg xmlns="http://www.w3.org/2000/svg" width="4" height="4"/>"#.to_vec(),
+        ),
+        ("json-text.svg", GOOD.as_bytes().to_vec()),
+    ];
+    let want = [
+        "above the pixel budget",
+        "invalid JSON",
+        "number out of range",
+        "degree 8 is above the largest supported degree 7",
+        "not UTF-8 text",
+        "this is XML",
+        "json-text.svg",
+    ];
+    for ((name, bytes), want) in files.into_iter().zip(want) {
+        let scene = temp(name);
+        std::fs::write(&scene, bytes).unwrap();
+        let out = temp(&format!("{name}.png"));
+        let r = render(&scene, &out, |c| c);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(1), "{name}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{name}: {err}");
+        assert!(err.contains(name) && err.contains(want), "{name}: {err}");
+        assert!(!out.exists(), "{name}: output written");
+    }
+    // The budget is configurable, and --scale counts: 8 × 6 = 48 pixels.
+    let out = temp("limits-budget.png");
+    let r = render(&good, &out, |c| c.args(["--max-pixels", "47"]));
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("8×6 (48 pixels)"));
+    assert!(!out.exists());
+    let r = render(&good, &out, |c| c.args(["--max-pixels", "48"]));
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = render(&good, &temp("limits-scaled.png"), |c| {
+        c.args(["--scale", "1e6"])
+    });
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("above the pixel budget"));
+    // An unwritable output path: one line, exit 1, nothing left behind.
+    let r = render(&good, Path::new("/no/such/dir/out.png"), |c| c);
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("/no/such/dir/out.png") && err.trim_end().lines().count() == 1);
+    // An existing output is replaced whole (written beside it, then renamed), leaving no
+    // temporary file in the directory.
+    let dir = temp("replace").with_extension("d");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("out.png");
+    std::fs::write(&out, b"old contents").unwrap();
+    let r = render(&good, &out, |c| c);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(image::open(&out).unwrap().width(), 8);
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("out.png")]);
+}
