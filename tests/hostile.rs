@@ -442,3 +442,14 @@ fn contours_with_one_point_cover_nothing() {
         }
     }
 }
+
+#[test]
+fn fuzz_regressions() {
+    // fuzz/geometry, first finding: a conic with all three points equal (weight 1e-3), closed
+    // by a zero-length line. Its integral is 0; the kernels give rounding (-3.7e-17), which the
+    // harness's tolerance (then relative to a zero scale) flagged. The value must stay at
+    // rounding level.
+    let p = [37.5, 12.5];
+    let contour = vec![Segment::Conic([p, p, p], 1e-3), line(p, p)];
+    assert!(box_total(&contour, 64, 64).abs() <= 1e-15);
+}
