@@ -185,6 +185,7 @@ fn resvg_corpus_against_the_reference_images() {
             }
         }
     }
+    assert!(errors.is_empty(), "render errors:\n{}", errors.join("\n"));
     let passed = outcomes.iter().filter(|(_, p)| *p).count();
     println!(
         "resvg corpus, box filter: {} files, {} rendered, {passed} pass ({:.1}%), criterion max ≤ {MAX_DIFF}, mean < {MEAN_DIFF} (premultiplied, 0..255)",
@@ -235,7 +236,6 @@ fn resvg_corpus_against_the_reference_images() {
             "KNOWN_FAILURES.tsv lists {name}, which is not a rendered test"
         );
     }
-    assert!(errors.is_empty(), "render errors:\n{}", errors.join("\n"));
     assert!(
         unexpected.is_empty(),
         "files failing the criterion:\n{}",

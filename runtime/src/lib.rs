@@ -19,6 +19,7 @@ pub mod interp;
 pub mod kernel;
 pub mod library;
 pub mod output;
+pub mod overlap;
 pub mod paper;
 pub mod render;
 pub mod scene;

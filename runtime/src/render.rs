@@ -6,9 +6,12 @@
 //! `s_C = filled(w_in) − filled(w_out)`, where `w_out` is the winding number just outside `C`
 //! (the sum of the other contours' windings at a point of `C`) and `w_in = w_out ± 1` just
 //! inside; then `Σ_C s_C [inside C]` is exactly the filled region under nonzero or even-odd,
-//! for nesting of any depth and any orientation. Contours that cross each other are not
-//! resolved here: such paths are integrated with the same per-contour weights, which is exact
-//! only away from the crossings (the SVG work resolves overlaps first).
+//! for nesting of any depth and any orientation. Contours that cross each other (or
+//! themselves) are resolved first by [`crate::overlap::resolve`], which replaces only the
+//! contours involved in a crossing by non-crossing contours with the same winding numbers;
+//! [`render`] and [`render_mask`] do this for every shape of the scene (the one change this
+//! module needs: see `prepare_scene`). The lower-level [`coverage`] and [`colour_fill`] take
+//! the shape as given: callers with crossing contours resolve them first.
 
 use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, in_cell_solid};
 use crate::curve::{Curve, Point, Segment};
@@ -345,12 +348,23 @@ fn accumulate_scene(
     })
 }
 
-/// Prepares every shape of a scene, in parallel (fill-rule settlement is per shape).
-fn prepare_scene(scene: &Scene) -> Vec<Prepared> {
-    scene.shapes.par_iter().map(Prepared::new).collect()
+/// Prepares every shape of a scene, in parallel (fill-rule settlement is per shape), crossing
+/// contours resolved first ([`crate::overlap::resolve`]; shapes without crossings as they are).
+fn prepare_scene(scene: &Scene) -> Result<Vec<Prepared>, String> {
+    scene
+        .shapes
+        .par_iter()
+        .enumerate()
+        .map(|(k, shape)| match crate::overlap::resolve(shape) {
+            Ok(Some(resolved)) => Ok(Prepared::new(&resolved)),
+            Ok(None) => Ok(Prepared::new(shape)),
+            Err(e) => Err(format!("shape {k}: {e}")),
+        })
+        .collect()
 }
 
-/// The filtered fill indicator of one shape.
+/// The filtered fill indicator of one shape, taken as given (contours that cross are not
+/// resolved here: see [`crate::overlap::resolve`]).
 pub fn coverage(
     shape: &Shape,
     kernels: &dyn FilterKernels,
@@ -362,7 +376,8 @@ pub fn coverage(
     accumulate_scene(&shapes, &one, Compose::Sum, kernels, (width, height), 1)
 }
 
-/// The filtered colour polynomials `colour` (one per channel, degree ≤ 2) over one shape.
+/// The filtered colour polynomials `colour` (one per channel, degree ≤ 2) over one shape, taken
+/// as given (see [`coverage`]).
 pub fn colour_fill(
     shape: &Shape,
     kernels: &dyn FilterKernels,
@@ -411,7 +426,7 @@ pub fn render_coverage(
 /// The coverage mask of a scene: each shape's filtered coverage times its fill's alpha,
 /// summed or composited like the alpha channel of [`render`] (one channel, no colour work).
 pub fn render_mask(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<f64>, String> {
-    let cuts = prepare_scene(scene);
+    let cuts = prepare_scene(scene)?;
     let alphas: Vec<Vec<ColourPoly>> = scene
         .shapes
         .iter()
@@ -477,7 +492,7 @@ pub fn render_threads(
 /// Renders a scene with a filter: premultiplied RGBA, over the background.
 pub fn render(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Image, String> {
     let (w, h) = (scene.width, scene.height);
-    let cuts = prepare_scene(scene);
+    let cuts = prepare_scene(scene)?;
     let colours: Vec<Vec<ColourPoly>> = scene
         .shapes
         .iter()

@@ -39,11 +39,18 @@
 //!   stroker routes inner joins through the path's vertex, which makes a small self-overlapping
 //!   loop at every corner; between two straight segments that loop is removed exactly by
 //!   trimming both offset lines to their intersection ([`trim_inner_joins`]), so stroked
-//!   polygons (every rectangle frame) are exact. **Known limitation:** other self-overlapping
-//!   outlines (inner joins next to curves, strokes wider than a segment or than a curve's
-//!   radius of curvature, self-intersecting or overlapping dashes) break the renderer's
-//!   assumption that contours do not cross, and are counted twice where they overlap until the
-//!   boolean-operations stage resolves overlaps.
+//!   polygons (every rectangle frame) stay exact lines and need no boolean operation. The
+//!   overlaps that remain (inner joins next to curves, strokes wider than a segment or than a
+//!   curve's radius of curvature, self-intersecting or overlapping dashes) are resolved like
+//!   any other crossing (next point).
+//! * **Overlapping geometry.** The renderer's per-contour fill-rule weights are exact only for
+//!   contours that do not cross. Every fill and stroke outline goes through
+//!   [`crate::overlap::resolve`] before it is painted (and before a gradient cuts it): the
+//!   contours involved in a crossing (self-intersecting paths, overlapping subpaths, stroke
+//!   outlines that overlap themselves) are replaced by non-crossing contours with the same
+//!   winding numbers (linesweeper's sweep-line topology; the curves stay quadratics and cubics,
+//!   end points within 1e-12 of the drawing's size of the true intersections), under nonzero
+//!   and even-odd alike; paths without crossings are left exactly as they are.
 //! * **Group opacity** is a layer: the group's content is rendered into its own premultiplied
 //!   image and composited with its opacity, source-over.
 //!
@@ -718,6 +725,20 @@ fn stroke_outline(data: &tsp::Path, stroke: &usvg::Stroke, m: &Affine) -> Vec<Ve
         .collect()
 }
 
+/// The contours with their crossings resolved ([`crate::overlap::resolve`]), the same winding
+/// numbers everywhere; unchanged when none cross.
+fn resolved(contours: Vec<Vec<Segment>>, fill_rule: FillRule) -> Result<Vec<Vec<Segment>>, String> {
+    let shape = Shape {
+        fill: Fill::Solid([0.0; 4]),
+        fill_rule,
+        contours,
+    };
+    Ok(match crate::overlap::resolve(&shape)? {
+        Some(s) => s.contours,
+        None => shape.contours,
+    })
+}
+
 fn colour(c: usvg::Color, opacity: f64) -> [f64; 4] {
     [
         f64::from(c.red) / 255.0,
@@ -881,6 +902,7 @@ impl Converter {
         if contours.is_empty() || opacity <= 0.0 {
             return Ok(());
         }
+        let contours = resolved(contours, fill_rule)?;
         let shape = |fill| Shape {
             fill,
             fill_rule,
