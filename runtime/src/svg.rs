@@ -35,7 +35,7 @@
 //!   coordinates (the pen is round in user space), on the path scaled up by
 //!   `STROKE_OVERSAMPLING` × the device scale so that its tolerances (offset curves and round
 //!   joins are approximated by quadratics within a quarter of a unit) are `1 / (4 ·
-//!   STROKE_OVERSAMPLING)` device pixels. The outline is filled with the nonzero rule. The
+//!   STROKE_OVERSAMPLING)` = 1/4096 device pixels. The outline is filled with the nonzero rule. The
 //!   stroker routes inner joins through the path's vertex, which makes a small self-overlapping
 //!   loop at every corner; between two straight segments that loop is removed exactly by
 //!   trimming both offset lines to their intersection ([`trim_inner_joins`]), so stroked
@@ -82,8 +82,10 @@ pub enum OutputSize {
 }
 
 /// The stroker runs on the path scaled by this factor times the device scale (see the module
-/// docs): its quarter-unit tolerances become 1/256 of a device pixel.
-pub const STROKE_OVERSAMPLING: f64 = 64.0;
+/// docs): its quarter-unit tolerances become 1/4096 of a device pixel. (At 64 the stroker's
+/// quadratic offsets of curves were measured up to 4e-3 px from the true offset, more than the
+/// 1e-3 per pixel the tests ask of strokes; at 1024, 2e-4.)
+pub const STROKE_OVERSAMPLING: f64 = 1024.0;
 
 /// The largest number of pixels of an output image.
 const MAX_PIXELS: u64 = 1 << 26;
