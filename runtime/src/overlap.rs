@@ -40,9 +40,11 @@
 //! input line, quadratic or cubic (the same kind), with its end points moved by at most the
 //! sweep tolerance `eps` to the computed intersection points. `eps` is [`EPS_RELATIVE`] times
 //! the largest coordinate magnitude (at least 1): 1e-10 px for a 100 px drawing. Measured with
-//! two overlapping cubic circles (radii 25 and 20): area of the union and of the even-odd
-//! result within 5e-13 of an independent Green's-theorem integral over the arcs; a pentagram
-//! within 7e-13 of its closed-form areas. kurbo, and so linesweeper, has no rational curves
+//! two overlapping cubic circles (radii 25 and 20, so magnitude about 100): areas of the union
+//! and of the even-odd result within 5e-13 of an independent Green's-theorem integral over the
+//! arcs at `eps` = 1e-11, within 3e-10 at 1e-9; a pentagram within 7e-13 of its closed-form
+//! areas at either (its output lines are exact sub-lines). `tests/svg_reference.rs` measures the
+//! rendered masses: a native pentagram within 1e-12 of the closed forms under both rules. kurbo, and so linesweeper, has no rational curves
 //! and no Béziers above degree 3: conics (our exact circles) and Béziers of degree 4 and more
 //! *in an involved contour only* are replaced by cubics within [`CURVE_TOLERANCE`] pixels
 //! (a rigorous bound: see [`to_cubics`]). Resolution errors (non-finite coordinates, curves

@@ -10,7 +10,7 @@
 //! themselves) are resolved first by [`crate::overlap::resolve`], which replaces only the
 //! contours involved in a crossing by non-crossing contours with the same winding numbers;
 //! [`render`] and [`render_mask`] do this for every shape of the scene (the one change this
-//! module needs: see `prepare_scene`). The lower-level [`coverage`] and [`colour_fill`] take
+//! module needs: see `prepare_scene`; [`render_resolved`] skips it for shapes already resolved). The lower-level [`coverage`] and [`colour_fill`] take
 //! the shape as given: callers with crossing contours resolve them first.
 
 use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, in_cell_solid};
@@ -349,16 +349,20 @@ fn accumulate_scene(
 }
 
 /// Prepares every shape of a scene, in parallel (fill-rule settlement is per shape), crossing
-/// contours resolved first ([`crate::overlap::resolve`]; shapes without crossings as they are).
-fn prepare_scene(scene: &Scene) -> Result<Vec<Prepared>, String> {
+/// contours resolved first when `resolve` ([`crate::overlap::resolve`]; shapes without
+/// crossings as they are).
+fn prepare_scene(scene: &Scene, resolve: bool) -> Result<Vec<Prepared>, String> {
     scene
         .shapes
         .par_iter()
         .enumerate()
-        .map(|(k, shape)| match crate::overlap::resolve(shape) {
-            Ok(Some(resolved)) => Ok(Prepared::new(&resolved)),
-            Ok(None) => Ok(Prepared::new(shape)),
-            Err(e) => Err(format!("shape {k}: {e}")),
+        .map(|(k, shape)| match resolve {
+            false => Ok(Prepared::new(shape)),
+            true => match crate::overlap::resolve(shape) {
+                Ok(Some(resolved)) => Ok(Prepared::new(&resolved)),
+                Ok(None) => Ok(Prepared::new(shape)),
+                Err(e) => Err(format!("shape {k}: {e}")),
+            },
         })
         .collect()
 }
@@ -426,7 +430,7 @@ pub fn render_coverage(
 /// The coverage mask of a scene: each shape's filtered coverage times its fill's alpha,
 /// summed or composited like the alpha channel of [`render`] (one channel, no colour work).
 pub fn render_mask(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<f64>, String> {
-    let cuts = prepare_scene(scene)?;
+    let cuts = prepare_scene(scene, true)?;
     let alphas: Vec<Vec<ColourPoly>> = scene
         .shapes
         .iter()
@@ -491,8 +495,22 @@ pub fn render_threads(
 
 /// Renders a scene with a filter: premultiplied RGBA, over the background.
 pub fn render(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Image, String> {
+    render_shapes(scene, kernels, true)
+}
+
+/// [`render`] for a scene whose shapes have no crossing contours (already resolved by
+/// [`crate::overlap::resolve`], as the SVG converter does): the crossing test is not repeated.
+pub fn render_resolved(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Image, String> {
+    render_shapes(scene, kernels, false)
+}
+
+fn render_shapes(
+    scene: &Scene,
+    kernels: &dyn FilterKernels,
+    resolve: bool,
+) -> Result<Image, String> {
     let (w, h) = (scene.width, scene.height);
-    let cuts = prepare_scene(scene)?;
+    let cuts = prepare_scene(scene, resolve)?;
     let colours: Vec<Vec<ColourPoly>> = scene
         .shapes
         .iter()

@@ -1136,7 +1136,7 @@ impl Document {
         for item in items {
             match item {
                 Item::Over(scene) => {
-                    let img = render::render(scene, kernels)?;
+                    let img = render::render_resolved(scene, kernels)?;
                     composite(&mut canvas, w, &img.pixels, full, 1.0);
                 }
                 Item::Sum(scene) => {
@@ -1152,7 +1152,7 @@ impl Document {
                         background: scene.background,
                         compose: scene.compose,
                     };
-                    let img = render::render(&local, kernels)?;
+                    let img = render::render_resolved(&local, kernels)?;
                     composite(&mut canvas, w, &img.pixels, win, 1.0);
                 }
                 Item::Radial(shape, paint) => {
