@@ -1004,6 +1004,101 @@ mod tests {
         assert!((areas[1] - star).abs() < 1e-10, "{areas:?}");
     }
 
+    /// The box-filtered total of a shape after resolution.
+    fn resolved_area(contours: Vec<Vec<Segment>>, rule: FillRule) -> f64 {
+        let shape = Shape {
+            fill: crate::scene::Fill::Solid([0.0, 0.0, 0.0, 1.0]),
+            fill_rule: rule,
+            contours,
+        };
+        let shape = resolve(&shape).unwrap().unwrap_or(shape);
+        crate::render::coverage(&shape, crate::filters::BOX, 48, 48)
+            .iter()
+            .sum()
+    }
+
+    fn reversed(c: &[Segment]) -> Vec<Segment> {
+        c.iter()
+            .rev()
+            .map(|s| {
+                let mut p = s.points().to_vec();
+                p.reverse();
+                Segment::Bezier(p)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn untouched_contours_keep_their_winding_inside_and_around_a_crossing() {
+        // A pentagram (winding 2 in its pentagon) with an island square in the pentagon, of
+        // either orientation, inside a frame square (winding +1 around everything).
+        let (c, r) = ([24.0, 24.0], 14.0);
+        let ri = r * (72f64.to_radians().cos() / 36f64.to_radians().cos());
+        let star = 5.0 * r * ri * 36f64.to_radians().sin();
+        let pentagon = 2.5 * ri * ri * 72f64.to_radians().sin();
+        let island = square(22.0, 22.0, 26.0, 26.0);
+        let frame = square(2.0, 2.0, 46.0, 46.0);
+        let (frame_area, island_area) = (44.0 * 44.0, 16.0);
+        assert!(signed_area(&pentagram(c, r)) > 0.0 && signed_area(&island) > 0.0);
+        let cases = [
+            // (contours, rule, area): island same way round: winding 3; reversed: 1.
+            (
+                vec![pentagram(c, r), island.clone()],
+                FillRule::NonZero,
+                star,
+            ),
+            (
+                vec![pentagram(c, r), island.clone()],
+                FillRule::EvenOdd,
+                star - pentagon + island_area,
+            ),
+            (
+                vec![pentagram(c, r), reversed(&island)],
+                FillRule::NonZero,
+                star,
+            ),
+            (
+                vec![pentagram(c, r), reversed(&island)],
+                FillRule::EvenOdd,
+                star - pentagon + island_area,
+            ),
+            // Inside a reversed frame: winding −1 outside the star, 0 in its points, 1 in
+            // the pentagon (island 2 or 0).
+            (
+                vec![reversed(&frame), pentagram(c, r), island.clone()],
+                FillRule::NonZero,
+                frame_area - (star - pentagon),
+            ),
+            (
+                vec![reversed(&frame), pentagram(c, r), reversed(&island)],
+                FillRule::EvenOdd,
+                frame_area - (star - pentagon) - island_area,
+            ),
+        ];
+        for (k, (contours, rule, want)) in cases.into_iter().enumerate() {
+            let got = resolved_area(contours, rule);
+            assert!(
+                (got - want).abs() < 1e-9,
+                "case {k} {rule:?}: {got} vs {want}"
+            );
+        }
+    }
+
+    #[test]
+    fn coincident_edges_are_filled_by_the_rule() {
+        // A square traced twice (winding 2: level sets would share every edge), also next to a
+        // crossing pair and inside a frame.
+        let sq = square(10.0, 10.0, 20.0, 20.0);
+        let twice = vec![sq.clone(), sq.clone()];
+        assert_eq!(crossing_groups(&twice), vec![vec![0, 1]]);
+        assert!((resolved_area(twice.clone(), FillRule::NonZero) - 100.0).abs() < 1e-9);
+        assert!(resolved_area(twice, FillRule::EvenOdd).abs() < 1e-9);
+        let framed = vec![square(2.0, 2.0, 40.0, 40.0), sq.clone(), sq];
+        // Winding 3 in the square, 1 in the rest of the frame.
+        assert!((resolved_area(framed.clone(), FillRule::NonZero) - 38.0 * 38.0).abs() < 1e-9);
+        assert!((resolved_area(framed, FillRule::EvenOdd) - 38.0 * 38.0).abs() < 1e-9);
+    }
+
     #[test]
     fn conics_become_cubics_within_the_tolerance() {
         let w = std::f64::consts::FRAC_1_SQRT_2;
