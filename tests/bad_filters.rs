@@ -24,6 +24,15 @@ fn malformed_definitions_have_clear_errors() {
             "empty or reversed",
         ),
         (
+            // fuzz/filters_toml, a timeout: a cell 11 million pixels tall.
+            "[filters.f]\ncells = [ { x = [-8, 0], y = [-11111111, 0], poly = \"1\" } ]",
+            "filters.f.cells[0].y[0]: -11111111 is outside the largest support, ±8 pixels",
+        ),
+        (
+            "[filters.f]\nseparable = { pieces = [ { from = -9, to = 0, poly = \"1\" } ] }",
+            "filters.f.separable.pieces[0].from: -9 is outside the largest support",
+        ),
+        (
             "[filters.f]\nseparable = { pieces = [] }",
             "filters.f.separable.pieces: a filter needs at least one piece",
         ),

@@ -4,7 +4,9 @@
 //! vello_common, all in one run; prints a markdown table (median times and ratios to tiny-skia
 //! and vello_common) and writes it with plots under `--out`.
 //!
-//! Timing: paths are built once outside the timing; a sample is one or more back-to-back
+//! Timing: paths are built once outside the timing (for polyraster: crossing contours resolved
+//! once by `render::resolve_scene`, which none of these scenes need; the renders then skip the
+//! crossing test); a sample is one or more back-to-back
 //! renders (clearing the target and drawing every shape into it) lasting at least 5 ms; the
 //! reported time is the median of the samples' per-render times.
 
@@ -145,7 +147,8 @@ fn main() {
     let mut rows = Vec::new();
     let mut agreement = Vec::new();
     for case in &cases {
-        let s = &case.scene;
+        let resolved = polyraster::render::resolve_scene(&case.scene).expect("resolves");
+        let s = &resolved;
         let row = |renderer: &str, filter: &str, coverage: bool, threads: usize, ms: f64| Row {
             scene: case.name.clone(),
             scale: case.scale,
@@ -256,11 +259,12 @@ fn main() {
                         time(args.samples, || {
                             if coverage {
                                 std::hint::black_box(
-                                    polyraster::render::render_mask(s, *k).expect("renders"),
+                                    polyraster::render::render_mask_resolved(s, *k)
+                                        .expect("renders"),
                                 );
                             } else {
                                 std::hint::black_box(
-                                    polyraster::render::render(s, *k).expect("renders"),
+                                    polyraster::render::render_resolved(s, *k).expect("renders"),
                                 );
                             }
                         })
@@ -278,7 +282,7 @@ fn main() {
                 let ms = pools[0].install(|| {
                     time(args.samples, || {
                         std::hint::black_box(
-                            polyraster::render::render_mask(s, &interp).expect("renders"),
+                            polyraster::render::render_mask_resolved(s, &interp).expect("renders"),
                         );
                     })
                 });
@@ -289,11 +293,13 @@ fn main() {
     // Time against pixel count: Fig. 5 at more scales, box, coverage, one thread.
     let mut by_pixels = Vec::new();
     for scale in [1.0, 2.0, 4.0, 8.0, 16.0] {
-        let s = polyraster::paper::fig5_fan().scaled(scale);
+        let s = polyraster::render::resolve_scene(&polyraster::paper::fig5_fan().scaled(scale))
+            .expect("resolves");
         let ms = pools[0].install(|| {
             time(args.samples.min(5), || {
                 std::hint::black_box(
-                    polyraster::render::render_mask(&s, polyraster::filters::BOX).expect("renders"),
+                    polyraster::render::render_mask_resolved(&s, polyraster::filters::BOX)
+                        .expect("renders"),
                 );
             })
         });

@@ -64,10 +64,11 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
     let _ = writeln!(
         s,
         "Command: `cargo run --release -p polyraster-bench -- --out docs/bench`. Median time per \
-         render (clear + every shape into one target), paths built outside the timing. Peers are \
-         single-threaded and draw 8-bit coverage; polyraster computes f64 exactly with the named \
-         filter. `× ts` and `× vello` are polyraster's time over tiny-skia's and vello_common's \
-         (same scene, scale and mode; below 1 is faster).\n"
+         render (clear + every shape into one target), paths built (and crossing contours \
+         resolved) outside the timing. Peers are single-threaded and draw 8-bit coverage; \
+         polyraster computes f64 exactly with the named filter. `× ts` and `× vello` are \
+         polyraster's time over tiny-skia's and vello_common's (same scene, scale and mode; \
+         below 1 is faster).\n"
     );
     // Summary against the issue's targets.
     let mut cases: Vec<(String, f64)> = Vec::new();

@@ -183,6 +183,23 @@ fn poly(s: &Spanned<String>, vars: &[&str], place: &str) -> Result<Poly, SpecErr
     })
 }
 
+/// The farthest a filter's support may reach from the pixel centre, in pixels (the same bound
+/// as the fitted filters' radius): wider supports would cost `(2·8)²` pieces per pixel and more.
+pub const MAX_SUPPORT: i64 = 8;
+
+/// A support breakpoint within `±MAX_SUPPORT`.
+fn within_support(n: &Spanned<Num>, place: &str) -> Result<Q, SpecError> {
+    let v = rational(n, place)?;
+    if v.abs() > qi(MAX_SUPPORT) {
+        return err(
+            place,
+            n.span(),
+            format!("{v} is outside the largest support, ±{MAX_SUPPORT} pixels"),
+        );
+    }
+    Ok(v)
+}
+
 fn small_int(
     v: &Spanned<i64>,
     lo: i64,
@@ -369,8 +386,8 @@ impl Library {
             for (n, p) in pieces.get_ref().iter().enumerate() {
                 let pp = format!("{place}.pieces[{n}]");
                 let pr = p.get_ref();
-                let from = rational(&pr.from, &format!("{pp}.from"))?;
-                let to = rational(&pr.to, &format!("{pp}.to"))?;
+                let from = within_support(&pr.from, &format!("{pp}.from"))?;
+                let to = within_support(&pr.to, &format!("{pp}.to"))?;
                 let poly = poly(&pr.poly, &["x"], &format!("{pp}.poly"))?;
                 list.push((from, to, poly));
             }
@@ -618,8 +635,8 @@ impl Library {
                         "a cell range is [from, to]",
                     );
                 }
-                let lo = rational(&vals[0], &format!("{cp}.{axis}[0]"))?;
-                let hi = rational(&vals[1], &format!("{cp}.{axis}[1]"))?;
+                let lo = within_support(&vals[0], &format!("{cp}.{axis}[0]"))?;
+                let hi = within_support(&vals[1], &format!("{cp}.{axis}[1]"))?;
                 if hi <= lo {
                     return err(
                         format!("{cp}.{axis}"),

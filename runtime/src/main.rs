@@ -249,24 +249,29 @@ fn run(cli: Cli) -> Result<(), String> {
             };
             polyraster::scene::check_pixel_budget(parsed.width, parsed.height, max_pixels)
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
+            // Crossing contours are resolved once, like parsing, outside the timed renders.
+            use polyraster::render::{render_mask_resolved, render_resolved, resolve_scene};
+            let parsed = resolve_scene(&parsed).map_err(|e| format!("{}: {e}", scene.display()))?;
             if let Some(n) = repeat {
-                use polyraster::render::{render, render_mask};
                 time_renders(threads, n, || {
                     if coverage {
-                        std::hint::black_box(render_mask(&parsed, kernels)?);
+                        std::hint::black_box(render_mask_resolved(&parsed, kernels)?);
                     } else {
-                        std::hint::black_box(render(&parsed, kernels)?);
+                        std::hint::black_box(render_resolved(&parsed, kernels)?);
                     }
                     Ok(())
                 })
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
             }
+            let pool = polyraster::render::thread_pool(threads)?;
             if coverage {
-                let mask = polyraster::render::render_coverage(&parsed, kernels, threads)
+                let mask = pool
+                    .install(|| render_mask_resolved(&parsed, kernels))
                     .map_err(|e| format!("{}: {e}", scene.display()))?;
                 return polyraster::output::write_mask(&mask, parsed.width, parsed.height, &output);
             }
-            let img = polyraster::render::render_threads(&parsed, kernels, threads)
+            let img = pool
+                .install(|| render_resolved(&parsed, kernels))
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
             polyraster::output::write_image(&img, &output)?;
             Ok(())

@@ -430,7 +430,44 @@ pub fn render_coverage(
 /// The coverage mask of a scene: each shape's filtered coverage times its fill's alpha,
 /// summed or composited like the alpha channel of [`render`] (one channel, no colour work).
 pub fn render_mask(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<f64>, String> {
-    let cuts = prepare_scene(scene, true)?;
+    mask_shapes(scene, kernels, true)
+}
+
+/// [`render_mask`] for a scene already resolved by [`resolve_scene`]: the crossing test is not
+/// repeated.
+pub fn render_mask_resolved(
+    scene: &Scene,
+    kernels: &dyn FilterKernels,
+) -> Result<Vec<f64>, String> {
+    mask_shapes(scene, kernels, false)
+}
+
+/// The scene with every shape's crossing contours resolved ([`crate::overlap::resolve`]; other
+/// shapes as they are): a one-time preparation, after which [`render_resolved`] and
+/// [`render_mask_resolved`] render it repeatedly without testing for crossings again.
+pub fn resolve_scene(scene: &Scene) -> Result<Scene, String> {
+    let shapes = scene
+        .shapes
+        .par_iter()
+        .enumerate()
+        .map(|(k, shape)| match crate::overlap::resolve(shape) {
+            Ok(Some(resolved)) => Ok(resolved),
+            Ok(None) => Ok(shape.clone()),
+            Err(e) => Err(format!("shape {k}: {e}")),
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    Ok(Scene {
+        shapes,
+        ..scene.clone()
+    })
+}
+
+fn mask_shapes(
+    scene: &Scene,
+    kernels: &dyn FilterKernels,
+    resolve: bool,
+) -> Result<Vec<f64>, String> {
+    let cuts = prepare_scene(scene, resolve)?;
     let alphas: Vec<Vec<ColourPoly>> = scene
         .shapes
         .iter()
