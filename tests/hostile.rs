@@ -11,7 +11,7 @@ use polyraster::kernel::FilterKernels;
 use polyraster::scene::{Compose, Fill, FillRule, Scene, Shape};
 use polyraster::{filters, library, render};
 use polyraster_tests::boundary::{self, RefFilter};
-use polyraster_tests::{bezier_power, polygon_pixel_area};
+use polyraster_tests::{bezier_power, polygon_area, polygon_pixel_area};
 
 fn line(a: Point, b: Point) -> Segment {
     Segment::line(a, b)
@@ -58,16 +58,6 @@ fn assert_box_is_polygon_area(poly: &[Point], w: usize, h: usize, tol: f64) {
             );
         }
     }
-}
-
-fn polygon_area(p: &[Point]) -> f64 {
-    (0..p.len())
-        .map(|k| {
-            let (a, b) = (p[k], p[(k + 1) % p.len()]);
-            a[0] * b[1] - b[0] * a[1]
-        })
-        .sum::<f64>()
-        / 2.0
 }
 
 /// Every standard filter against the independent reference, within `tol` per pixel.

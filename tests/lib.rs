@@ -70,7 +70,11 @@ pub fn clip_to_pixel(poly: &[P], x0: f64, y0: f64) -> Vec<P> {
 /// Signed area of `poly ∩ [x0, x0+1] × [y0, y0+1]` by the shoelace formula on
 /// [`clip_to_pixel`] (the box filter's exact pixel value for a polygon).
 pub fn polygon_pixel_area(poly: &[P], x0: f64, y0: f64) -> f64 {
-    let p = clip_to_pixel(poly, x0, y0);
+    polygon_area(&clip_to_pixel(poly, x0, y0))
+}
+
+/// Signed area of a polygon (shoelace; positive when counter-clockwise with y up).
+pub fn polygon_area(p: &[P]) -> f64 {
     (0..p.len())
         .map(|k| {
             let (a, b) = (p[k], p[(k + 1) % p.len()]);

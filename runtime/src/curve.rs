@@ -70,6 +70,25 @@ impl Segment {
         }
     }
 
+    /// Moves the first point.
+    pub fn set_start(&mut self, p: Point) {
+        match self {
+            Segment::Bezier(q) => q[0] = p,
+            Segment::Conic(q, _) => q[0] = p,
+        }
+    }
+
+    /// Moves the last point.
+    pub fn set_end(&mut self, p: Point) {
+        match self {
+            Segment::Bezier(q) => {
+                let n = q.len();
+                q[n - 1] = p
+            }
+            Segment::Conic(q, _) => q[2] = p,
+        }
+    }
+
     /// Splits at `t` into the parts on `[0, t]` and `[t, 1]`.
     pub fn split(&self, t: f64) -> (Segment, Segment) {
         (self.subsegment(0.0, t), self.subsegment(t, 1.0))

@@ -235,23 +235,6 @@ fn turning_parameters(seg: &Segment) -> Vec<f64> {
     ts
 }
 
-fn set_start(seg: &mut Segment, p: Point) {
-    match seg {
-        Segment::Bezier(q) => q[0] = p,
-        Segment::Conic(q, _) => q[0] = p,
-    }
-}
-
-fn set_end(seg: &mut Segment, p: Point) {
-    match seg {
-        Segment::Bezier(q) => {
-            let n = q.len();
-            q[n - 1] = p
-        }
-        Segment::Conic(q, _) => q[2] = p,
-    }
-}
-
 /// `seg` split at its turning points, consecutive parts sharing their end points exactly.
 fn monotone_parts(seg: &Segment, out: &mut Vec<Segment>) {
     let ts = turning_parameters(seg);
@@ -263,9 +246,9 @@ fn monotone_parts(seg: &Segment, out: &mut Vec<Segment>) {
         } else {
             seg.subsegment(prev, t)
         };
-        set_start(&mut part, last);
+        part.set_start(last);
         if t == 1.0 {
-            set_end(&mut part, seg.end());
+            part.set_end(seg.end());
         }
         last = part.end();
         out.push(part);
@@ -532,8 +515,8 @@ fn meet_rec(
     let halves = |s: &Segment| -> [Segment; 2] {
         let (mut l, mut r) = s.split(0.5);
         let m = l.end();
-        set_start(&mut r, m);
-        set_end(&mut l, m);
+        r.set_start(m);
+        l.set_end(m);
         [l, r]
     };
     if sa >= sb {
@@ -670,8 +653,8 @@ fn fit_cubics(
     }
     let (mut l, mut r) = seg.split(0.5);
     let m = l.end();
-    set_end(&mut l, m);
-    set_start(&mut r, m);
+    l.set_end(m);
+    r.set_start(m);
     fit_cubics(&l, tolerance, depth + 1, out)?;
     fit_cubics(&r, tolerance, depth + 1, out)
 }

@@ -417,17 +417,17 @@ fn split_loop(
             // Pieces of one segment share their end points exactly.
             if pieces.len() > first {
                 let end = pieces[pieces.len() - 1].0.end();
-                set_start(&mut sub, end);
+                sub.set_start(end);
             }
             if s == 1.0 {
-                set_end(&mut sub, seg.end());
+                sub.set_end(seg.end());
             }
             let side = u.at(sub.eval(0.5)) >= t;
             pieces.push((sub, side));
             prev = s;
         }
         if pieces.len() > first {
-            set_start(&mut pieces[first].0, seg.start());
+            pieces[first].0.set_start(seg.start());
         }
     }
     if pieces.is_empty() {
@@ -460,23 +460,6 @@ fn split_loop(
     }
     if !run.is_empty() {
         close(&mut run, side, below, above);
-    }
-}
-
-fn set_start(seg: &mut Segment, p: Point) {
-    match seg {
-        Segment::Bezier(q) => q[0] = p,
-        Segment::Conic(q, _) => q[0] = p,
-    }
-}
-
-fn set_end(seg: &mut Segment, p: Point) {
-    match seg {
-        Segment::Bezier(q) => {
-            let n = q.len();
-            q[n - 1] = p
-        }
-        Segment::Conic(q, _) => q[2] = p,
     }
 }
 
