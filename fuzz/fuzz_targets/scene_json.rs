@@ -1,5 +1,5 @@
 //! The native scene reader on arbitrary bytes: a clear error or a scene, never a panic; small
-//! scenes are also rendered (box filter), and every value must be finite.
+//! scenes are also rendered (box filter): an error or an image whose every value is finite.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -15,6 +15,9 @@ fuzz_target!(|data: &[u8]| {
     if scene::check_pixel_budget(s.width, s.height, 4096).is_err() {
         return;
     }
-    let img = render::render(&s, filters::BOX).expect("a parsed scene renders");
-    assert!(img.pixels.iter().flatten().all(|v| v.is_finite()));
+    // A parsed scene renders, or is refused with an error (a crossing the overlap resolution
+    // cannot take, for instance): never a panic.
+    if let Ok(img) = render::render(&s, filters::BOX) {
+        assert!(img.pixels.iter().flatten().all(|v| v.is_finite()));
+    }
 });

@@ -389,3 +389,28 @@ fn limits_and_mislabelled_files_are_refused_with_one_line() {
         .collect();
     assert_eq!(names, vec![std::ffi::OsString::from("out.png")]);
 }
+
+#[test]
+fn fuzz_regression_an_unresolvable_crossing_is_a_clear_error() {
+    // fuzz/scene_json: a self-crossing contour whose quartic has a control point at 2e12 cannot
+    // be brought within 1e-6 px of cubics for the overlap resolution: one line, exit 1.
+    let text = r#"{"width": 64, "height": 64, "compose": "sum", "shapes": [{"fill": [0, 0, 0, 1], "contours": [[
+        {"points": [[-0.01464508627262262, 32.00000000000001], [-0.014645086272629726, -0.014645086272615515], [31.999999999999993, -0.01464508627262262]]},
+        {"points": [[31.999999999999993, -0.01464508627262262], [64.01464508627262, -0.014645086272629726], [64.01464508627262, 31.999999999999993]]},
+        {"points": [[64.01464508627262, 31.999999999999993], [62.96469764102339, 31.999999999999993]]},
+        {"points": [[62.96469764102339, 31.999999999999993], [62.964697641023385, 1.035302358976601], [31.999999999999993, 1.0353023589766046]]},
+        {"points": [[31.999999999999993, 1.0353023589766046], [1.035302358976601, 1.0353023589766117], [1999999999993, -9.860631863362975], [-9.860631863362983, -9.860631863362968], [-9.860631863362975, 32.00000000000001]]},
+        {"points": [[-9.860631863362975, 32.00000000000001], [-10.64314130080006, 32.00000000000001]]}]]}]}"#;
+    let scene = temp("unresolvable.json");
+    std::fs::write(&scene, text).unwrap();
+    let out = temp("unresolvable.png");
+    let r = render(&scene, &out, |c| c);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("unresolvable.json: shape 0: a curve could not be brought"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
