@@ -358,11 +358,7 @@ fn prepare_scene(scene: &Scene, resolve: bool) -> Result<Vec<Prepared>, String> 
         .enumerate()
         .map(|(k, shape)| match resolve {
             false => Ok(Prepared::new(shape)),
-            true => match crate::overlap::resolve(shape) {
-                Ok(Some(resolved)) => Ok(Prepared::new(&resolved)),
-                Ok(None) => Ok(Prepared::new(shape)),
-                Err(e) => Err(format!("shape {k}: {e}")),
-            },
+            true => Ok(Prepared::new(resolved(k, shape)?.as_ref().unwrap_or(shape))),
         })
         .collect()
 }
@@ -450,16 +446,20 @@ pub fn resolve_scene(scene: &Scene) -> Result<Scene, String> {
         .shapes
         .par_iter()
         .enumerate()
-        .map(|(k, shape)| match crate::overlap::resolve(shape) {
-            Ok(Some(resolved)) => Ok(resolved),
-            Ok(None) => Ok(shape.clone()),
-            Err(e) => Err(format!("shape {k}: {e}")),
-        })
+        .map(|(k, shape)| Ok(resolved(k, shape)?.unwrap_or_else(|| shape.clone())))
         .collect::<Result<Vec<_>, String>>()?;
     Ok(Scene {
+        width: scene.width,
+        height: scene.height,
+        background: scene.background,
+        compose: scene.compose,
         shapes,
-        ..scene.clone()
     })
+}
+
+/// Shape `k` with its crossing contours resolved, `None` when none cross.
+fn resolved(k: usize, shape: &Shape) -> Result<Option<Shape>, String> {
+    crate::overlap::resolve(shape).map_err(|e| format!("shape {k}: {e}"))
 }
 
 fn mask_shapes(
