@@ -327,6 +327,24 @@ impl Curve {
         }
     }
 
+    /// [`Curve::subcurve`] written into `out` (no fresh curve on the stack).
+    pub fn subcurve_into(&self, a: f64, b: f64, out: &mut Curve) {
+        match (self.weight, self.len) {
+            (None, 2) => {
+                out.len = 2;
+                out.weight = None;
+                out.pts[0] = self.eval(a);
+                out.pts[1] = self.eval(b);
+            }
+            (None, n @ 5..) => {
+                out.len = n;
+                out.weight = None;
+                out.pts = bezier_part(self.pts, n, a, b);
+            }
+            _ => *out = self.subcurve(a, b),
+        }
+    }
+
     /// The first `N` control points as an array (for the unrolled low-degree paths).
     fn fixed<const N: usize>(&self) -> [Point; N] {
         std::array::from_fn(|k| self.pts[k])
@@ -344,6 +362,109 @@ impl Curve {
         match self.weight {
             None => Segment::Bezier(self.points().to_vec()),
             Some(w) => Segment::Conic([self.pts[0], self.pts[1], self.pts[2]], w),
+        }
+    }
+}
+
+/// A quadratic or cubic Bézier in power form, `p(t) = k₀ + k₁ t + k₂ t² + k₃ t³`, for cutting:
+/// the point and the tangent at a parameter by Horner's rule, and the part between two
+/// parameters from the points and tangents at its ends. A cubic's part on `[a, b]` has control
+/// points `p(a)`, `p(a) + h p'(a)/3`, `p(b) − h p'(b)/3`, `p(b)` with `h = b − a` (the
+/// derivative of a Bézier of degree `n` at its ends is `n` times its first and last control
+/// polygon legs); a quadratic's middle point is `p(a) + h p'(a)/2 = p(b) − h p'(b)/2`, taken as
+/// the mean of the two. Each cut point's value and tangent serve both parts that meet there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PowerForm {
+    /// `k₀ … k₃` (`k₃ = 0` for quadratics).
+    k: [Point; 4],
+    /// Control points: 3 or 4.
+    n: usize,
+}
+
+impl PowerForm {
+    /// The power form of a quadratic or cubic Bézier; `None` for other curves.
+    pub fn of(c: &Curve) -> Option<PowerForm> {
+        if c.weight.is_some() {
+            return None;
+        }
+        let p = &c.pts;
+        let comb = |f: &dyn Fn(usize) -> f64| [f(0), f(1)];
+        match c.len {
+            3 => Some(PowerForm {
+                k: [
+                    p[0],
+                    comb(&|a| 2.0 * (p[1][a] - p[0][a])),
+                    comb(&|a| p[0][a] - 2.0 * p[1][a] + p[2][a]),
+                    [0.0; 2],
+                ],
+                n: 3,
+            }),
+            4 => Some(PowerForm {
+                k: [
+                    p[0],
+                    comb(&|a| 3.0 * (p[1][a] - p[0][a])),
+                    comb(&|a| 3.0 * (p[0][a] - 2.0 * p[1][a] + p[2][a])),
+                    comb(&|a| p[3][a] - p[0][a] + 3.0 * (p[1][a] - p[2][a])),
+                ],
+                n: 4,
+            }),
+            _ => None,
+        }
+    }
+
+    /// The coefficients `k₀ … k₃` of coordinate `axis`.
+    pub fn axis(&self, axis: usize) -> [f64; 4] {
+        self.k.map(|k| k[axis])
+    }
+
+    /// The point and the tangent `p'(t)` at `t`.
+    #[inline(always)]
+    pub fn eval_d(&self, t: f64) -> (Point, Point) {
+        let k = &self.k;
+        let v = |a: usize| ((k[3][a] * t + k[2][a]) * t + k[1][a]) * t + k[0][a];
+        let d = |a: usize| (3.0 * k[3][a] * t + 2.0 * k[2][a]) * t + k[1][a];
+        ([v(0), v(1)], [d(0), d(1)])
+    }
+
+    /// The point at the middle parameter of a part written by [`PowerForm::part_into`], from
+    /// its control points.
+    #[inline(always)]
+    pub fn part_mid(&self, part: &Curve) -> Point {
+        let p = &part.pts;
+        if self.n == 4 {
+            let m = |a: usize| 0.125 * (p[0][a] + p[3][a] + 3.0 * (p[1][a] + p[2][a]));
+            [m(0), m(1)]
+        } else {
+            let m = |a: usize| 0.25 * (p[0][a] + p[2][a] + 2.0 * p[1][a]);
+            [m(0), m(1)]
+        }
+    }
+
+    /// Writes into `out` the part whose ends are `(pa, da)` and `(pb, db)` (point and tangent)
+    /// at parameters `h` apart.
+    #[inline(always)]
+    pub fn part_into(
+        &self,
+        (pa, da): (Point, Point),
+        (pb, db): (Point, Point),
+        h: f64,
+        out: &mut Curve,
+    ) {
+        out.weight = None;
+        out.len = self.n;
+        out.pts[0] = pa;
+        if self.n == 4 {
+            let s = h / 3.0;
+            out.pts[1] = [pa[0] + s * da[0], pa[1] + s * da[1]];
+            out.pts[2] = [pb[0] - s * db[0], pb[1] - s * db[1]];
+            out.pts[3] = pb;
+        } else {
+            let s = 0.25 * h;
+            out.pts[1] = [
+                0.5 * (pa[0] + pb[0]) + s * (da[0] - db[0]),
+                0.5 * (pa[1] + pb[1]) + s * (da[1] - db[1]),
+            ];
+            out.pts[2] = pb;
         }
     }
 }
@@ -429,5 +550,38 @@ mod tests {
         let (l, _) = Segment::Conic([[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], w).split(0.5);
         let Segment::Conic(_, wl) = l else { panic!() };
         assert!((wl - (0.5 * (1.0 + w)).sqrt()).abs() < 1e-15);
+    }
+
+    /// The Hermite parts of the power form are the de Casteljau parts (`Segment::subsegment`,
+    /// an independent route), and the part's middle is the curve's point there.
+    #[test]
+    fn power_form_parts_are_the_subdivided_curve() {
+        let quad = vec![[0.5, 3.0], [7.25, -2.0], [3.0, 9.5]];
+        let cubic = vec![[0.0, 0.0], [1.0, 2.0], [3.0, -1.0], [4.0, 1.0]];
+        for pts in [quad, cubic] {
+            let seg = Segment::Bezier(pts);
+            let c = Curve::of(&seg);
+            let pf = PowerForm::of(&c).unwrap();
+            for (a, b) in [
+                (0.0, 1.0),
+                (0.0, 0.3),
+                (0.25, 0.6),
+                (0.7, 1.0),
+                (0.4, 0.400001),
+            ] {
+                let mut part = Curve::line([0.0; 2], [0.0; 2]);
+                pf.part_into(pf.eval_d(a), pf.eval_d(b), b - a, &mut part);
+                let want = seg.subsegment(a, b);
+                assert_eq!(part.points().len(), want.points().len());
+                for (p, q) in part.points().iter().zip(want.points()) {
+                    assert!((p[0] - q[0]).abs() < 1e-14 && (p[1] - q[1]).abs() < 1e-14);
+                }
+                let (m, q) = (pf.part_mid(&part), seg.eval(0.5 * (a + b)));
+                assert!((m[0] - q[0]).abs() < 1e-14 && (m[1] - q[1]).abs() < 1e-14);
+            }
+        }
+        let conic = Curve::of(&Segment::Conic([[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], 0.5));
+        assert!(PowerForm::of(&conic).is_none());
+        assert!(PowerForm::of(&Curve::line([0.0; 2], [1.0; 2])).is_none());
     }
 }

@@ -9,7 +9,7 @@
 //! point at each cut is evaluated once and snapped to the line, and both neighbouring pieces
 //! end exactly there, so that propagated terms telescope exactly.
 
-use crate::curve::{Curve, Point, Segment};
+use crate::curve::{Curve, Point, PowerForm, Segment};
 
 /// A piece of a segment inside one cell, in that cell's local coordinates (`[0,1]²`).
 #[derive(Clone, Debug, PartialEq)]
@@ -202,79 +202,119 @@ fn quadratic_root((a, b, c): (f64, f64, f64), (t0, t1): (f64, f64), (f0, f1): (f
     solve_bracketed(|t| (a * t + b) * t + c, t0, t1, f0, f1)
 }
 
-/// The parameter in `[t0, t1]` where coordinate `axis` of `seg` equals `c`, the coordinate
-/// being monotone there with `f0 = v(t0) − c` and `f1 = v(t1) − c` of opposite signs: closed
-/// forms for lines, quadratics and conics (whose crossing condition `X − c D = 0` is a
-/// quadratic), safeguarded Newton on the Bernstein coefficients for higher degrees.
+/// Coordinate `axis` of a segment, prepared once for its crossings with many lines
+/// `axis = c`: the crossing condition's Bernstein coefficients before `c` is subtracted
+/// (`X − c D` for conics, whose middle coefficient carries the weight), and for cubics the
+/// power form, for Horner steps.
+struct AxisPoly {
+    b: [f64; MAX_COEFFS],
+    n: usize,
+    weight: Option<f64>,
+    /// Cubics: `((k3 t + k2) t + k1) t + k0`.
+    power: [f64; 4],
+}
+
+impl AxisPoly {
+    fn new(seg: &Curve, axis: usize, power: Option<&PowerForm>) -> AxisPoly {
+        let p = seg.points();
+        let mut b = [0.0; MAX_COEFFS];
+        for (b, q) in b.iter_mut().zip(p) {
+            *b = q[axis];
+        }
+        AxisPoly {
+            b,
+            n: p.len(),
+            weight: seg.weight(),
+            power: power.map_or([0.0; 4], |pf| pf.axis(axis)),
+        }
+    }
+
+    /// Value, first and second derivative at `t` of a cubic's coordinate minus `c`.
+    #[inline(always)]
+    fn cubic(&self, c: f64, t: f64) -> (f64, f64, f64) {
+        let k = &self.power;
+        let f = ((k[3] * t + k[2]) * t + k[1]) * t + (k[0] - c);
+        let d = (3.0 * k[3] * t + 2.0 * k[2]) * t + k[1];
+        (f, d, 6.0 * k[3] * t + 2.0 * k[2])
+    }
+}
+
+/// The parameter in `[t0, t1]` where the coordinate `v` of `poly` equals `c`, `v` being
+/// monotone there with `f0 = v(t0) − c` and `f1 = v(t1) − c` of opposite signs: closed forms
+/// for lines, quadratics and conics (whose crossing condition `X − c D = 0` is a quadratic),
+/// safeguarded Newton for higher degrees.
 ///
-/// `slope` is `v'(t0)` when known (NaN otherwise): Newton then starts from the tangent's
-/// crossing, which for consecutive grid lines along a curve is already close. Returns the root
-/// and `v'` there (NaN for the closed forms).
+/// `at_t0` is `(v', v'')` at `t0` when known (NaN otherwise, then computed for cubics): Newton
+/// starts from the root of the second-order Taylor polynomial there, which for consecutive grid
+/// lines along a curve (one unit of `v` apart) is already close. Returns the root and
+/// `(v', v'')` there (NaN for the closed forms).
 fn root_in(
-    seg: &Curve,
-    axis: usize,
+    poly: &AxisPoly,
     c: f64,
     (t0, t1): (f64, f64),
     (f0, f1): (f64, f64),
-    slope: f64,
-) -> (f64, f64) {
-    // The crossing polynomial's Bernstein coefficients.
-    let mut b = [0.0; MAX_COEFFS];
-    let p = seg.points();
-    let n = match seg.weight() {
-        None => {
-            for (k, q) in p.iter().enumerate() {
-                b[k] = q[axis] - c;
-            }
-            p.len()
-        }
-        Some(w) => {
-            b[..3].copy_from_slice(&[p[0][axis] - c, w * (p[1][axis] - c), p[2][axis] - c]);
-            3
-        }
-    };
-    let start = {
-        let tangent = t0 - f0 / slope;
-        if tangent > t0 && tangent < t1 {
-            tangent
-        } else {
-            (t0 * f1 - t1 * f0) / (f1 - f0)
-        }
-    };
-    match n {
-        2 => ((b[0] / (b[0] - b[1])).clamp(t0, t1), f64::NAN),
-        3 => (
-            quadratic_root(
+    at_t0: (f64, f64),
+) -> (f64, (f64, f64)) {
+    let b = &poly.b;
+    let none = (f64::NAN, f64::NAN);
+    match (poly.n, poly.weight) {
+        (2, _) => (((b[0] - c) / (b[0] - b[1])).clamp(t0, t1), none),
+        (3, w) => {
+            let w = w.unwrap_or(1.0);
+            let b = [b[0] - c, w * (b[1] - c), b[2] - c];
+            let t = quadratic_root(
                 (b[0] - 2.0 * b[1] + b[2], 2.0 * (b[1] - b[0]), b[0]),
                 (t0, t1),
                 (f0, f1),
-            ),
-            f64::NAN,
-        ),
-        4 => {
-            // The cubic in power form, `((k3 t + k2) t + k1) t + k0`, for Horner steps.
-            let k = [
-                b[0],
-                3.0 * (b[1] - b[0]),
-                3.0 * (b[0] - 2.0 * b[1] + b[2]),
-                b[3] - b[0] + 3.0 * (b[1] - b[2]),
-            ];
-            let fd = |t: f64| {
-                let f = ((k[3] * t + k[2]) * t + k[1]) * t + k[0];
-                let d = (3.0 * k[3] * t + 2.0 * k[2]) * t + k[1];
-                (f, d, 6.0 * k[3] * t + 2.0 * k[2])
-            };
-            newton_bracketed(fd, (t0, t1), f0, start)
+            );
+            (t, none)
         }
-        _ => newton_bracketed(
-            |t| {
-                let (f, d) = bernstein_eval_d(&b[..n], t);
-                (f, d, f64::INFINITY)
-            },
-            (t0, t1),
-            f0,
-            start,
-        ),
+        (4, _) => {
+            let (d0, dd0) = if at_t0.0.is_nan() {
+                let (_, d, dd) = poly.cubic(c, t0);
+                (d, dd)
+            } else {
+                at_t0
+            };
+            let start = taylor_start(f0, d0, dd0, (t0, t1), f1);
+            newton_bracketed(|t| poly.cubic(c, t), (t0, t1), f0, start)
+        }
+        (n, _) => {
+            let mut bc = [0.0; MAX_COEFFS];
+            for (bc, b) in bc.iter_mut().zip(&b[..n]) {
+                *bc = b - c;
+            }
+            let start = taylor_start(f0, at_t0.0, 0.0, (t0, t1), f1);
+            newton_bracketed(
+                |t| {
+                    let (f, d) = bernstein_eval_d(&bc[..n], t);
+                    (f, d, f64::INFINITY)
+                },
+                (t0, t1),
+                f0,
+                start,
+            )
+        }
+    }
+}
+
+/// A starting point for Newton in `(t0, t1)`: the root of `f0 + d s + ½ dd s²` nearest the
+/// tangent's (which a vanishing `d`, at a turning point, does not have), else the secant's.
+#[inline(always)]
+fn taylor_start(f0: f64, d: f64, dd: f64, (t0, t1): (f64, f64), f1: f64) -> f64 {
+    let disc = d * d - 2.0 * dd * f0;
+    let s = if disc >= 0.0 && d != 0.0 {
+        -2.0 * f0 / (d + disc.sqrt().copysign(d))
+    } else if d == 0.0 && dd * f0 < 0.0 {
+        (-2.0 * f0 / dd).sqrt()
+    } else {
+        -f0 / d
+    };
+    let t = t0 + s;
+    if t > t0 && t < t1 {
+        t
+    } else {
+        (t0 * f1 - t1 * f0) / (f1 - f0)
     }
 }
 
@@ -283,25 +323,25 @@ fn root_in(
 /// known): Newton from `start`, bisecting whenever a step leaves the bracket, so that the
 /// bracket shrinks every step. It stops when a step no longer moves `t` or when the step's
 /// predicted error `|f''| s² / (2 |f'|)` (quadratic convergence) is below an ulp. Returns the
-/// root and `f'` there.
+/// root and `(f', f'')` at the last point evaluated (within the last step of the root).
 #[inline(always)]
 fn newton_bracketed(
     fd: impl Fn(f64) -> (f64, f64, f64),
     (t0, t1): (f64, f64),
     f0: f64,
     start: f64,
-) -> (f64, f64) {
+) -> (f64, (f64, f64)) {
     let (mut lo, mut hi, mut flo) = (t0, t1, f0);
     let mut t = start;
     if !(t > lo && t < hi) {
         t = 0.5 * (lo + hi);
     }
-    let mut slope = f64::NAN;
+    let mut last = (f64::NAN, f64::NAN);
     for _ in 0..100 {
         let (f, d, dd) = fd(t);
-        slope = d;
+        last = (d, dd);
         if f == 0.0 {
-            return (t, d);
+            return (t, last);
         }
         if (f < 0.0) == (flo < 0.0) {
             (lo, flo) = (t, f);
@@ -313,18 +353,18 @@ fn newton_bracketed(
         if newton > lo && newton < hi {
             let ulp = 2.0 * f64::EPSILON * newton.abs().max(1e-300);
             if step.abs() <= ulp || (dd * step * step).abs() <= ulp * 2.0 * d.abs() {
-                return (newton, d);
+                return (newton, last);
             }
             t = newton;
         } else {
             let mid = 0.5 * (lo + hi);
             if hi - lo <= 0.0 || mid == t {
-                return (mid, d);
+                return (mid, last);
             }
             t = mid;
         }
     }
-    (t, slope)
+    (t, last)
 }
 
 /// Parameters in `(0, 1)` where `seg` crosses the line `axis = c` (sign changes only).
@@ -467,7 +507,7 @@ pub struct Cutter {
     xcuts: Vec<(f64, usize, f64)>,
     /// Parameter intervals of the segment inside the window's rows.
     inside: Vec<(f64, f64)>,
-    params: Vec<(f64, Point)>,
+    params: Vec<(f64, Point, Point)>,
 }
 
 impl Cutter {
@@ -504,9 +544,18 @@ impl Cutter {
             return;
         }
         self.cuts.clear();
+        let power = PowerForm::of(seg);
         // Horizontal lines inside the window's rows and on its borders, then the parameter
         // intervals between them that lie inside the rows: only there are vertical lines cut.
-        self.crossings(seg, 1, offset, (lo[1], hi[1]), window.y, &[(0.0, 1.0)]);
+        self.crossings(
+            seg,
+            1,
+            offset,
+            (lo[1], hi[1]),
+            window.y,
+            &[(0.0, 1.0)],
+            power.as_ref(),
+        );
         self.inside.clear();
         if lo[1] >= top && hi[1] <= bottom {
             self.inside.push((0.0, 1.0));
@@ -530,14 +579,27 @@ impl Cutter {
         let ys = std::mem::replace(&mut self.cuts, std::mem::take(&mut self.xcuts));
         self.cuts.clear();
         let inside = std::mem::take(&mut self.inside);
-        self.crossings(seg, 0, offset, (lo[0], hi[0]), window.x, &inside);
+        self.crossings(
+            seg,
+            0,
+            offset,
+            (lo[0], hi[0]),
+            window.x,
+            &inside,
+            power.as_ref(),
+        );
         self.inside = inside;
         let xs = std::mem::replace(&mut self.cuts, ys);
         debug_assert!(xs.is_sorted_by(|a, b| a.0 <= b.0));
         debug_assert!(self.cuts.is_sorted_by(|a, b| a.0 <= b.0));
-        // Cut points, snapped to their lines; coincident crossings (corners) merge.
+        // Cut points, snapped to their lines; coincident crossings (corners) merge. Quadratics
+        // and cubics carry the tangent there too, from which their parts are built.
+        let at = |t: f64| match &power {
+            Some(pf) => pf.eval_d(t),
+            None => (seg.eval(t), [f64::NAN; 2]),
+        };
         self.params.clear();
-        self.params.push((0.0, seg.start()));
+        self.params.push((0.0, seg.start(), at(0.0).1));
         let (mut i, mut j) = (0, 0);
         while i < self.cuts.len() || j < xs.len() {
             let (t, axis, c) =
@@ -551,43 +613,47 @@ impl Cutter {
             if t <= 0.0 || t >= 1.0 {
                 continue;
             }
-            let mut p = seg.eval(t);
-            p[axis] = c;
             let last = self.params.len() - 1;
             if t - self.params[last].0 < 1e-15 && last > 0 {
                 self.params[last].1[axis] = c;
                 continue;
             }
-            self.params.push((t, p));
+            let (mut p, d) = at(t);
+            p[axis] = c;
+            self.params.push((t, p, d));
         }
         self.xcuts = xs;
-        self.params.push((1.0, seg.end()));
+        self.params.push((1.0, seg.end(), at(1.0).1));
+        let mut piece = Curve::line([0.0; 2], [0.0; 2]);
         for k in 0..self.params.len() - 1 {
-            let ((a, pa), (b, pb)) = (self.params[k], self.params[k + 1]);
+            let ((a, pa, da), (b, pb, db)) = (self.params[k], self.params[k + 1]);
             if b <= a {
                 continue;
             }
-            let mid = if seg.is_line() {
-                [0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1])]
-            } else {
-                seg.eval(0.5 * (a + b))
+            let mid = match &power {
+                Some(pf) => {
+                    pf.part_into((pa, da), (pb, db), b - a, &mut piece);
+                    pf.part_mid(&piece)
+                }
+                None => seg.eval(0.5 * (a + b)),
             };
             let cell = (floor_i64(mid[0] - offset), floor_i64(mid[1] - offset));
             if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
                 continue;
             }
-            let (cell, mut piece) = if cell.0 > window.x.1 {
+            let cell = if cell.0 > window.x.1 {
                 // Right of the window: only the end points' y matter.
                 let cell = (window.x.1 + 1, cell.1);
                 let x = edge(cell.0) + 0.5;
-                (cell, Curve::line([x, pa[1]], [x, pb[1]]))
-            } else if seg.is_line() {
-                (cell, Curve::line(pa, pb))
+                piece = Curve::line([x, pa[1]], [x, pb[1]]);
+                cell
             } else {
-                let mut piece = seg.subcurve(a, b);
-                piece.set_start(pa);
-                piece.set_end(pb);
-                (cell, piece)
+                if power.is_none() {
+                    seg.subcurve_into(a, b, &mut piece);
+                    piece.set_start(pa);
+                    piece.set_end(pb);
+                }
+                cell
             };
             piece.translate(edge(cell.0), edge(cell.1));
             emit(cell, &piece);
@@ -605,6 +671,7 @@ impl Cutter {
         span: (f64, f64),
         range: (i64, i64),
         within: &[(f64, f64)],
+        power: Option<&PowerForm>,
     ) {
         let first = floor_i64(span.0 - offset).saturating_add(1).max(range.0);
         let last = ceil_i64(span.1 - offset).saturating_sub(1).min(range.1 + 1);
@@ -612,6 +679,7 @@ impl Cutter {
             return;
         }
         turning_points(seg, axis, &mut self.turns);
+        let poly = AxisPoly::new(seg, axis, power);
         // Between turning points the coordinate is monotone: each line between the values at
         // the ends of an interval is crossed exactly once in it.
         let turns = std::mem::take(&mut self.turns);
@@ -637,16 +705,16 @@ impl Cutter {
                 let kf = floor_i64(a - offset).saturating_add(1).max(first);
                 let kl = ceil_i64(b - offset).saturating_sub(1).min(last);
                 // Lines in parameter order, each root bracketed by the previous one.
-                let (mut lo, mut vlo, mut slope) = (t0, v0, f64::NAN);
+                let (mut lo, mut vlo, mut at_lo) = (t0, v0, (f64::NAN, f64::NAN));
                 let ascending = v1 > v0;
                 let count = (kl - kf + 1).max(0);
                 for n in 0..count {
                     let line = if ascending { kf + n } else { kl - n };
                     let c = offset + line as f64;
                     if c > a && c < b {
-                        let (t, d) = root_in(seg, axis, c, (lo, t1), (vlo - c, v1 - c), slope);
+                        let (t, d) = root_in(&poly, c, (lo, t1), (vlo - c, v1 - c), at_lo);
                         self.cuts.push((t, axis, c));
-                        (lo, vlo, slope) = (t, c, d);
+                        (lo, vlo, at_lo) = (t, c, d);
                     }
                 }
                 // A turning point exactly on a line, which no interval's open range contains, is
