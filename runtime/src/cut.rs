@@ -548,13 +548,12 @@ impl Cutter {
         // Horizontal lines inside the window's rows and on its borders, then the parameter
         // intervals between them that lie inside the rows: only there are vertical lines cut.
         self.crossings(
-            seg,
+            (seg, power.as_ref()),
             1,
             offset,
             (lo[1], hi[1]),
             window.y,
             &[(0.0, 1.0)],
-            power.as_ref(),
         );
         self.inside.clear();
         if lo[1] >= top && hi[1] <= bottom {
@@ -580,13 +579,12 @@ impl Cutter {
         self.cuts.clear();
         let inside = std::mem::take(&mut self.inside);
         self.crossings(
-            seg,
+            (seg, power.as_ref()),
             0,
             offset,
             (lo[0], hi[0]),
             window.x,
             &inside,
-            power.as_ref(),
         );
         self.inside = inside;
         let xs = std::mem::replace(&mut self.cuts, ys);
@@ -665,13 +663,12 @@ impl Cutter {
     /// parameter intervals `within`. `span` is the control points' range on that axis.
     fn crossings(
         &mut self,
-        seg: &Curve,
+        (seg, power): (&Curve, Option<&PowerForm>),
         axis: usize,
         offset: f64,
         span: (f64, f64),
         range: (i64, i64),
         within: &[(f64, f64)],
-        power: Option<&PowerForm>,
     ) {
         let first = floor_i64(span.0 - offset).saturating_add(1).max(range.0);
         let last = ceil_i64(span.1 - offset).saturating_sub(1).min(range.1 + 1);
