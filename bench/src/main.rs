@@ -34,6 +34,9 @@ struct Args {
     /// Samples per measurement (the median is reported).
     #[arg(long, default_value_t = 7)]
     samples: usize,
+    /// Scenes to time (comma-separated names, e.g. `fig6_star,tiger`; default: all).
+    #[arg(long, value_delimiter = ',')]
+    scenes: Vec<String>,
     /// Leave out the tiger.
     #[arg(long)]
     no_tiger: bool,
@@ -140,10 +143,14 @@ fn main() {
             scene: tiger::scene(1024),
         });
     }
-    let pools: Vec<rayon::ThreadPool> = [1, 2]
-        .iter()
-        .map(|&t| polyraster::render::thread_pool(t).expect("thread pool"))
-        .collect();
+    if !args.scenes.is_empty() {
+        cases.retain(|c| args.scenes.contains(&c.name));
+    }
+    // One pool alive at a time, made for each measurement: with several rayon pools alive in
+    // one process (idle workers of the others), a 2-thread pool often ran no faster than a
+    // 1-thread one on renders of a millisecond or two, which the same renders from the CLI
+    // (one pool) did not show.
+    let pool = |threads: usize| polyraster::render::thread_pool(threads).expect("thread pool");
     let mut rows = Vec::new();
     let mut agreement = Vec::new();
     for case in &cases {
@@ -252,21 +259,22 @@ fn main() {
             });
         }
         // polyraster.
+        // Into one target, like the peers.
+        let (mut mask, mut image) = (Vec::new(), polyraster::render::Image::default());
         for k in &filters {
-            for (pool, threads) in pools.iter().zip([1, 2]) {
+            for threads in [1, 2] {
+                let pool = pool(threads);
                 for coverage in [true, false] {
                     let ms = pool.install(|| {
                         time(args.samples, || {
                             if coverage {
-                                std::hint::black_box(
-                                    polyraster::render::render_mask_resolved(s, *k)
-                                        .expect("renders"),
-                                );
+                                polyraster::render::render_mask_resolved_into(s, *k, &mut mask)
+                                    .expect("renders");
                             } else {
-                                std::hint::black_box(
-                                    polyraster::render::render_resolved(s, *k).expect("renders"),
-                                );
+                                polyraster::render::render_resolved_into(s, *k, &mut image)
+                                    .expect("renders");
                             }
+                            std::hint::black_box((&mask, &image));
                         })
                     });
                     rows.push(row("polyraster", k.info().name, coverage, threads, ms));
@@ -279,11 +287,11 @@ fn main() {
             for name in ["box", "mitchell"] {
                 let f = polyraster::library::standard_filter(name).expect("filter");
                 let interp = polyraster::interp::Interpreted::new(&f);
-                let ms = pools[0].install(|| {
+                let ms = pool(1).install(|| {
                     time(args.samples, || {
-                        std::hint::black_box(
-                            polyraster::render::render_mask_resolved(s, &interp).expect("renders"),
-                        );
+                        polyraster::render::render_mask_resolved_into(s, &interp, &mut mask)
+                            .expect("renders");
+                        std::hint::black_box(&mask);
                     })
                 });
                 rows.push(row("polyraster (interpreted)", name, true, 1, ms));
@@ -295,12 +303,16 @@ fn main() {
     for scale in [1.0, 2.0, 4.0, 8.0, 16.0] {
         let s = polyraster::render::resolve_scene(&polyraster::paper::fig5_fan().scaled(scale))
             .expect("resolves");
-        let ms = pools[0].install(|| {
+        let mut target = Vec::new();
+        let ms = pool(1).install(|| {
             time(args.samples.min(5), || {
-                std::hint::black_box(
-                    polyraster::render::render_mask_resolved(&s, polyraster::filters::BOX)
-                        .expect("renders"),
-                );
+                polyraster::render::render_mask_resolved_into(
+                    &s,
+                    polyraster::filters::BOX,
+                    &mut target,
+                )
+                .expect("renders");
+                std::hint::black_box(&target);
             })
         });
         let ts = peers::TinySkia::new(&s);

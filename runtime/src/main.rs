@@ -107,7 +107,7 @@ fn main() -> ExitCode {
 fn time_renders(
     threads: usize,
     n: usize,
-    once: impl Fn() -> Result<(), String> + Send + Sync,
+    mut once: impl FnMut() -> Result<(), String> + Send,
 ) -> Result<(), String> {
     if n == 0 {
         return Err("--repeat needs at least 1 run".into());
@@ -253,12 +253,16 @@ fn run(cli: Cli) -> Result<(), String> {
             use polyraster::render::{render_mask_resolved, render_resolved, resolve_scene};
             let parsed = resolve_scene(&parsed).map_err(|e| format!("{}: {e}", scene.display()))?;
             if let Some(n) = repeat {
+                // Into one target, cleared by every render, as a program drawing frames would.
+                let (mut mask, mut img) = (Vec::new(), polyraster::render::Image::default());
                 time_renders(threads, n, || {
+                    use polyraster::render::{render_mask_resolved_into, render_resolved_into};
                     if coverage {
-                        std::hint::black_box(render_mask_resolved(&parsed, kernels)?);
+                        render_mask_resolved_into(&parsed, kernels, &mut mask)?;
                     } else {
-                        std::hint::black_box(render_resolved(&parsed, kernels)?);
+                        render_resolved_into(&parsed, kernels, &mut img)?;
                     }
+                    std::hint::black_box((&mask, &img));
                     Ok(())
                 })
                 .map_err(|e| format!("{}: {e}", scene.display()))?;

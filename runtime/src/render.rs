@@ -22,6 +22,7 @@ use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
 use rayon::prelude::*;
 
 /// A premultiplied RGBA float image.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Image {
     /// Width in pixels.
     pub width: usize,
@@ -223,22 +224,19 @@ fn piece_span(kernels: &dyn FilterKernels) -> ((i64, i64), (i64, i64)) {
     )
 }
 
-/// Runs `band(row0, rows)` over bands of rows in parallel and concatenates the results (each
-/// `rows × width × channels` values). Every pixel sees the same additions in the same order
-/// whatever the banding, so the output is bitwise identical for every thread count.
-fn banded(
-    height: usize,
-    row_len: usize,
-    band: impl Fn(usize, usize, &mut [f64]) + Sync,
-) -> Vec<f64> {
-    // Each band writes its rows of the one output buffer in place.
-    let mut out = vec![0.0; height * row_len];
+/// Runs `band(row0, rows, out)` over bands of rows of `out` in parallel (each `rows × row_len`
+/// values, cleared to zero first, so that a band's rows are first touched by the thread that
+/// fills them). Every pixel sees the same additions in the same order whatever the banding, so
+/// the output is bitwise identical for every thread count.
+fn banded(out: &mut [f64], row_len: usize, band: impl Fn(usize, usize, &mut [f64]) + Sync) {
     if row_len > 0 {
         out.par_chunks_mut(BAND * row_len)
             .enumerate()
-            .for_each(|(b, rows)| band(b * BAND, rows.len() / row_len, rows));
+            .for_each(|(b, rows)| {
+                rows.fill(0.0);
+                band(b * BAND, rows.len() / row_len, rows)
+            });
     }
-    out
 }
 
 /// Source-over of a constant premultiplied colour `c` (`N` channels, alpha last) with
@@ -258,17 +256,21 @@ fn composite_solid<const N: usize>(dst: &mut [f64], values: &[f64], c: &[f64]) {
 /// segments that reach it within its own cells (§2.2), in `sum` mode into one accumulator, in
 /// `over` mode one shape at a time into an accumulator covering only the pixels the shape can
 /// change, composited source-over (`channels − 1` is the alpha channel).
+///
+/// `out` holds `height × width × channels` values, all overwritten; each band ends with
+/// `finish(band)` on its rows (the background).
 fn accumulate_scene(
     shapes: &[Prepared],
     colours: &[Vec<ColourPoly>],
     compose: Compose,
     kernels: &dyn FilterKernels,
-    (width, height): (usize, usize),
-    channels: usize,
-) -> Vec<f64> {
+    (width, channels): (usize, usize),
+    out: &mut [f64],
+    finish: impl Fn(&mut [f64]) + Sync,
+) {
     let span = piece_span(kernels);
     let offset = kernels.info().offset;
-    banded(height, width * channels, |r0, rows, out| {
+    banded(out, width * channels, |r0, rows, out| {
         let mut cutter = Cutter::new();
         match compose {
             Compose::Sum => {
@@ -345,6 +347,7 @@ fn accumulate_scene(
                 }
             }
         }
+        finish(out);
     })
 }
 
@@ -373,7 +376,17 @@ pub fn coverage(
 ) -> Vec<f64> {
     let one = [vec![[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]]];
     let shapes = [Prepared::new(shape)];
-    accumulate_scene(&shapes, &one, Compose::Sum, kernels, (width, height), 1)
+    let mut out = vec![0.0; width * height];
+    accumulate_scene(
+        &shapes,
+        &one,
+        Compose::Sum,
+        kernels,
+        (width, 1),
+        &mut out,
+        |_| {},
+    );
+    out
 }
 
 /// The filtered colour polynomials `colour` (one per channel, degree ≤ 2) over one shape, taken
@@ -387,14 +400,17 @@ pub fn colour_fill(
 ) -> Vec<f64> {
     let c = [colour.to_vec()];
     let shapes = [Prepared::new(shape)];
+    let mut out = vec![0.0; width * height * colour.len()];
     accumulate_scene(
         &shapes,
         &c,
         Compose::Sum,
         kernels,
-        (width, height),
-        colour.len(),
-    )
+        (width, colour.len()),
+        &mut out,
+        |_| {},
+    );
+    out
 }
 
 /// A pool of `threads` worker threads (0: one per core), for [`rayon::ThreadPool::install`]
@@ -426,7 +442,9 @@ pub fn render_coverage(
 /// The coverage mask of a scene: each shape's filtered coverage times its fill's alpha,
 /// summed or composited like the alpha channel of [`render`] (one channel, no colour work).
 pub fn render_mask(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<f64>, String> {
-    mask_shapes(scene, kernels, true)
+    let mut out = Vec::new();
+    mask_shapes(scene, kernels, true, &mut out)?;
+    Ok(out)
 }
 
 /// [`render_mask`] for a scene already resolved by [`resolve_scene`]: the crossing test is not
@@ -435,7 +453,19 @@ pub fn render_mask_resolved(
     scene: &Scene,
     kernels: &dyn FilterKernels,
 ) -> Result<Vec<f64>, String> {
-    mask_shapes(scene, kernels, false)
+    let mut out = Vec::new();
+    mask_shapes(scene, kernels, false, &mut out)?;
+    Ok(out)
+}
+
+/// [`render_mask_resolved`] into `out` (resized to `width × height`, every value overwritten):
+/// rendering repeatedly into one target allocates nothing of its size again.
+pub fn render_mask_resolved_into(
+    scene: &Scene,
+    kernels: &dyn FilterKernels,
+    out: &mut Vec<f64>,
+) -> Result<(), String> {
+    mask_shapes(scene, kernels, false, out)
 }
 
 /// The scene with every shape's crossing contours resolved ([`crate::overlap::resolve`]; other
@@ -466,22 +496,32 @@ fn mask_shapes(
     scene: &Scene,
     kernels: &dyn FilterKernels,
     resolve: bool,
-) -> Result<Vec<f64>, String> {
+    out: &mut Vec<f64>,
+) -> Result<(), String> {
     let cuts = prepare_scene(scene, resolve)?;
     let alphas: Vec<Vec<ColourPoly>> = scene
         .shapes
         .iter()
         .map(|s| vec![premultiplied(&s.fill)[3]])
         .collect();
-    let size = (scene.width, scene.height);
-    let mut out = accumulate_scene(&cuts, &alphas, scene.compose, kernels, size, 1);
+    out.resize(scene.width * scene.height, 0.0);
     let bg = scene.background[3];
-    if bg != 0.0 {
-        for o in &mut out {
-            *o += (1.0 - *o) * bg;
-        }
-    }
-    Ok(out)
+    accumulate_scene(
+        &cuts,
+        &alphas,
+        scene.compose,
+        kernels,
+        (scene.width, 1),
+        out,
+        |band| {
+            if bg != 0.0 {
+                for o in band {
+                    *o += (1.0 - *o) * bg;
+                }
+            }
+        },
+    );
+    Ok(())
 }
 
 /// The premultiplied channels of a fill as colour polynomials in scene coordinates:
@@ -532,20 +572,35 @@ pub fn render_threads(
 
 /// Renders a scene with a filter: premultiplied RGBA, over the background.
 pub fn render(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Image, String> {
-    render_shapes(scene, kernels, true)
+    let mut image = Image::default();
+    render_shapes(scene, kernels, true, &mut image)?;
+    Ok(image)
 }
 
 /// [`render`] for a scene whose shapes have no crossing contours (already resolved by
 /// [`crate::overlap::resolve`], as the SVG converter does): the crossing test is not repeated.
 pub fn render_resolved(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Image, String> {
-    render_shapes(scene, kernels, false)
+    let mut image = Image::default();
+    render_shapes(scene, kernels, false, &mut image)?;
+    Ok(image)
+}
+
+/// [`render_resolved`] into `image` (resized to the scene, every pixel overwritten): rendering
+/// repeatedly into one target allocates nothing of its size again.
+pub fn render_resolved_into(
+    scene: &Scene,
+    kernels: &dyn FilterKernels,
+    image: &mut Image,
+) -> Result<(), String> {
+    render_shapes(scene, kernels, false, image)
 }
 
 fn render_shapes(
     scene: &Scene,
     kernels: &dyn FilterKernels,
     resolve: bool,
-) -> Result<Image, String> {
+    image: &mut Image,
+) -> Result<(), String> {
     let (w, h) = (scene.width, scene.height);
     let cuts = prepare_scene(scene, resolve)?;
     let colours: Vec<Vec<ColourPoly>> = scene
@@ -553,24 +608,30 @@ fn render_shapes(
         .iter()
         .map(|s| premultiplied(&s.fill).to_vec())
         .collect();
-    let flat = accumulate_scene(&cuts, &colours, scene.compose, kernels, (w, h), 4);
-    let mut pixels: Vec<[f64; 4]> = flat.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+    (image.width, image.height) = (w, h);
+    image.pixels.resize(w * h, [0.0; 4]);
     // Everything over the background.
     let b = scene.background;
     let bg = [b[0] * b[3], b[1] * b[3], b[2] * b[3], b[3]];
-    if bg[3] != 0.0 {
-        for px in &mut pixels {
-            let a = px[3];
-            for k in 0..4 {
-                px[k] += (1.0 - a) * bg[k];
+    accumulate_scene(
+        &cuts,
+        &colours,
+        scene.compose,
+        kernels,
+        (w, 4),
+        image.pixels.as_flattened_mut(),
+        |band| {
+            if bg[3] != 0.0 {
+                for px in band.chunks_exact_mut(4) {
+                    let a = px[3];
+                    for k in 0..4 {
+                        px[k] += (1.0 - a) * bg[k];
+                    }
+                }
             }
-        }
-    }
-    Ok(Image {
-        width: w,
-        height: h,
-        pixels,
-    })
+        },
+    );
+    Ok(())
 }
 
 #[cfg(test)]
@@ -641,6 +702,24 @@ mod tests {
                     "{rule:?} {o1} {o2} {o3}: {hole}"
                 );
             }
+        }
+    }
+
+    /// Rendering into a target that holds another render (other size, other values) gives
+    /// bitwise the fresh render: every value is overwritten, background included.
+    #[test]
+    fn rendering_into_a_used_target_is_a_fresh_render() {
+        let a = crate::paper::fig6_star();
+        let mut b = crate::paper::gradient_icon();
+        b.background = [0.2, 0.4, 0.6, 0.5];
+        let k = crate::filters::BOX;
+        let (mut mask, mut image) = (Vec::new(), Image::default());
+        for scene in [&a, &b, &a] {
+            let scene = resolve_scene(scene).unwrap();
+            render_mask_resolved_into(&scene, k, &mut mask).unwrap();
+            assert_eq!(mask, render_mask(&scene, k).unwrap());
+            render_resolved_into(&scene, k, &mut image).unwrap();
+            assert_eq!(image, render(&scene, k).unwrap());
         }
     }
 }
