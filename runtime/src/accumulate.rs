@@ -68,6 +68,30 @@ fn cut_for_window(
     cutter.cut(&Curve::of(seg), info.offset, &window, add);
 }
 
+/// Words of column marks per row of a target `width` pixels wide (columns `0 ..= width`).
+fn words(width: usize) -> usize {
+    (width + 1).div_ceil(64)
+}
+
+/// A run of one row's values from [`Accumulator::drain_spans`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Span<'a> {
+    /// One value per column.
+    Values(&'a [f64]),
+    /// `n` columns of one value.
+    Constant(usize, f64),
+}
+
+/// Hands the touched columns collected right to left in `values` (ending just left of nothing
+/// touched: the run starts at column `x0`) to `row`, in left-to-right order, and empties it.
+fn flush(values: &mut Vec<f64>, y: usize, x0: usize, row: &mut impl FnMut(usize, usize, Span)) {
+    if !values.is_empty() {
+        values.reverse();
+        row(y, x0, Span::Values(values));
+        values.clear();
+    }
+}
+
 /// A single-channel accumulation target (coverage, or one colour channel), for the pixels
 /// `col0 .. col0 + width × row0 .. row0 + height` (a band or a window, for parallel and
 /// per-shape rendering; the whole image by default).
@@ -79,8 +103,9 @@ pub struct Accumulator {
     in_cell: Vec<f64>,
     /// `(width + 1)` deposits per row: entry `x` applies to pixels `< x`.
     deposit: Vec<f64>,
-    /// Per row, the half-open range of pixel columns that pieces touched (in-cell or deposit).
-    touched: Vec<(usize, usize)>,
+    /// Per row, one bit per column `0 ..= width`: set where a piece put an in-cell value or
+    /// a deposit ([`Accumulator::drain_spans`] visits only those columns).
+    marks: Vec<u64>,
     cutter: Cutter,
     scratch: Vec<f64>,
     prop: Vec<f64>,
@@ -113,7 +138,7 @@ impl Accumulator {
             row0: row0 as i64,
             in_cell: vec![0.0; width * height],
             deposit: vec![0.0; (width + 1) * height],
-            touched: vec![(usize::MAX, 0); height],
+            marks: vec![0; words(width) * height],
             cutter: Cutter::new(),
             scratch: Vec::new(),
             prop: Vec::new(),
@@ -131,13 +156,14 @@ impl Accumulator {
         if !self.zeroed {
             self.in_cell.clear();
             self.deposit.clear();
-            self.touched.clear();
+            self.marks.clear();
         }
         debug_assert!(self.in_cell.iter().chain(&self.deposit).all(|&v| v == 0.0));
+        debug_assert!(self.marks.iter().all(|&m| m == 0));
         self.in_cell.resize(cells.max(self.in_cell.len()), 0.0);
         self.deposit.resize(deposits.max(self.deposit.len()), 0.0);
-        self.touched
-            .resize(rows.max(self.touched.len()), (usize::MAX, 0));
+        let marks = words(width) * rows;
+        self.marks.resize(marks.max(self.marks.len()), 0);
         self.zeroed = true;
     }
 
@@ -171,56 +197,71 @@ impl Accumulator {
         self.prop.resize(np, 0.0);
         in_cell_solid_curve(kernels, piece, &mut self.scratch);
         kernels.propagate_solid(piece.start()[1], piece.end()[1], &mut self.prop);
+        let words = words(self.width);
         for (k, &(i, j)) in info.pieces.iter().enumerate() {
             let (px, py) = (cx - i as i64, cy - j as i64);
             if py < 0 || py >= h {
                 continue;
             }
             let row = py as usize;
+            let marks = &mut self.marks[row * words..][..words];
             if (0..w).contains(&px) {
                 self.in_cell[row * self.width + px as usize] += weight * self.scratch[k];
+                marks[px as usize / 64] |= 1 << (px % 64);
             }
             if px > 0 {
                 let col = px.min(w) as usize;
                 self.deposit[row * (self.width + 1) + col] += weight * self.prop[k];
+                marks[col / 64] |= 1 << (col % 64);
             }
-            let t = &mut self.touched[row];
-            let x = px.clamp(0, w) as usize;
-            *t = (t.0.min(x), t.1.max((x + 1).min(self.width)));
         }
     }
 
-    /// For closed contours only: per row `y`, the pixel span `lo..hi` outside which every value
-    /// is exactly zero, handed with the row's values inside it to `row(y, lo, values)`; the
-    /// target is left zeroed, ready for [`Accumulator::reset`] without clearing it again. Right
-    /// of every piece nothing was deposited; left of every piece the deposits of a closed
-    /// contour telescope to zero (every path through a cell row enters and leaves it, §2.1), so
-    /// the sweep is skipped there rather than summing rounding noise.
-    pub fn drain_spans(&mut self, mut row: impl FnMut(usize, usize, &[f64])) {
+    /// The pixel values, row by row, handed to `row(y, x0, span)` as runs starting at column
+    /// `x0`: the columns pieces touched one by one ([`Span::Values`]), the columns between them,
+    /// where the accumulator is constant, as [`Span::Constant`] (never for a zero). The target
+    /// is left zeroed, ready for [`Accumulator::reset`] without clearing it again: only the
+    /// touched columns are read and cleared.
+    ///
+    /// Right of every piece nothing was deposited (all zero: no span). Left of a row's first
+    /// piece the accumulator is constant; `left_open` says whether to hand that run too. A shape
+    /// whose closed contours all lie within the window leaves only rounding noise there (the
+    /// deposits of every path through a cell row telescope, §2.1): pass `false` to skip it.
+    pub fn drain_spans(&mut self, left_open: bool, mut row: impl FnMut(usize, usize, Span)) {
         let mut values = std::mem::take(&mut self.row_values);
+        let (width, words) = (self.width, words(self.width));
         for y in 0..self.height {
-            let (lo, hi) = self.touched[y];
-            self.touched[y] = (usize::MAX, 0);
-            if lo == usize::MAX {
-                continue;
-            }
-            // Every deposit of the row lies in columns lo..=hi (a piece at column x marks
-            // x..x+1 touched; deposits right of the window go to column width, and mark
-            // width..width). A row touched only right of the window has lo = hi: its deposits
-            // telescope to zero but are cleared all the same.
-            let dep = &mut self.deposit[y * (self.width + 1)..][lo..=hi];
-            let cells = &mut self.in_cell[y * self.width..][lo..hi];
+            let marks = &mut self.marks[y * words..][..words];
+            let dep = &mut self.deposit[y * (width + 1)..][..width + 1];
+            let cells = &mut self.in_cell[y * width..][..width];
+            // Columns right to left: `next` is the last column visited (initially past the
+            // deposits' column), `values` the touched columns since the last gap, reversed.
+            let (mut acc, mut next) = (0.0, width + 1);
             values.clear();
-            values.resize(hi - lo, 0.0);
-            let mut acc = 0.0;
-            for x in (0..hi - lo).rev() {
-                acc += dep[x + 1];
-                values[x] = cells[x] + acc;
+            for word in (0..words).rev() {
+                let mut bits = std::mem::take(&mut marks[word]);
+                while bits != 0 {
+                    let c = word * 64 + 63 - bits.leading_zeros() as usize;
+                    bits &= !(1 << (c % 64));
+                    if c + 1 < next {
+                        flush(&mut values, y, next, &mut row);
+                        let end = next.min(width);
+                        if acc != 0.0 && c + 1 < end {
+                            row(y, c + 1, Span::Constant(end - c - 1, acc));
+                        }
+                    }
+                    if c < width {
+                        values.push(cells[c] + acc);
+                        cells[c] = 0.0;
+                    }
+                    acc += dep[c];
+                    dep[c] = 0.0;
+                    next = c;
+                }
             }
-            dep.fill(0.0);
-            cells.fill(0.0);
-            if lo < hi {
-                row(y, lo, &values);
+            flush(&mut values, y, next, &mut row);
+            if left_open && acc != 0.0 && next > 0 && next <= width {
+                row(y, 0, Span::Constant(next, acc));
             }
         }
         self.row_values = values;
@@ -520,6 +561,70 @@ impl ColourAccumulator {
                     }
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sparse drain hands exactly the dense sweep's values ([`Accumulator::finish`]),
+    /// bitwise: touched columns one by one, the rest as constant runs, zeros left out; and it
+    /// leaves the target zeroed for the next shape.
+    #[test]
+    fn drained_spans_are_the_dense_sweep() {
+        let star: Vec<Segment> = (0..7)
+            .map(|k| {
+                let p = |k: usize| {
+                    let a = k as f64 * 3.0 * std::f64::consts::TAU / 7.0;
+                    [40.3 + 37.0 * a.cos(), 20.1 + 19.0 * a.sin()]
+                };
+                Segment::line(p(k), p(k + 1))
+            })
+            .collect();
+        let curve = [
+            Segment::Bezier(vec![
+                [-5.0, 2.5],
+                [30.0, 60.0],
+                [90.0, -20.0],
+                [150.2, 30.7],
+            ]),
+            Segment::Bezier(vec![[150.2, 30.7], [-5.0, 2.5]]),
+        ];
+        let mut acc = Accumulator::window(3, 130, 1, 38);
+        for (shape, left_open) in [(&star[..], false), (&curve[..], true), (&star[..], true)] {
+            acc.reset(3, 130, 1, 38);
+            for k in [
+                crate::filters::BOX,
+                crate::filters::by_name("mitchell").unwrap(),
+            ] {
+                for s in shape {
+                    acc.add_segment(k, s, 0.75);
+                }
+            }
+            let dense = acc.finish();
+            let mut sparse = vec![0.0; dense.len()];
+            let mut runs = 0;
+            acc.drain_spans(left_open, |y, x0, run| {
+                runs += 1;
+                let row = &mut sparse[y * 130..(y + 1) * 130];
+                match run {
+                    Span::Values(v) => row[x0..x0 + v.len()].copy_from_slice(v),
+                    Span::Constant(n, v) => {
+                        assert_ne!(v, 0.0);
+                        row[x0..x0 + n].fill(v)
+                    }
+                }
+            });
+            assert!(runs > 38);
+            for (k, (d, s)) in dense.iter().zip(&sparse).enumerate() {
+                // Left of a closed contour's first piece the dense sweep sums rounding noise.
+                let noise = !left_open && d.abs() < 1e-12;
+                assert!(d.to_bits() == s.to_bits() || noise, "pixel {k}: {d} vs {s}");
+            }
+            assert!(acc.in_cell.iter().chain(&acc.deposit).all(|&v| v == 0.0));
+            assert!(acc.marks.iter().all(|&m| m == 0));
         }
     }
 }

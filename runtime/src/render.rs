@@ -13,7 +13,7 @@
 //! module needs: see `prepare_scene`; [`render_resolved`] skips it for shapes already resolved). The lower-level [`coverage`] and [`colour_fill`] take
 //! the shape as given: callers with crossing contours resolve them first.
 
-use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, in_cell_solid};
+use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, Span, in_cell_solid};
 use crate::curve::{Curve, Point, Segment};
 use crate::cut::{Cutter, Window, crossings, floor_i64};
 use crate::filters::BOX;
@@ -239,15 +239,28 @@ fn banded(out: &mut [f64], row_len: usize, band: impl Fn(usize, usize, &mut [f64
     }
 }
 
-/// Source-over of a constant premultiplied colour `c` (`N` channels, alpha last) with
-/// coverage `values` onto `dst`.
+/// Source-over of a constant premultiplied colour `c` (`N` channels, alpha last) with the
+/// coverage run `run` onto `dst` (from its start).
 #[inline(always)]
-fn composite_solid<const N: usize>(dst: &mut [f64], values: &[f64], c: &[f64]) {
+fn composite_span<const N: usize>(dst: &mut [f64], run: Span, c: &[f64]) {
     let c: [f64; N] = std::array::from_fn(|k| c[k]);
-    for (d, &v) in dst.chunks_exact_mut(N).zip(values) {
-        let keep = 1.0 - c[N - 1] * v;
-        for (d, c) in d.iter_mut().zip(&c) {
-            *d = c * v + keep * *d;
+    match run {
+        Span::Values(values) => {
+            for (d, &v) in dst.chunks_exact_mut(N).zip(values) {
+                let keep = 1.0 - c[N - 1] * v;
+                for (d, c) in d.iter_mut().zip(&c) {
+                    *d = c * v + keep * *d;
+                }
+            }
+        }
+        Span::Constant(n, v) => {
+            let keep = 1.0 - c[N - 1] * v;
+            let cv: [f64; N] = std::array::from_fn(|k| c[k] * v);
+            for d in dst[..n * N].chunks_exact_mut(N) {
+                for (d, cv) in d.iter_mut().zip(&cv) {
+                    *d = cv + keep * *d;
+                }
+            }
         }
     }
 }
@@ -290,7 +303,6 @@ fn accumulate_scene(
             Compose::Over => {
                 // Constant colours: one coverage channel, then colour × coverage.
                 let mut coverage = Accumulator::window(0, 0, 0, 0);
-                let mut src = Vec::new();
                 for (shape, colour) in shapes.iter().zip(colours) {
                     let Some(((x0, x1), (y0, y1))) =
                         shape.pixels(offset, span, width, (r0, r0 + rows))
@@ -303,28 +315,19 @@ fn accumulate_scene(
                         shape.cut_into(&mut cutter, kernels, window, |cell, piece, w| {
                             coverage.add_curve(kernels, cell, piece, w)
                         });
-                        // Spans skip the sweep left of a row's pieces, valid when no piece of
+                        // Spans skip the run left of a row's pieces, valid when no piece of
                         // the shape was dropped left of the window (the hull starts inside the
-                        // image); otherwise the whole window.
+                        // image).
                         let c: Vec<f64> = colour.iter().map(|c| c[0]).collect();
-                        let w = x1 - x0;
-                        let mut row = |y: usize, lo: usize, values: &[f64]| {
+                        let left_open = shape.left_cell(offset) - span.0.1 < 0;
+                        coverage.drain_spans(left_open, |y, lo, run| {
                             let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
-                            let dst = &mut out[at..at + values.len() * channels];
                             match channels {
-                                1 => composite_solid::<1>(dst, values, &c),
-                                4 => composite_solid::<4>(dst, values, &c),
+                                1 => composite_span::<1>(&mut out[at..], run, &c),
+                                4 => composite_span::<4>(&mut out[at..], run, &c),
                                 _ => unreachable!("coverage or RGBA"),
                             }
-                        };
-                        if shape.left_cell(offset) - span.0.1 >= 0 {
-                            coverage.drain_spans(row);
-                        } else {
-                            coverage.finish_into(&mut src);
-                            for (y, values) in src.chunks(w).enumerate() {
-                                row(y, 0, values);
-                            }
-                        }
+                        });
                         continue;
                     }
                     let mut acc = ColourAccumulator::window(x0, x1 - x0, y0, y1 - y0, channels);
