@@ -228,14 +228,34 @@ fn piece_span(kernels: &dyn FilterKernels) -> ((i64, i64), (i64, i64)) {
 /// values, cleared to zero first, so that a band's rows are first touched by the thread that
 /// fills them). Every pixel sees the same additions in the same order whatever the banding, so
 /// the output is bitwise identical for every thread count.
-fn banded(out: &mut [f64], row_len: usize, band: impl Fn(usize, usize, &mut [f64]) + Sync) {
+fn banded(
+    out: &mut [f64],
+    row_len: usize,
+    band: impl Fn(&mut Scratch, usize, usize, &mut [f64]) + Sync,
+) {
     if row_len > 0 {
         out.par_chunks_mut(BAND * row_len)
             .enumerate()
-            .for_each(|(b, rows)| {
+            .for_each_init(Scratch::default, |scratch, (b, rows)| {
                 rows.fill(0.0);
-                band(b * BAND, rows.len() / row_len, rows)
+                band(scratch, b * BAND, rows.len() / row_len, rows)
             });
+    }
+}
+
+/// What a band's work reuses from one band to the next on the same thread (rayon hands each
+/// of its jobs one): nothing of a band's size is allocated per band.
+struct Scratch {
+    cutter: Cutter,
+    coverage: Accumulator,
+}
+
+impl Default for Scratch {
+    fn default() -> Scratch {
+        Scratch {
+            cutter: Cutter::new(),
+            coverage: Accumulator::window(0, 0, 0, 0),
+        }
     }
 }
 
@@ -283,9 +303,33 @@ fn accumulate_scene(
 ) {
     let span = piece_span(kernels);
     let offset = kernels.info().offset;
-    banded(out, width * channels, |r0, rows, out| {
-        let mut cutter = Cutter::new();
+    let constant = colours
+        .iter()
+        .all(|c| c.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)));
+    banded(out, width * channels, |scratch, r0, rows, out| {
+        let Scratch { cutter, coverage } = scratch;
         match compose {
+            Compose::Sum if channels == 1 && constant => {
+                // A coverage mask of constant alphas: one target for every shape, each piece
+                // weighted by its shape's alpha, drained once (sparsely) into the band.
+                coverage.reset(0, width, r0, rows);
+                for (shape, colour) in shapes.iter().zip(colours) {
+                    if shape.pixels(offset, span, width, (r0, r0 + rows)).is_none() {
+                        continue;
+                    }
+                    let (a, window) = (colour[0][0], ((0, width), (r0 as i64, rows)));
+                    shape.cut_into(cutter, kernels, window, |cell, piece, w| {
+                        coverage.add_curve(kernels, cell, piece, w * a)
+                    });
+                }
+                coverage.drain_spans(true, |y, x0, run| {
+                    let dst = &mut out[y * width + x0..];
+                    match run {
+                        Span::Values(v) => dst[..v.len()].copy_from_slice(v),
+                        Span::Constant(n, v) => dst[..n].fill(v),
+                    }
+                });
+            }
             Compose::Sum => {
                 let mut acc = ColourAccumulator::band(width, r0, rows, channels);
                 for (shape, colour) in shapes.iter().zip(colours) {
@@ -294,7 +338,7 @@ fn accumulate_scene(
                     }
                     acc.set_colour(colour);
                     let window = ((0, width), (r0 as i64, rows));
-                    shape.cut_into(&mut cutter, kernels, window, |cell, piece, w| {
+                    shape.cut_into(cutter, kernels, window, |cell, piece, w| {
                         acc.add_curve(kernels, cell, piece, w)
                     });
                 }
@@ -302,7 +346,6 @@ fn accumulate_scene(
             }
             Compose::Over => {
                 // Constant colours: one coverage channel, then colour × coverage.
-                let mut coverage = Accumulator::window(0, 0, 0, 0);
                 for (shape, colour) in shapes.iter().zip(colours) {
                     let Some(((x0, x1), (y0, y1))) =
                         shape.pixels(offset, span, width, (r0, r0 + rows))
@@ -312,7 +355,7 @@ fn accumulate_scene(
                     let window = ((x0 as i64, x1 - x0), (y0 as i64, y1 - y0));
                     if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
                         coverage.reset(x0, x1 - x0, y0, y1 - y0);
-                        shape.cut_into(&mut cutter, kernels, window, |cell, piece, w| {
+                        shape.cut_into(cutter, kernels, window, |cell, piece, w| {
                             coverage.add_curve(kernels, cell, piece, w)
                         });
                         // Spans skip the run left of a row's pieces, valid when no piece of
@@ -332,7 +375,7 @@ fn accumulate_scene(
                     }
                     let mut acc = ColourAccumulator::window(x0, x1 - x0, y0, y1 - y0, channels);
                     acc.set_colour(colour);
-                    shape.cut_into(&mut cutter, kernels, window, |cell, piece, w| {
+                    shape.cut_into(cutter, kernels, window, |cell, piece, w| {
                         acc.add_curve(kernels, cell, piece, w)
                     });
                     let src = acc.finish();
