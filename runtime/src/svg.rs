@@ -31,18 +31,32 @@
 //!   This is exact inside regions of constant colour and an approximation elsewhere (the
 //!   filtered colour is replaced by the colour at the filter's centre).
 //! * **Strokes.** A stroke becomes a fill outline through tiny-skia's stroker (re-exported by
-//!   usvg): widths, joins, caps, miter limits and dashes. The stroker works in the path's own
-//!   coordinates (the pen is round in user space), on the path scaled up by
-//!   `STROKE_OVERSAMPLING` × the device scale so that its tolerances (offset curves and round
-//!   joins are approximated by quadratics within a quarter of a unit) are `1 / (4 ·
-//!   STROKE_OVERSAMPLING)` = 1/4096 device pixels. The outline is filled with the nonzero rule. The
-//!   stroker routes inner joins through the path's vertex, which makes a small self-overlapping
-//!   loop at every corner; between two straight segments that loop is removed exactly by
-//!   trimming both offset lines to their intersection ([`trim_inner_joins`]), so stroked
-//!   polygons (every rectangle frame) stay exact lines and need no boolean operation. The
-//!   overlaps that remain (inner joins next to curves, strokes wider than a segment or than a
-//!   curve's radius of curvature, self-intersecting or overlapping dashes) are resolved like
-//!   any other crossing (next point).
+//!   usvg): widths, joins (`miter-clip` included), caps, miter limits and dashes. The stroker
+//!   works in the path's own coordinates (the pen is round in user space; a non-uniform
+//!   transform maps the outline afterwards), on the path scaled up by `STROKE_OVERSAMPLING` ×
+//!   the device scale so that its tolerances (offset curves and round joins are approximated by
+//!   quadratics within a quarter of a unit) are `1 / (4 · STROKE_OVERSAMPLING)` = 1/4096 device
+//!   pixels. The outline is filled with the nonzero rule. The stroker routes inner joins
+//!   through the path's vertex, which makes a small self-overlapping loop at every corner;
+//!   between two straight segments that loop is removed exactly by trimming both offset lines
+//!   to their intersection ([`trim_inner_joins`]), so stroked polygons (every rectangle frame)
+//!   stay exact lines and need no boolean operation. The overlaps that remain (inner joins next
+//!   to curves, strokes wider than a segment or than a curve's radius of curvature,
+//!   self-intersecting or overlapping dashes) are resolved like any other crossing (next
+//!   point).
+//!
+//!   tiny-skia's stroker was kept over kurbo's (`kurbo::stroke`, f64, cubic offsets) on
+//!   measurements (`tests/strokers.rs`: both at 1/4096 px, against the exact distance to the
+//!   path for round joins and caps and against closed-form areas; widths 0.5 to 26 px; lines,
+//!   polylines, frames, a circle, tight S-curves, curvature radius near the half-width,
+//!   dashes). On offset curves both stay near the tolerance: tiny-skia at most 2.9e-4 px
+//!   (2.4e-4 at the middles of its quadratics, where it checks the tolerance), kurbo 2.5e-4 px
+//!   with 3 to 16 times fewer segments. But kurbo 0.13 draws round joins and caps with a fixed
+//!   tolerance of 1e-3 of the half-width whatever the tolerance asked (quarter-circle cubics,
+//!   2.7e-4 `w/2` off: 1.1e-3 px at `w` = 8, 2.7e-3 px at `w` = 20, 3.5e-3 px at 26), more
+//!   than the 1e-3 per pixel the tests ask of strokes, where tiny-skia's stay within 5e-5 px;
+//!   and it has no `miter-clip` join. kurbo's f64 would help only straight outlines, where
+//!   tiny-skia's `f32` coordinates move the area by up to 5e-4 px² (kurbo: 1e-12).
 //! * **Overlapping geometry.** The renderer's per-contour fill-rule weights are exact only for
 //!   contours that do not cross. Every fill and stroke outline goes through
 //!   [`crate::overlap::resolve`] before it is painted (and before a gradient cuts it): the
@@ -84,7 +98,8 @@ pub enum OutputSize {
 /// The stroker runs on the path scaled by this factor times the device scale (see the module
 /// docs): its quarter-unit tolerances become 1/4096 of a device pixel. (At 64 the stroker's
 /// quadratic offsets of curves were measured up to 4e-3 px from the true offset, more than the
-/// 1e-3 per pixel the tests ask of strokes; at 1024, 2e-4.)
+/// 1e-3 per pixel the tests ask of strokes; at 1024, at most 2.9e-4 px: tiny-skia checks its
+/// tolerance only at the middle of each quadratic, `tests/strokers.rs`.)
 pub const STROKE_OVERSAMPLING: f64 = 1024.0;
 
 /// The largest number of pixels of an output image.
