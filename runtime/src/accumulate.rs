@@ -374,6 +374,34 @@ impl ColourAccumulator {
         }
     }
 
+    /// Zeroes the target and moves it to the pixels `col0 .. col0 + width × row0 .. row0 +
+    /// rows` with `channels` channels, keeping its memory (as [`Accumulator::reset`]).
+    ///
+    /// # Panics
+    /// If `channels` is 0 or above [`MAX_CHANNELS`].
+    pub fn reset(&mut self, col0: usize, width: usize, row0: usize, rows: usize, channels: usize) {
+        assert!(
+            (1..=MAX_CHANNELS).contains(&channels),
+            "1 to {MAX_CHANNELS} channels"
+        );
+        (self.col0, self.width, self.row0, self.height) = (col0 as i64, width, row0 as i64, rows);
+        self.channels = channels;
+        for (v, n) in [
+            (&mut self.in_cell, width * rows * channels),
+            (&mut self.deposit, (width + 1) * rows * channels),
+        ] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
+        if !self.deposit_st.is_empty() {
+            self.deposit_st.clear();
+            self.deposit_st.resize(self.deposit.len(), [0.0; 2]);
+        }
+        self.colour.clear();
+        self.colour.resize(channels, [0.0; 6]);
+        self.degree = Degree::Constant;
+    }
+
     /// Sets the colour polynomials (one per channel) of the pieces added next.
     pub fn set_colour(&mut self, colour: &[ColourPoly]) {
         assert_eq!(

@@ -248,6 +248,8 @@ fn banded(
 struct Scratch {
     cutter: Cutter,
     coverage: Accumulator,
+    colour: ColourAccumulator,
+    values: Vec<f64>,
 }
 
 impl Default for Scratch {
@@ -255,6 +257,8 @@ impl Default for Scratch {
         Scratch {
             cutter: Cutter::new(),
             coverage: Accumulator::window(0, 0, 0, 0),
+            colour: ColourAccumulator::window(0, 0, 0, 0, 1),
+            values: Vec::new(),
         }
     }
 }
@@ -307,7 +311,12 @@ fn accumulate_scene(
         .iter()
         .all(|c| c.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)));
     banded(out, width * channels, |scratch, r0, rows, out| {
-        let Scratch { cutter, coverage } = scratch;
+        let Scratch {
+            cutter,
+            coverage,
+            colour: acc,
+            values: src,
+        } = scratch;
         match compose {
             Compose::Sum if channels == 1 && constant => {
                 // A coverage mask of constant alphas: one target for every shape, each piece
@@ -331,7 +340,7 @@ fn accumulate_scene(
                 });
             }
             Compose::Sum => {
-                let mut acc = ColourAccumulator::band(width, r0, rows, channels);
+                acc.reset(0, width, r0, rows, channels);
                 for (shape, colour) in shapes.iter().zip(colours) {
                     if shape.pixels(offset, span, width, (r0, r0 + rows)).is_none() {
                         continue;
@@ -373,12 +382,13 @@ fn accumulate_scene(
                         });
                         continue;
                     }
-                    let mut acc = ColourAccumulator::window(x0, x1 - x0, y0, y1 - y0, channels);
+                    acc.reset(x0, x1 - x0, y0, y1 - y0, channels);
                     acc.set_colour(colour);
                     shape.cut_into(cutter, kernels, window, |cell, piece, w| {
                         acc.add_curve(kernels, cell, piece, w)
                     });
-                    let src = acc.finish();
+                    src.resize((x1 - x0) * (y1 - y0) * channels, 0.0);
+                    acc.finish_into(src);
                     let a = channels - 1;
                     for (y, row) in src.chunks(channels * (x1 - x0)).enumerate() {
                         let at = ((y0 - r0 + y) * width + x0) * channels;
