@@ -16,7 +16,9 @@
 use crate::derive::{Combination, Plan, Variant, plan};
 use crate::filter::{Filter, Structure};
 use crate::poly::{Poly, Q, to_f64};
-use crate::quadrature::{CONIC_Q_MAX, bernstein, bezier_nodes, conic_nodes, gauss_legendre};
+use crate::quadrature::{
+    CONIC_Q_MAX, CONIC_Q_TIERS, bernstein, bezier_nodes, conic_nodes_within, gauss_legendre,
+};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
@@ -230,23 +232,73 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
     let name = format_ident!("{}_moments_conic", variant.name());
     let inner = format_ident!("{}_moments_conic_into", variant.name());
     let nm = idx(moments.len());
-    let nodes_n = conic_nodes(moments);
-    let nodes = idx(nodes_n);
-    let (t, w) = gauss_legendre(nodes_n);
-    let basis: Vec<TokenStream> = t.iter().map(|&t| f64_array(&bernstein(2, t))).collect();
-    let dbasis: Vec<TokenStream> = t
-        .iter()
-        .map(|&t| f64_array(&[-2.0 * (1.0 - t), 2.0 * (1.0 - 2.0 * t), 2.0 * t]))
-        .collect();
-    let wts = f64_array(&w);
     let acc = accumulate(moments);
+    // One Gauss–Legendre rule per bound on |q|, shortest first: the first whose bound holds
+    // runs (bounds that give the same count share the longer rule's tier).
+    let mut tiers: Vec<(f64, usize)> = Vec::new();
+    for q_max in CONIC_Q_TIERS.iter().rev().chain([&CONIC_Q_MAX]) {
+        let n = conic_nodes_within(moments, *q_max);
+        if let Some(last) = tiers.last_mut().filter(|t| t.1 == n) {
+            last.0 = *q_max;
+        } else {
+            tiers.push((*q_max, n));
+        }
+    }
+    let rules: Vec<TokenStream> = tiers
+        .iter()
+        .map(|&(q_max, nodes_n)| {
+            let nodes = idx(nodes_n);
+            let (t, w) = gauss_legendre(nodes_n);
+            let basis: Vec<TokenStream> = t.iter().map(|&t| f64_array(&bernstein(2, t))).collect();
+            let dbasis: Vec<TokenStream> = t
+                .iter()
+                .map(|&t| f64_array(&[-2.0 * (1.0 - t), 2.0 * (1.0 - 2.0 * t), 2.0 * t]))
+                .collect();
+            let wts = f64_array(&w);
+            let body = quote! {
+                const B: [[f64; 3]; #nodes] = [#(#basis),*];
+                const DB: [[f64; 3]; #nodes] = [#(#dbasis),*];
+                const W: [f64; #nodes] = #wts;
+                for k in 0..#nodes {
+                    let (b, db) = (&B[k], &DB[k]);
+                    let (b1, db1) = (w * b[1], w * db[1]);
+                    let den = b[0] + b1 + b[2];
+                    let dden = db[0] + db1 + db[2];
+                    let nx = b[0] * p[0][0] + b1 * p[1][0] + b[2] * p[2][0];
+                    let ny = b[0] * p[0][1] + b1 * p[1][1] + b[2] * p[2][1];
+                    let dny = db[0] * p[0][1] + db1 * p[1][1] + db[2] * p[2][1];
+                    let inv = 1.0 / den;
+                    let x = nx * inv;
+                    let y = ny * inv;
+                    let dy = W[k] * (dny - y * dden) * inv;
+                    #acc
+                }
+            };
+            if q_max == CONIC_Q_MAX {
+                // The longest rule: also for the depth limit's rare |q| > CONIC_Q_MAX.
+                return quote! { #body };
+            }
+            let q = lit(q_max);
+            quote! {
+                if d <= #q * (w + 1.0) {
+                    #body
+                    return;
+                }
+            }
+        })
+        .collect();
+    let counts: Vec<String> = tiers
+        .iter()
+        .map(|(q, n)| format!("{n} points for |q| ≤ {q}"))
+        .collect();
     let qmax = lit(CONIC_Q_MAX);
     let doc = format!(
         " {} Rational quadratic in standard form (end weights 1, middle weight `w > 0`): split at \
          t = 1/2 (the halves have weight √((1+w)/2)) until |q| = |w−1|/(w+1) ≤ {CONIC_Q_MAX}, then a \
-         {nodes_n}-point Gauss–Legendre rule whose truncation error is below 1e-17 (see \
-         `filter_compiler::quadrature::conic_nodes`).",
-        moment_doc(moments)
+         Gauss–Legendre rule whose truncation error is below 1e-17: {} (see \
+         `filter_compiler::quadrature::conic_nodes_within`).",
+        moment_doc(moments),
+        counts.join(", ")
     );
     quote! {
         #[doc = #doc]
@@ -257,7 +309,8 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
         }
 
         fn #inner(p: &[[f64; 2]; 3], w: f64, m: &mut [f64; #nm], depth: u32) {
-            if (w - 1.0).abs() > #qmax * (w + 1.0) && depth < 64 {
+            let d = (w - 1.0).abs();
+            if d > #qmax * (w + 1.0) && depth < 64 {
                 // De Casteljau at t = 1/2 in homogeneous coordinates, renormalised.
                 let s = 1.0 / (1.0 + w);
                 let l1 = [(p[0][0] + w * p[1][0]) * s, (p[0][1] + w * p[1][1]) * s];
@@ -268,23 +321,7 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
                 #inner(&[mid, r1, p[2]], w2, m, depth + 1);
                 return;
             }
-            const B: [[f64; 3]; #nodes] = [#(#basis),*];
-            const DB: [[f64; 3]; #nodes] = [#(#dbasis),*];
-            const W: [f64; #nodes] = #wts;
-            for k in 0..#nodes {
-                let (b, db) = (&B[k], &DB[k]);
-                let (b1, db1) = (w * b[1], w * db[1]);
-                let den = b[0] + b1 + b[2];
-                let dden = db[0] + db1 + db[2];
-                let nx = b[0] * p[0][0] + b1 * p[1][0] + b[2] * p[2][0];
-                let ny = b[0] * p[0][1] + b1 * p[1][1] + b[2] * p[2][1];
-                let dny = db[0] * p[0][1] + db1 * p[1][1] + db[2] * p[2][1];
-                let inv = 1.0 / den;
-                let x = nx * inv;
-                let y = ny * inv;
-                let dy = W[k] * (dny - y * dden) * inv;
-                #acc
-            }
+            #(#rules)*
         }
     }
 }

@@ -107,6 +107,22 @@ pub const CONIC_TOLERANCE: f64 = 1e-17;
 /// term errs by at most `4 max|N|`; so `N` is the least count with
 /// `4 Σ_{m > m₀} C(m + k − 1, k − 1) |q|^m ≤ CONIC_TOLERANCE`.
 pub fn conic_nodes(moments: &[(u32, u32)]) -> usize {
+    conic_nodes_within(moments, CONIC_Q_MAX)
+}
+
+/// Smaller bounds on `|q|` for which the generated kernels carry shorter rules
+/// ([`conic_nodes_within`]): a conic piece cut to one cell of a circle of radius `r` pixels
+/// spans an angle `θ ≲ 1.5/r`, and `q ≈ −θ²/16`, so most pieces of circles wider than a few
+/// pixels take the shortest rule.
+pub const CONIC_Q_TIERS: [f64; 2] = [1.0 / 512.0, 1.0 / 8192.0];
+
+/// [`conic_nodes`] for conics with `|q| ≤ q_max` (at most [`CONIC_Q_MAX`]): the same bound on
+/// the truncation error, which falls with `|q|`.
+pub fn conic_nodes_within(moments: &[(u32, u32)], q_max: f64) -> usize {
+    assert!(
+        q_max > 0.0 && q_max <= CONIC_Q_MAX,
+        "q_max in (0, {CONIC_Q_MAX}]"
+    );
     moments
         .iter()
         .map(|&(a, b)| {
@@ -118,7 +134,7 @@ pub fn conic_nodes(moments: &[(u32, u32)]) -> usize {
                 // In f64: C(m + k − 1, k − 1) overflows 64-bit integers here.
                 let choose = |m: u64| (1..k).fold(1.0, |c, i| c * (m + i) as f64 / i as f64);
                 let tail: f64 = (m0 + 1..m0 + 400)
-                    .map(|m| choose(m) * CONIC_Q_MAX.powi(m as i32))
+                    .map(|m| choose(m) * q_max.powi(m as i32))
                     .sum();
                 if 4.0 * tail <= CONIC_TOLERANCE {
                     break;
@@ -160,5 +176,52 @@ mod tests {
         assert_eq!(bezier_nodes(3, &[(4, 3), (5, 3), (4, 4)]), 14);
         let n = conic_nodes(&[(1, 0)]);
         assert!((4..=16).contains(&n), "{n}");
+    }
+
+    /// Each tier's rule is exact to rounding (truncation below 1e-17) on the integrands of its class: the
+    /// terms `u^{2j} (1 − q u²)^{−k}` at `|q|` = the tier's bound, against a 60-point rule.
+    #[test]
+    fn conic_rules_meet_their_bound_at_every_tier() {
+        let (t60, w60) = gauss_legendre(60);
+        let rule = |n: usize, f: &dyn Fn(f64) -> f64| {
+            let (t, w) = if n == 60 {
+                (t60.clone(), w60.clone())
+            } else {
+                gauss_legendre(n)
+            };
+            // u = 2t − 1 on [−1, 1].
+            t.iter()
+                .zip(&w)
+                .map(|(t, w)| 2.0 * w * f(2.0 * t - 1.0))
+                .sum::<f64>()
+        };
+        let mut counts = Vec::new();
+        for q_max in [CONIC_Q_MAX, CONIC_Q_TIERS[0], CONIC_Q_TIERS[1]] {
+            for (a, b) in [(1, 0), (1, 1), (2, 0), (3, 2)] {
+                let n = conic_nodes_within(&[(a, b)], q_max);
+                let k = (a + b + 2) as i32;
+                for q in [q_max, -q_max] {
+                    for j in 0..=(a + b + 1) as i32 {
+                        let f = |u: f64| u.powi(2 * j) / (1.0 - q * u * u).powi(k);
+                        let (got, want) = (rule(n, &f), rule(60, &f));
+                        assert!(
+                            (got - want).abs() <= 4e-15 * want.abs(),
+                            "q = {q}, (a, b) = ({a}, {b}), j = {j}: {got} vs {want}"
+                        );
+                    }
+                    // The check sees truncation: half the points miss it.
+                    let j = (a + b + 1) as i32;
+                    let f = |u: f64| u.powi(2 * j) / (1.0 - q * u * u).powi(k);
+                    let (short, want) = (rule(n / 2, &f), rule(60, &f));
+                    assert!(
+                        (short - want).abs() > 4e-15 * want.abs(),
+                        "q = {q}: {short}"
+                    );
+                }
+                counts.push(n);
+            }
+        }
+        // Box filter's moment x dy: 16, 10 and 7 points.
+        assert_eq!([counts[0], counts[4], counts[8]], [16, 10, 7]);
     }
 }

@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use filter_compiler::codegen::CurveKind;
 use polyraster::{demo, filters, library};
+use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -99,6 +100,17 @@ fn main() -> ExitCode {
             eprintln!("polyraster: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Writes `text` and a newline to stdout; a reader that stopped reading (`| head`) is not an
+/// error.
+fn emit(text: &str) -> Result<(), String> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    match writeln!(stdout, "{text}").and_then(|()| stdout.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(format!("stdout: {e}")),
+        _ => Ok(()),
     }
 }
 
@@ -297,13 +309,15 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Command::Filters { json } => {
+            let mut out = String::new();
             let all = filters::standard();
             if json {
                 let list: Vec<serde_json::Value> =
                     all.iter().map(|f| library::info_json(f.info())).collect();
-                println!("{}", serde_json::to_string_pretty(&list).expect("JSON"));
+                return emit(&serde_json::to_string_pretty(&list).expect("JSON"));
             } else {
-                println!(
+                let _ = writeln!(
+                    out,
                     "{:<18} {:<10} {:>6} {:>6} {:>6} {:>10}  description",
                     "name", "kind", "radius", "degree", "pieces", "fit error"
                 );
@@ -312,7 +326,8 @@ fn run(cli: Cli) -> Result<(), String> {
                     let fit = i
                         .fit_error
                         .map_or("exact".to_string(), |e| format!("{e:.2e}"));
-                    println!(
+                    let _ = writeln!(
+                        out,
                         "{:<18} {:<10} {:>6} {:>6} {:>6} {:>10}  {}",
                         i.name,
                         i.kind.name(),
@@ -324,7 +339,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     );
                 }
             }
-            Ok(())
+            emit(out.trim_end())
         }
         Command::Inspect {
             filter,
@@ -334,8 +349,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let f = library::standard_filter(&filter)?;
             if json {
                 let v = filter_compiler::inspect::pieces_json(&f);
-                println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
-                return Ok(());
+                return emit(&serde_json::to_string_pretty(&v).expect("JSON"));
             }
             let kind = CurveKind::parse(&curve).ok_or_else(|| {
                 format!("unknown curve kind '{curve}' (line, quadratic, cubic, degree-N, conic)")
@@ -349,14 +363,23 @@ fn run(cli: Cli) -> Result<(), String> {
                 ));
             }
             let stats = filter_compiler::inspect::kernel_stats(&f, kind);
-            println!(
+            let mut out = String::new();
+            let _ = writeln!(
+                out,
                 "// Generated kernels of `{}` for {} segments.",
                 f.name,
                 kind.name()
             );
+            // Conics: the longest of their rules (shorter ones serve pieces nearer a parabola).
+            let most = if kind.name() == "conic" {
+                "at most "
+            } else {
+                ""
+            };
             for s in &stats {
-                println!(
-                    "// {}: {} moments, {}-point rule; flops per segment: moments {}, combine {}, propagate {}",
+                let _ = writeln!(
+                    out,
+                    "// {}: {} moments, {most}{}-point rule; flops per segment: moments {}, combine {}, propagate {}",
                     s.variant,
                     s.moments,
                     s.nodes,
@@ -365,8 +388,8 @@ fn run(cli: Cli) -> Result<(), String> {
                     s.propagate_flops
                 );
             }
-            print!("{}", filter_compiler::inspect::kernel_source(&f, kind));
-            Ok(())
+            out.push_str(&filter_compiler::inspect::kernel_source(&f, kind));
+            emit(out.trim_end())
         }
     }
 }

@@ -414,3 +414,24 @@ fn fuzz_regression_an_unresolvable_crossing_is_a_clear_error() {
     );
     assert!(!out.exists());
 }
+
+/// A reader that stops early (`polyraster inspect … | head`) ends the output quietly: no panic
+/// message, exit code 0.
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    use std::io::Read;
+    let mut child = bin()
+        .args(["inspect", "radial3", "--curve", "degree-7"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut head = [0u8; 100];
+    child.stdout.take().unwrap().read_exact(&mut head).unwrap();
+    // The pipe's reading end is closed here, with ~500 kB still to write.
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(head.starts_with(b"// Generated kernels of `radial3`"));
+}
