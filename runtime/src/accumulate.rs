@@ -24,7 +24,8 @@ pub fn in_cell_solid(kernels: &dyn FilterKernels, seg: &Segment, out: &mut [f64]
     in_cell_solid_curve(kernels, &Curve::of(seg), out)
 }
 
-fn in_cell_solid_curve(kernels: &dyn FilterKernels, piece: &Curve, out: &mut [f64]) {
+#[inline(always)]
+fn in_cell_solid_curve<K: FilterKernels + ?Sized>(kernels: &K, piece: &Curve, out: &mut [f64]) {
     match piece.weight() {
         None => kernels.bezier_solid(piece.points(), out),
         Some(w) => {
@@ -178,9 +179,10 @@ impl Accumulator {
     }
 
     /// Adds `weight ×` the contributions of one piece in `cell` (cell-local coordinates).
-    pub fn add_curve(
+    #[inline]
+    pub fn add_curve<K: FilterKernels + ?Sized>(
         &mut self,
-        kernels: &dyn FilterKernels,
+        kernels: &K,
         cell: (i64, i64),
         piece: &Curve,
         weight: f64,
@@ -443,9 +445,10 @@ impl ColourAccumulator {
 
     /// Adds `weight ×` the contributions of one piece in `cell` (cell-local coordinates), in
     /// the colours last set.
-    pub fn add_curve(
+    #[inline]
+    pub fn add_curve<K: FilterKernels + ?Sized>(
         &mut self,
-        kernels: &dyn FilterKernels,
+        kernels: &K,
         cell: (i64, i64),
         piece: &Curve,
         weight: f64,

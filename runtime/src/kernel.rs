@@ -99,4 +99,20 @@ pub trait FilterKernels: Sync + Send {
     fn propagate_linear(&self, y0: f64, y1: f64, out: &mut [[f64; 3]]);
     /// Propagated contributions `[F0, …, F5]` for quadratic colours.
     fn propagate_quadratic(&self, y0: f64, y1: f64, out: &mut [[f64; 6]]);
+
+    /// The rasterizer's per-band work with these kernels ([`crate::render::render_band`]).
+    /// Provided, never to be overridden: through it the band loop is compiled once per filter
+    /// type, with every kernel call above static and inlinable, while callers hold a
+    /// `&dyn FilterKernels`.
+    #[doc(hidden)]
+    fn render_band(
+        &self,
+        job: &crate::render::BandJob<'_>,
+        scratch: &mut crate::render::Scratch,
+        r0: usize,
+        rows: usize,
+        out: &mut [f64],
+    ) {
+        crate::render::render_band(self, job, scratch, r0, rows, out)
+    }
 }

@@ -196,10 +196,10 @@ impl Prepared {
 
     /// Cuts every contour within the cells that affect `pixels` and hands the pieces, with
     /// their contour's weight, to `add`.
-    fn cut_into(
+    fn cut_into<K: FilterKernels + ?Sized>(
         &self,
         cutter: &mut Cutter,
-        kernels: &dyn FilterKernels,
+        kernels: &K,
         (cols, rows): ((i64, usize), (i64, usize)),
         mut add: impl FnMut((i64, i64), &Curve, f64),
     ) {
@@ -214,7 +214,7 @@ impl Prepared {
 }
 
 /// The span of the filter's piece offsets: `((i_min, i_max), (j_min, j_max))`.
-fn piece_span(kernels: &dyn FilterKernels) -> ((i64, i64), (i64, i64)) {
+fn piece_span<K: FilterKernels + ?Sized>(kernels: &K) -> ((i64, i64), (i64, i64)) {
     let p = kernels.info().pieces;
     let i = p.iter().map(|q| q.0 as i64);
     let j = p.iter().map(|q| q.1 as i64);
@@ -245,7 +245,8 @@ fn banded(
 
 /// What a band's work reuses from one band to the next on the same thread (rayon hands each
 /// of its jobs one): nothing of a band's size is allocated per band.
-struct Scratch {
+#[doc(hidden)]
+pub struct Scratch {
     cutter: Cutter,
     coverage: Accumulator,
     colour: ColourAccumulator,
@@ -305,12 +306,64 @@ fn accumulate_scene(
     out: &mut [f64],
     finish: impl Fn(&mut [f64]) + Sync,
 ) {
-    let span = piece_span(kernels);
-    let offset = kernels.info().offset;
-    let constant = colours
-        .iter()
-        .all(|c| c.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)));
+    let job = BandJob {
+        shapes,
+        colours,
+        compose,
+        width,
+        channels,
+        span: piece_span(kernels),
+        offset: kernels.info().offset,
+        constant: colours
+            .iter()
+            .all(|c| c.iter().all(|c| c[1..].iter().all(|&v| v == 0.0))),
+    };
     banded(out, width * channels, |scratch, r0, rows, out| {
+        // Through the trait: the band's work is compiled once per filter, its kernels called
+        // statically.
+        kernels.render_band(&job, scratch, r0, rows, out);
+        finish(out);
+    })
+}
+
+/// What every band of one render shares (see [`render_band`]).
+#[doc(hidden)]
+pub struct BandJob<'a> {
+    shapes: &'a [Prepared],
+    colours: &'a [Vec<ColourPoly>],
+    compose: Compose,
+    width: usize,
+    channels: usize,
+    span: ((i64, i64), (i64, i64)),
+    offset: f64,
+    /// Whether every colour is constant.
+    constant: bool,
+}
+
+/// Renders the rows `r0 .. r0 + rows` of a job into `out` (zeroed): each band cuts the segments
+/// that reach it within its own cells (§2.2), in `sum` mode into one accumulator, in `over`
+/// mode one shape at a time into an accumulator covering only the pixels the shape can change,
+/// composited source-over (`channels − 1` is the alpha channel). Generic over the kernels so
+/// that [`FilterKernels::render_band`] instantiates it for each filter.
+#[doc(hidden)]
+pub fn render_band<K: FilterKernels + ?Sized>(
+    kernels: &K,
+    job: &BandJob,
+    scratch: &mut Scratch,
+    r0: usize,
+    rows: usize,
+    out: &mut [f64],
+) {
+    let &BandJob {
+        shapes,
+        colours,
+        compose,
+        width,
+        channels,
+        span,
+        offset,
+        constant,
+    } = job;
         let Scratch {
             cutter,
             coverage,
@@ -403,8 +456,6 @@ fn accumulate_scene(
                 }
             }
         }
-        finish(out);
-    })
 }
 
 /// Prepares every shape of a scene, in parallel (fill-rule settlement is per shape), crossing
