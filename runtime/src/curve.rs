@@ -341,6 +341,37 @@ impl Curve {
                 out.weight = None;
                 out.pts = bezier_part(self.pts, n, a, b);
             }
+            (Some(w), _) => {
+                // Homogeneous de Casteljau (as `Segment::subsegment`), written in place.
+                let p = &self.pts;
+                let h = [
+                    [p[0][0], p[0][1], 1.0],
+                    [w * p[1][0], w * p[1][1], w],
+                    [p[2][0], p[2][1], 1.0],
+                ];
+                let lerp = |u: &[f64; 3], v: &[f64; 3], t: f64| -> [f64; 3] {
+                    std::array::from_fn(|k| u[k] + t * (v[k] - u[k]))
+                };
+                let split_left = |h: &[[f64; 3]; 3], t: f64| {
+                    let (x, y) = (lerp(&h[0], &h[1], t), lerp(&h[1], &h[2], t));
+                    [h[0], x, lerp(&x, &y, t)]
+                };
+                let split_right = |h: &[[f64; 3]; 3], t: f64| {
+                    let (x, y) = (lerp(&h[0], &h[1], t), lerp(&h[1], &h[2], t));
+                    [lerp(&x, &y, t), y, h[2]]
+                };
+                let left = if b < 1.0 { split_left(&h, b) } else { h };
+                let part = if a > 0.0 {
+                    split_right(&left, a / b)
+                } else {
+                    left
+                };
+                out.len = 3;
+                for (o, v) in out.pts.iter_mut().zip(&part) {
+                    *o = [v[0] / v[2], v[1] / v[2]];
+                }
+                out.weight = Some(part[1][2] / (part[0][2] * part[2][2]).sqrt());
+            }
             _ => *out = self.subcurve(a, b),
         }
     }
@@ -583,5 +614,27 @@ mod tests {
         let conic = Curve::of(&Segment::Conic([[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], 0.5));
         assert!(PowerForm::of(&conic).is_none());
         assert!(PowerForm::of(&Curve::line([0.0; 2], [1.0; 2])).is_none());
+    }
+
+    /// A conic's part written in place is `Segment::subsegment`'s.
+    #[test]
+    fn conic_parts_in_place_are_the_subsegments() {
+        let seg = Segment::Conic([[1.0, 0.0], [1.5, 2.0], [-0.5, 1.0]], 0.4);
+        let c = Curve::of(&seg);
+        for (a, b) in [
+            (0.0, 1.0),
+            (0.0, 0.3),
+            (0.25, 0.6),
+            (0.7, 1.0),
+            (0.4, 0.400001),
+        ] {
+            let mut part = Curve::line([0.0; 2], [0.0; 2]);
+            c.subcurve_into(a, b, &mut part);
+            let Segment::Conic(want, w) = seg.subsegment(a, b) else {
+                unreachable!("a conic's part")
+            };
+            assert_eq!(part.weight(), Some(w));
+            assert_eq!(part.points(), &want[..]);
+        }
     }
 }

@@ -364,98 +364,97 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         offset,
         constant,
     } = job;
-        let Scratch {
-            cutter,
-            coverage,
-            colour: acc,
-            values: src,
-        } = scratch;
-        match compose {
-            Compose::Sum if channels == 1 && constant => {
-                // A coverage mask of constant alphas: one target for every shape, each piece
-                // weighted by its shape's alpha, drained once (sparsely) into the band.
-                coverage.reset(0, width, r0, rows);
-                for (shape, colour) in shapes.iter().zip(colours) {
-                    if shape.pixels(offset, span, width, (r0, r0 + rows)).is_none() {
-                        continue;
-                    }
-                    let (a, window) = (colour[0][0], ((0, width), (r0 as i64, rows)));
-                    shape.cut_into(cutter, kernels, window, |cell, piece, w| {
-                        coverage.add_curve(kernels, cell, piece, w * a)
-                    });
+    let Scratch {
+        cutter,
+        coverage,
+        colour: acc,
+        values: src,
+    } = scratch;
+    match compose {
+        Compose::Sum if channels == 1 && constant => {
+            // A coverage mask of constant alphas: one target for every shape, each piece
+            // weighted by its shape's alpha, drained once (sparsely) into the band.
+            coverage.reset(0, width, r0, rows);
+            for (shape, colour) in shapes.iter().zip(colours) {
+                if shape.pixels(offset, span, width, (r0, r0 + rows)).is_none() {
+                    continue;
                 }
-                coverage.drain_spans(true, |y, x0, run| {
-                    let dst = &mut out[y * width + x0..];
-                    match run {
-                        Span::Values(v) => dst[..v.len()].copy_from_slice(v),
-                        Span::Constant(n, v) => dst[..n].fill(v),
-                    }
+                let (a, window) = (colour[0][0], ((0, width), (r0 as i64, rows)));
+                shape.cut_into(cutter, kernels, window, |cell, piece, w| {
+                    coverage.add_curve(kernels, cell, piece, w * a)
                 });
             }
-            Compose::Sum => {
-                acc.reset(0, width, r0, rows, channels);
-                for (shape, colour) in shapes.iter().zip(colours) {
-                    if shape.pixels(offset, span, width, (r0, r0 + rows)).is_none() {
-                        continue;
-                    }
-                    acc.set_colour(colour);
-                    let window = ((0, width), (r0 as i64, rows));
-                    shape.cut_into(cutter, kernels, window, |cell, piece, w| {
-                        acc.add_curve(kernels, cell, piece, w)
-                    });
+            coverage.drain_spans(true, |y, x0, run| {
+                let dst = &mut out[y * width + x0..];
+                match run {
+                    Span::Values(v) => dst[..v.len()].copy_from_slice(v),
+                    Span::Constant(n, v) => dst[..n].fill(v),
                 }
-                acc.finish_into(out);
+            });
+        }
+        Compose::Sum => {
+            acc.reset(0, width, r0, rows, channels);
+            for (shape, colour) in shapes.iter().zip(colours) {
+                if shape.pixels(offset, span, width, (r0, r0 + rows)).is_none() {
+                    continue;
+                }
+                acc.set_colour(colour);
+                let window = ((0, width), (r0 as i64, rows));
+                shape.cut_into(cutter, kernels, window, |cell, piece, w| {
+                    acc.add_curve(kernels, cell, piece, w)
+                });
             }
-            Compose::Over => {
-                // Constant colours: one coverage channel, then colour × coverage.
-                for (shape, colour) in shapes.iter().zip(colours) {
-                    let Some(((x0, x1), (y0, y1))) =
-                        shape.pixels(offset, span, width, (r0, r0 + rows))
-                    else {
-                        continue;
-                    };
-                    let window = ((x0 as i64, x1 - x0), (y0 as i64, y1 - y0));
-                    if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
-                        coverage.reset(x0, x1 - x0, y0, y1 - y0);
-                        shape.cut_into(cutter, kernels, window, |cell, piece, w| {
-                            coverage.add_curve(kernels, cell, piece, w)
-                        });
-                        // Spans skip the run left of a row's pieces, valid when no piece of
-                        // the shape was dropped left of the window (the hull starts inside the
-                        // image).
-                        let c: Vec<f64> = colour.iter().map(|c| c[0]).collect();
-                        let left_open = shape.left_cell(offset) - span.0.1 < 0;
-                        coverage.drain_spans(left_open, |y, lo, run| {
-                            let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
-                            match channels {
-                                1 => composite_span::<1>(&mut out[at..], run, &c),
-                                4 => composite_span::<4>(&mut out[at..], run, &c),
-                                _ => unreachable!("coverage or RGBA"),
-                            }
-                        });
-                        continue;
-                    }
-                    acc.reset(x0, x1 - x0, y0, y1 - y0, channels);
-                    acc.set_colour(colour);
+            acc.finish_into(out);
+        }
+        Compose::Over => {
+            // Constant colours: one coverage channel, then colour × coverage.
+            for (shape, colour) in shapes.iter().zip(colours) {
+                let Some(((x0, x1), (y0, y1))) = shape.pixels(offset, span, width, (r0, r0 + rows))
+                else {
+                    continue;
+                };
+                let window = ((x0 as i64, x1 - x0), (y0 as i64, y1 - y0));
+                if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
+                    coverage.reset(x0, x1 - x0, y0, y1 - y0);
                     shape.cut_into(cutter, kernels, window, |cell, piece, w| {
-                        acc.add_curve(kernels, cell, piece, w)
+                        coverage.add_curve(kernels, cell, piece, w)
                     });
-                    src.resize((x1 - x0) * (y1 - y0) * channels, 0.0);
-                    acc.finish_into(src);
-                    let a = channels - 1;
-                    for (y, row) in src.chunks(channels * (x1 - x0)).enumerate() {
-                        let at = ((y0 - r0 + y) * width + x0) * channels;
-                        let dst = &mut out[at..at + row.len()];
-                        for (d, s) in dst.chunks_mut(channels).zip(row.chunks(channels)) {
-                            let keep = 1.0 - s[a];
-                            for (d, s) in d.iter_mut().zip(s) {
-                                *d = s + keep * *d;
-                            }
+                    // Spans skip the run left of a row's pieces, valid when no piece of
+                    // the shape was dropped left of the window (the hull starts inside the
+                    // image).
+                    let c: Vec<f64> = colour.iter().map(|c| c[0]).collect();
+                    let left_open = shape.left_cell(offset) - span.0.1 < 0;
+                    coverage.drain_spans(left_open, |y, lo, run| {
+                        let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
+                        match channels {
+                            1 => composite_span::<1>(&mut out[at..], run, &c),
+                            4 => composite_span::<4>(&mut out[at..], run, &c),
+                            _ => unreachable!("coverage or RGBA"),
+                        }
+                    });
+                    continue;
+                }
+                acc.reset(x0, x1 - x0, y0, y1 - y0, channels);
+                acc.set_colour(colour);
+                shape.cut_into(cutter, kernels, window, |cell, piece, w| {
+                    acc.add_curve(kernels, cell, piece, w)
+                });
+                src.resize((x1 - x0) * (y1 - y0) * channels, 0.0);
+                acc.finish_into(src);
+                let a = channels - 1;
+                for (y, row) in src.chunks(channels * (x1 - x0)).enumerate() {
+                    let at = ((y0 - r0 + y) * width + x0) * channels;
+                    let dst = &mut out[at..at + row.len()];
+                    for (d, s) in dst.chunks_mut(channels).zip(row.chunks(channels)) {
+                        let keep = 1.0 - s[a];
+                        for (d, s) in d.iter_mut().zip(s) {
+                            *d = s + keep * *d;
                         }
                     }
                 }
             }
         }
+    }
 }
 
 /// Prepares every shape of a scene, in parallel (fill-rule settlement is per shape), crossing
