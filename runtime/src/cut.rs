@@ -161,22 +161,27 @@ fn solve_bracketed(
     if fa.abs() <= fb.abs() { a } else { b }
 }
 
-/// Value and derivative at `t` of the polynomial with Bernstein coefficients `c`.
-fn bernstein_eval_d(c: &[f64], t: f64) -> (f64, f64) {
+/// Value, first and second derivative at `t` of the polynomial with Bernstein coefficients
+/// `c` (degree `m = c.len() − 1 ≥ 2`): de Casteljau down to the three values `w₀, w₁, w₂` of
+/// the last quadratic, then `p = (1−t)² w₀ + 2t(1−t) w₁ + t² w₂`, `p' = m ((1−t)(w₁ − w₀) +
+/// t (w₂ − w₁))`, `p'' = m (m − 1) (w₂ − 2 w₁ + w₀)`.
+fn bernstein_eval_dd(c: &[f64], t: f64) -> (f64, f64, f64) {
     let n = c.len();
-    if n == 1 {
-        return (c[0], 0.0);
-    }
+    debug_assert!(n >= 3);
     let mut w = [0.0; MAX_COEFFS];
     w[..n].copy_from_slice(c);
-    for level in 1..n - 1 {
+    for level in 1..n - 2 {
         for k in 0..n - level {
             w[k] += t * (w[k + 1] - w[k]);
         }
     }
-    // The last level: two values whose difference is the derivative over the degree.
-    let d = (n - 1) as f64 * (w[1] - w[0]);
-    (w[0] + t * (w[1] - w[0]), d)
+    let m = (n - 1) as f64;
+    let (a, b) = (w[0] + t * (w[1] - w[0]), w[1] + t * (w[2] - w[1]));
+    (
+        a + t * (b - a),
+        m * (b - a),
+        m * (m - 1.0) * (w[2] - 2.0 * w[1] + w[0]),
+    )
 }
 
 /// The root in `[t0, t1]` of `A t² + B t + C`, known to change sign there (the values at the
@@ -284,16 +289,14 @@ fn root_in(
             for (bc, b) in bc.iter_mut().zip(&b[..n]) {
                 *bc = b - c;
             }
-            let start = taylor_start(f0, at_t0.0, 0.0, (t0, t1), f1);
-            newton_bracketed(
-                |t| {
-                    let (f, d) = bernstein_eval_d(&bc[..n], t);
-                    (f, d, f64::INFINITY)
-                },
-                (t0, t1),
-                f0,
-                start,
-            )
+            let (d0, dd0) = if at_t0.0.is_nan() {
+                let (_, d, dd) = bernstein_eval_dd(&bc[..n], t0);
+                (d, dd)
+            } else {
+                at_t0
+            };
+            let start = taylor_start(f0, d0, dd0, (t0, t1), f1);
+            newton_bracketed(|t| bernstein_eval_dd(&bc[..n], t), (t0, t1), f0, start)
         }
     }
 }
@@ -988,5 +991,38 @@ mod tests {
         // On the vertical grid line x = 0.5: cut only by the horizontal lines 1.5 and 2.5.
         cut(&Segment::line([0.5, 1.0], [0.5, 3.0]), 0.5, &mut out);
         assert_eq!(out.len(), 3);
+    }
+
+    /// `bernstein_eval_dd` against the explicit Bernstein sums of the polynomial and of its
+    /// first and second differences (`p' = m Σ Δc_i B_i^{m−1}`, `p'' = m(m−1) Σ Δ²c_i B_i^{m−2}`).
+    #[test]
+    fn bernstein_value_and_derivatives() {
+        let basis = |m: usize, i: usize, t: f64| {
+            let choose = (0..i).fold(1.0, |c, k| c * (m - k) as f64 / (k + 1) as f64);
+            choose * t.powi(i as i32) * (1.0 - t).powi((m - i) as i32)
+        };
+        let sum = |c: &[f64], t: f64| -> f64 {
+            let m = c.len() - 1;
+            c.iter().enumerate().map(|(i, c)| c * basis(m, i, t)).sum()
+        };
+        let diff = |c: &[f64]| -> Vec<f64> { c.windows(2).map(|w| w[1] - w[0]).collect() };
+        for c in [
+            vec![3.0, -1.0, 4.5],
+            vec![0.5, 2.0, -7.0, 1.0, 3.25],
+            vec![-2.0, 9.0, 1.5, -4.0, 6.0, 0.0, 2.0, -1.0],
+        ] {
+            let m = (c.len() - 1) as f64;
+            for t in [0.0, 0.1, 0.37, 0.5, 0.9, 1.0] {
+                let (f, d, dd) = bernstein_eval_dd(&c, t);
+                let want = (
+                    sum(&c, t),
+                    m * sum(&diff(&c), t),
+                    m * (m - 1.0) * sum(&diff(&diff(&c)), t),
+                );
+                assert!((f - want.0).abs() < 1e-13, "{c:?} {t}: {f} vs {}", want.0);
+                assert!((d - want.1).abs() < 1e-12, "{c:?} {t}: {d} vs {}", want.1);
+                assert!((dd - want.2).abs() < 1e-11, "{c:?} {t}: {dd} vs {}", want.2);
+            }
+        }
     }
 }
