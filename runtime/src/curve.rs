@@ -288,6 +288,10 @@ impl Curve {
             None => match self.len {
                 3 => de_casteljau_point(self.fixed::<3>(), 3, t),
                 4 => de_casteljau_point(self.fixed::<4>(), 4, t),
+                5 => de_casteljau_point(self.fixed::<5>(), 5, t),
+                6 => de_casteljau_point(self.fixed::<6>(), 6, t),
+                7 => de_casteljau_point(self.fixed::<7>(), 7, t),
+                8 => de_casteljau_point(self.fixed::<8>(), 8, t),
                 n => de_casteljau_point(self.pts, n, t),
             },
         }
@@ -339,7 +343,14 @@ impl Curve {
             (None, n @ 5..) => {
                 out.len = n;
                 out.weight = None;
-                out.pts = bezier_part(self.pts, n, a, b);
+                // Fixed sizes for the degrees scenes use (4 to 7), unrolled.
+                match n {
+                    5 => out.pts[..5].copy_from_slice(&bezier_part(self.fixed::<5>(), 5, a, b)),
+                    6 => out.pts[..6].copy_from_slice(&bezier_part(self.fixed::<6>(), 6, a, b)),
+                    7 => out.pts[..7].copy_from_slice(&bezier_part(self.fixed::<7>(), 7, a, b)),
+                    8 => out.pts[..8].copy_from_slice(&bezier_part(self.fixed::<8>(), 8, a, b)),
+                    _ => out.pts = bezier_part(self.pts, n, a, b),
+                }
             }
             (Some(w), _) => {
                 // Homogeneous de Casteljau (as `Segment::subsegment`), written in place.

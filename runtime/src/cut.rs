@@ -166,9 +166,22 @@ fn solve_bracketed(
 /// the last quadratic, then `p = (1−t)² w₀ + 2t(1−t) w₁ + t² w₂`, `p' = m ((1−t)(w₁ − w₀) +
 /// t (w₂ − w₁))`, `p'' = m (m − 1) (w₂ − 2 w₁ + w₀)`.
 fn bernstein_eval_dd(c: &[f64], t: f64) -> (f64, f64, f64) {
+    match c.len() {
+        5 => bernstein_eval_dd_n::<5>(c, t),
+        6 => bernstein_eval_dd_n::<6>(c, t),
+        7 => bernstein_eval_dd_n::<7>(c, t),
+        8 => bernstein_eval_dd_n::<8>(c, t),
+        _ => bernstein_eval_dd_n::<MAX_COEFFS>(c, t),
+    }
+}
+
+/// [`bernstein_eval_dd`] on the first `c.len() ≤ N` coefficients, in an array of `N` (fixed
+/// sizes unroll).
+#[inline(always)]
+fn bernstein_eval_dd_n<const N: usize>(c: &[f64], t: f64) -> (f64, f64, f64) {
     let n = c.len();
-    debug_assert!(n >= 3);
-    let mut w = [0.0; MAX_COEFFS];
+    debug_assert!((3..=N).contains(&n));
+    let mut w = [0.0; N];
     w[..n].copy_from_slice(c);
     for level in 1..n - 2 {
         for k in 0..n - level {
