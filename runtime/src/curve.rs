@@ -594,6 +594,15 @@ mod tests {
         assert!((wl - (0.5 * (1.0 + w)).sqrt()).abs() < 1e-15);
     }
 
+    /// Parameter intervals of the part tests: whole, from either end, inside, and very short.
+    const PARTS: [(f64, f64); 5] = [
+        (0.0, 1.0),
+        (0.0, 0.3),
+        (0.25, 0.6),
+        (0.7, 1.0),
+        (0.4, 0.400001),
+    ];
+
     /// The Hermite parts of the power form are the de Casteljau parts (`Segment::subsegment`,
     /// an independent route), and the part's middle is the curve's point there.
     #[test]
@@ -604,13 +613,7 @@ mod tests {
             let seg = Segment::Bezier(pts);
             let c = Curve::of(&seg);
             let pf = PowerForm::of(&c).unwrap();
-            for (a, b) in [
-                (0.0, 1.0),
-                (0.0, 0.3),
-                (0.25, 0.6),
-                (0.7, 1.0),
-                (0.4, 0.400001),
-            ] {
+            for (a, b) in PARTS {
                 let mut part = Curve::line([0.0; 2], [0.0; 2]);
                 pf.part_into(pf.eval_d(a), pf.eval_d(b), b - a, &mut part);
                 let want = seg.subsegment(a, b);
@@ -632,13 +635,7 @@ mod tests {
     fn conic_parts_in_place_are_the_subsegments() {
         let seg = Segment::Conic([[1.0, 0.0], [1.5, 2.0], [-0.5, 1.0]], 0.4);
         let c = Curve::of(&seg);
-        for (a, b) in [
-            (0.0, 1.0),
-            (0.0, 0.3),
-            (0.25, 0.6),
-            (0.7, 1.0),
-            (0.4, 0.400001),
-        ] {
+        for (a, b) in PARTS {
             let mut part = Curve::line([0.0; 2], [0.0; 2]);
             c.subcurve_into(a, b, &mut part);
             let Segment::Conic(want, w) = seg.subsegment(a, b) else {
