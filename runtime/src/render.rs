@@ -128,8 +128,13 @@ pub fn contour_weights(shape: &Shape) -> Vec<f64> {
 }
 
 /// Rows per band of the parallel accumulation (§2.2: scanlines are independent once the
-/// curves are cut).
-const BAND: usize = 16;
+/// curves are cut), for an image `height` rows tall: 16 to 64, about 32 bands. Every band cuts
+/// again each segment that reaches it, so taller bands cut less; more bands balance two
+/// threads better on small images (measured: 32-row bands are 5 % faster on the 1024² tiger
+/// and 10–15 % slower with two threads on 512² scenes than 16-row ones).
+fn band_rows(height: usize) -> usize {
+    (height / 32).clamp(16, 64)
+}
 
 /// One shape ready for the bands: per contour its fill-rule weight and its segments as
 /// [`Curve`]s, and the hull of its control points.
@@ -233,12 +238,13 @@ fn banded(
     row_len: usize,
     band: impl Fn(&mut Scratch, usize, usize, &mut [f64]) + Sync,
 ) {
-    if row_len > 0 {
-        out.par_chunks_mut(BAND * row_len)
+    if let Some(height) = out.len().checked_div(row_len) {
+        let band_rows = band_rows(height);
+        out.par_chunks_mut(band_rows * row_len)
             .enumerate()
             .for_each_init(Scratch::default, |scratch, (b, rows)| {
                 rows.fill(0.0);
-                band(scratch, b * BAND, rows.len() / row_len, rows)
+                band(scratch, b * band_rows, rows.len() / row_len, rows)
             });
     }
 }
