@@ -296,10 +296,8 @@ fn composite_span<const N: usize>(dst: &mut [f64], run: Span, c: &[f64]) {
     }
 }
 
-/// Accumulates shapes band by band into `channels` premultiplied channels: each band cuts the
-/// segments that reach it within its own cells (§2.2), in `sum` mode into one accumulator, in
-/// `over` mode one shape at a time into an accumulator covering only the pixels the shape can
-/// change, composited source-over (`channels − 1` is the alpha channel).
+/// Accumulates shapes band by band ([`render_band`], in parallel) into `channels`
+/// premultiplied channels.
 ///
 /// `out` holds `height × width × channels` values, all overwritten; each band ends with
 /// `finish(band)` on its rows (the background).
