@@ -90,6 +90,17 @@ struct Case {
 /// A closed contour of Bézier segments (control points, degree 1 to 3).
 type Contour = Vec<Vec<P>>;
 
+/// Ends the contour being read from a stroker's outline: closed by a line back to its start
+/// if it is not closed, and moved to `out`.
+fn close(cur: &mut Contour, out: &mut Vec<Contour>, last: P, start: P) {
+    if !cur.is_empty() {
+        if last != start {
+            cur.push(vec![last, start]);
+        }
+        out.push(std::mem::take(cur));
+    }
+}
+
 /// The value of `x` rounded to `f32` (usvg's coordinates), back in f64.
 fn f32r(x: f64) -> f64 {
     f64::from(x as f32)
@@ -478,14 +489,6 @@ fn tiny_skia(case: &Case) -> Vec<Contour> {
     let mut out = Vec::new();
     let mut cur: Contour = Vec::new();
     let (mut start, mut last) = ([0.0; 2], [0.0; 2]);
-    let close = |cur: &mut Contour, out: &mut Vec<Contour>, last: P, start: P| {
-        if !cur.is_empty() {
-            if last != start {
-                cur.push(vec![last, start]);
-            }
-            out.push(std::mem::take(cur));
-        }
-    };
     for s in outline.segments() {
         match s {
             tsp::PathSegment::MoveTo(a) => {
@@ -555,14 +558,6 @@ fn kurbo(case: &Case) -> Vec<Contour> {
     let mut out = Vec::new();
     let mut cur: Contour = Vec::new();
     let (mut start, mut last) = ([0.0; 2], [0.0; 2]);
-    let close = |cur: &mut Contour, out: &mut Vec<Contour>, last: P, start: P| {
-        if !cur.is_empty() {
-            if last != start {
-                cur.push(vec![last, start]);
-            }
-            out.push(std::mem::take(cur));
-        }
-    };
     let pp = |p: Point| [p.x, p.y];
     for el in outline.elements() {
         match *el {
