@@ -112,24 +112,8 @@ impl Segment {
                 }
             }
             Segment::Conic(p, w) => {
-                let h: [[f64; 3]; 3] = [
-                    [p[0][0], p[0][1], 1.0],
-                    [w * p[1][0], w * p[1][1], *w],
-                    [p[2][0], p[2][1], 1.0],
-                ];
-                let split = |h: [[f64; 3]; 3], t: f64| -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
-                    let lerp = |u: [f64; 3], v: [f64; 3]| -> [f64; 3] {
-                        core::array::from_fn(|k| u[k] + t * (v[k] - u[k]))
-                    };
-                    let (x, y) = (lerp(h[0], h[1]), lerp(h[1], h[2]));
-                    let m = lerp(x, y);
-                    ([h[0], x, m], [m, y, h[2]])
-                };
-                let left = if b < 1.0 { split(h, b).0 } else { h };
-                let part = if a > 0.0 { split(left, a / b).1 } else { left };
-                let pt = |v: [f64; 3]| [v[0] / v[2], v[1] / v[2]];
-                let w = part[1][2] / (part[0][2] * part[2][2]).sqrt();
-                Segment::Conic([pt(part[0]), pt(part[1]), pt(part[2])], w)
+                let (q, wq) = conic_part(p, *w, a, b);
+                Segment::Conic(q, wq)
             }
         }
     }
@@ -315,11 +299,7 @@ impl Curve {
                 out
             }
             Some(w) => {
-                let p = &self.pts;
-                let Segment::Conic(q, wq) = Segment::Conic([p[0], p[1], p[2]], w).subsegment(a, b)
-                else {
-                    unreachable!("a conic's part is a conic")
-                };
+                let (q, wq) = conic_part(&self.fixed::<3>(), w, a, b);
                 let mut pts = [[0.0; 2]; MAX_POINTS];
                 pts[..3].copy_from_slice(&q);
                 Curve {
@@ -353,35 +333,10 @@ impl Curve {
                 }
             }
             (Some(w), _) => {
-                // Homogeneous de Casteljau (as `Segment::subsegment`), written in place.
-                let p = &self.pts;
-                let h = [
-                    [p[0][0], p[0][1], 1.0],
-                    [w * p[1][0], w * p[1][1], w],
-                    [p[2][0], p[2][1], 1.0],
-                ];
-                let lerp = |u: &[f64; 3], v: &[f64; 3], t: f64| -> [f64; 3] {
-                    std::array::from_fn(|k| u[k] + t * (v[k] - u[k]))
-                };
-                let split_left = |h: &[[f64; 3]; 3], t: f64| {
-                    let (x, y) = (lerp(&h[0], &h[1], t), lerp(&h[1], &h[2], t));
-                    [h[0], x, lerp(&x, &y, t)]
-                };
-                let split_right = |h: &[[f64; 3]; 3], t: f64| {
-                    let (x, y) = (lerp(&h[0], &h[1], t), lerp(&h[1], &h[2], t));
-                    [lerp(&x, &y, t), y, h[2]]
-                };
-                let left = if b < 1.0 { split_left(&h, b) } else { h };
-                let part = if a > 0.0 {
-                    split_right(&left, a / b)
-                } else {
-                    left
-                };
+                let (q, wq) = conic_part(&self.fixed::<3>(), w, a, b);
                 out.len = 3;
-                for (o, v) in out.pts.iter_mut().zip(&part) {
-                    *o = [v[0] / v[2], v[1] / v[2]];
-                }
-                out.weight = Some(part[1][2] / (part[0][2] * part[2][2]).sqrt());
+                out.pts[..3].copy_from_slice(&q);
+                out.weight = Some(wq);
             }
             _ => *out = self.subcurve(a, b),
         }
@@ -509,6 +464,30 @@ impl PowerForm {
             out.pts[2] = pb;
         }
     }
+}
+
+/// The part on `[a, b]` (`0 ≤ a < b ≤ 1`) of the standard-form conic `p`, `w`: subdivided in
+/// homogeneous coordinates, where the parameter stays linear, and brought back to standard
+/// form (weights `(w0, w1, w2)` ≡ `(1, w1/√(w0 w2), 1)`) only at the end.
+fn conic_part(p: &[Point; 3], w: f64, a: f64, b: f64) -> ([Point; 3], f64) {
+    let h: [[f64; 3]; 3] = [
+        [p[0][0], p[0][1], 1.0],
+        [w * p[1][0], w * p[1][1], w],
+        [p[2][0], p[2][1], 1.0],
+    ];
+    let split = |h: [[f64; 3]; 3], t: f64| -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+        let lerp = |u: [f64; 3], v: [f64; 3]| -> [f64; 3] {
+            core::array::from_fn(|k| u[k] + t * (v[k] - u[k]))
+        };
+        let (x, y) = (lerp(h[0], h[1]), lerp(h[1], h[2]));
+        let m = lerp(x, y);
+        ([h[0], x, m], [m, y, h[2]])
+    };
+    let left = if b < 1.0 { split(h, b).0 } else { h };
+    let part = if a > 0.0 { split(left, a / b).1 } else { left };
+    let pt = |v: [f64; 3]| [v[0] / v[2], v[1] / v[2]];
+    let w = part[1][2] / (part[0][2] * part[2][2]).sqrt();
+    ([pt(part[0]), pt(part[1]), pt(part[2])], w)
 }
 
 /// The point at `t` of the Bézier with the first `n` of the control points `w`, by
