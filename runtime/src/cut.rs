@@ -829,13 +829,23 @@ fn cut_line(
     let (rdx, rdy) = (1.0 / dx, 1.0 / dy);
     let tx = |k: i64| (edge(k) - p0[0]) * rdx;
     let ty = |k: i64| (edge(k) - p0[1]) * rdy;
+    // The cell the walk is in: a line crossed in the positive direction is the next cell's
+    // left (lower) edge, in the negative direction the current cell's own; a vertical line
+    // lies in the cell right of it (`⌊x⌋`). Each crossing steps it, so no piece's cell needs
+    // a floor.
+    let mut cell = (
+        if dx == 0.0 {
+            cell_of(xa)
+        } else {
+            kx - (sx > 0) as i64
+        },
+        ky - (sy > 0) as i64,
+    );
     let mut start = a;
     // One line, its end points rewritten for each piece (no fresh Curve per piece).
     let mut line = Curve::line(a, b);
-    // Emits the piece from `start` to `end`, in its cell's local coordinates.
-    let mut piece = |start: Point, end: Point| {
-        let mid = [0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1])];
-        let cell = (cell_of(mid[0]), cell_of(mid[1]));
+    // Emits the piece from `start` to `end` in `cell`, in the cell's local coordinates.
+    let mut piece = |cell: (i64, i64), start: Point, end: Point| {
         if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
             return;
         }
@@ -862,27 +872,28 @@ fn cut_line(
         if t >= t1 {
             break;
         }
-        let p = if (next_x - next_y).abs() < 1e-15 {
+        let (p, step) = if (next_x - next_y).abs() < 1e-15 {
             // A grid corner.
             let p = [edge(kx), edge(ky)];
             kx += sx;
             ky += sy;
-            p
+            (p, (sx, sy))
         } else if next_x < next_y {
             let p = [edge(kx), p0[1] + t * dy];
             kx += sx;
-            p
+            (p, (sx, 0))
         } else {
             let p = [p0[0] + t * dx, edge(ky)];
             ky += sy;
-            p
+            (p, (0, sy))
         };
         if t > t0 {
-            piece(start, p);
+            piece(cell, start, p);
             start = p;
         }
+        cell = (cell.0 + step.0, cell.1 + step.1);
     }
-    piece(start, b);
+    piece(cell, start, b);
 }
 
 /// Cuts `seg` at the grid lines `offset + k` and returns its pieces, each in its cell's local
