@@ -298,18 +298,20 @@ fn root_in(
             newton_bracketed(|t| poly.cubic(c, t), (t0, t1), f0, start)
         }
         (n, _) => {
-            let mut bc = [0.0; MAX_COEFFS];
-            for (bc, b) in bc.iter_mut().zip(&b[..n]) {
-                *bc = b - c;
-            }
+            // The value is affine in `c` (the Bernstein basis sums to 1): evaluated on the
+            // coordinate's own coefficients, `c` subtracted after.
+            let eval = |t| {
+                let (v, d, dd) = bernstein_eval_dd(&b[..n], t);
+                (v - c, d, dd)
+            };
             let (d0, dd0) = if at_t0.0.is_nan() {
-                let (_, d, dd) = bernstein_eval_dd(&bc[..n], t0);
+                let (_, d, dd) = eval(t0);
                 (d, dd)
             } else {
                 at_t0
             };
             let start = taylor_start(f0, d0, dd0, (t0, t1), f1);
-            newton_bracketed(|t| bernstein_eval_dd(&bc[..n], t), (t0, t1), f0, start)
+            newton_bracketed(eval, (t0, t1), f0, start)
         }
     }
 }
