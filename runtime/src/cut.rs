@@ -520,13 +520,24 @@ impl Window {
 #[derive(Default)]
 pub struct Cutter {
     turns: Vec<f64>,
-    /// Crossing parameters with their axis and line: horizontal lines, vertical lines.
-    cuts: Vec<(f64, usize, f64)>,
-    xcuts: Vec<(f64, usize, f64)>,
+    /// Crossings: parameter, axis, line, and the cell index on that axis just after
+    /// ([`UNKNOWN`] where the crossing alone does not say): horizontal lines, vertical lines.
+    cuts: Vec<Crossing>,
+    xcuts: Vec<Crossing>,
     /// Parameter intervals of the segment inside the window's rows.
     inside: Vec<(f64, f64)>,
-    params: Vec<(f64, Point, Point)>,
+    /// Cut points: parameter, point, tangent (quadratics and cubics), and per axis the cell
+    /// index from there on ([`SAME`]: unchanged, [`UNKNOWN`]: to be found from the piece).
+    params: Vec<(f64, Point, Point, [i64; 2])>,
 }
+
+/// A crossing of a grid line: parameter, axis, line coordinate, cell index after it.
+type Crossing = (f64, usize, f64, i64);
+
+/// A cell index not known from the crossings (found from the piece's middle).
+const UNKNOWN: i64 = i64::MIN;
+/// A cell index unchanged by a cut point.
+const SAME: i64 = i64::MAX;
 
 impl Cutter {
     /// An empty cutter.
@@ -615,10 +626,11 @@ impl Cutter {
             None => (seg.eval(t), [f64::NAN; 2]),
         };
         self.params.clear();
-        self.params.push((0.0, seg.start(), at(0.0).1));
+        self.params
+            .push((0.0, seg.start(), at(0.0).1, [UNKNOWN; 2]));
         let (mut i, mut j) = (0, 0);
         while i < self.cuts.len() || j < xs.len() {
-            let (t, axis, c) =
+            let (t, axis, c, cell) =
                 if j == xs.len() || (i < self.cuts.len() && self.cuts[i].0 <= xs[j].0) {
                     i += 1;
                     self.cuts[i - 1]
@@ -632,29 +644,56 @@ impl Cutter {
             let last = self.params.len() - 1;
             if t - self.params[last].0 < 1e-15 && last > 0 {
                 self.params[last].1[axis] = c;
+                self.params[last].3[axis] = cell;
                 continue;
             }
             let (mut p, d) = at(t);
             p[axis] = c;
-            self.params.push((t, p, d));
+            let mut set = [SAME; 2];
+            set[axis] = cell;
+            self.params.push((t, p, d, set));
         }
         self.xcuts = xs;
-        self.params.push((1.0, seg.end(), at(1.0).1));
+        self.params.push((1.0, seg.end(), at(1.0).1, [SAME; 2]));
         let mut piece = Curve::line([0.0; 2], [0.0; 2]);
+        // The cell of the piece, stepped at each cut point by the crossing's direction; found
+        // from the piece's middle only where that does not say (the first piece, turning
+        // points on a line, re-entering the window's rows: outside them vertical lines are
+        // not cut, so the column is lost).
+        let mut cell = [UNKNOWN; 2];
         for k in 0..self.params.len() - 1 {
-            let ((a, pa, da), (b, pb, db)) = (self.params[k], self.params[k + 1]);
+            let ((a, pa, da, set), (b, pb, db, _)) = (self.params[k], self.params[k + 1]);
+            for (cell, set) in cell.iter_mut().zip(set) {
+                if set != SAME {
+                    *cell = set;
+                }
+            }
             if b <= a {
                 continue;
             }
-            let mid = match &power {
-                Some(pf) => {
-                    pf.part_into((pa, da), (pb, db), b - a, &mut piece);
-                    pf.part_mid(&piece)
+            // Whether `piece` holds this part yet.
+            let mut built = false;
+            if cell.contains(&UNKNOWN) {
+                let mid = match &power {
+                    Some(pf) => {
+                        pf.part_into((pa, da), (pb, db), b - a, &mut piece);
+                        built = true;
+                        pf.part_mid(&piece)
+                    }
+                    None => seg.eval(0.5 * (a + b)),
+                };
+                for axis in 0..2 {
+                    if cell[axis] == UNKNOWN {
+                        cell[axis] = floor_i64(mid[axis] - offset);
+                    }
                 }
-                None => seg.eval(0.5 * (a + b)),
-            };
-            let cell = (floor_i64(mid[0] - offset), floor_i64(mid[1] - offset));
-            if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
+            }
+            if cell[1] < window.y.0 || cell[1] > window.y.1 {
+                cell[0] = UNKNOWN;
+                continue;
+            }
+            let cell = (cell[0], cell[1]);
+            if cell.0 < window.x.0 {
                 continue;
             }
             let cell = if cell.0 > window.x.1 {
@@ -664,10 +703,14 @@ impl Cutter {
                 piece = Curve::line([x, pa[1]], [x, pb[1]]);
                 cell
             } else {
-                if power.is_none() {
-                    seg.subcurve_into(a, b, &mut piece);
-                    piece.set_start(pa);
-                    piece.set_end(pb);
+                match &power {
+                    Some(pf) if !built => pf.part_into((pa, da), (pb, db), b - a, &mut piece),
+                    Some(_) => {}
+                    None => {
+                        seg.subcurve_into(a, b, &mut piece);
+                        piece.set_start(pa);
+                        piece.set_end(pb);
+                    }
                 }
                 cell
             };
@@ -728,7 +771,7 @@ impl Cutter {
                     let c = offset + line as f64;
                     if c > a && c < b {
                         let (t, d) = root_in(&poly, c, (lo, t1), (vlo - c, v1 - c), at_lo);
-                        self.cuts.push((t, axis, c));
+                        self.cuts.push((t, axis, c, line - (!ascending) as i64));
                         (lo, vlo, at_lo) = (t, c, d);
                     }
                 }
@@ -738,7 +781,7 @@ impl Cutter {
                 // lie in the same cell).
                 let k = floor_i64(v1 - offset);
                 if t1 < w1 && offset + k as f64 == v1 && (first..=last).contains(&k) {
-                    self.cuts.push((t1, axis, v1));
+                    self.cuts.push((t1, axis, v1, UNKNOWN));
                 }
                 (t0, v0) = (t1, v1);
             }
