@@ -311,34 +311,61 @@ impl Curve {
         }
     }
 
-    /// [`Curve::subcurve`] written into `out` (no fresh curve on the stack).
-    pub fn subcurve_into(&self, a: f64, b: f64, out: &mut Curve) {
-        match (self.weight, self.len) {
-            (None, 2) => {
-                out.len = 2;
-                out.weight = None;
-                out.pts[0] = self.eval(a);
-                out.pts[1] = self.eval(b);
-            }
-            (None, n @ 5..) => {
-                out.len = n;
-                out.weight = None;
-                // Fixed sizes for the degrees scenes use (4 to 7), unrolled.
-                match n {
-                    5 => out.pts[..5].copy_from_slice(&bezier_part(self.fixed::<5>(), 5, a, b)),
-                    6 => out.pts[..6].copy_from_slice(&bezier_part(self.fixed::<6>(), 6, a, b)),
-                    7 => out.pts[..7].copy_from_slice(&bezier_part(self.fixed::<7>(), 7, a, b)),
-                    8 => out.pts[..8].copy_from_slice(&bezier_part(self.fixed::<8>(), 8, a, b)),
-                    _ => out.pts = bezier_part(self.pts, n, a, b),
-                }
-            }
+    /// [`Curve::subcurve`] on `[a, b]` with its end points replaced by `ends` (cut points
+    /// snapped onto their grid lines), written into `out` (no fresh curve on the stack) in
+    /// coordinates relative to `origin`: translated before it is stored, since reading back
+    /// points just stored, to translate them, would wait on the stores.
+    pub fn part_into(
+        &self,
+        (a, b): (f64, f64),
+        ends: (Point, Point),
+        origin: Point,
+        out: &mut Curve,
+    ) {
+        fn local<const N: usize>(
+            mut q: [Point; N],
+            n: usize,
+            ends: (Point, Point),
+            o: Point,
+        ) -> [Point; N] {
+            q[0] = ends.0;
+            q[n - 1] = ends.1;
+            q.map(|p| [p[0] - o[0], p[1] - o[1]])
+        }
+        out.len = self.len;
+        out.weight = None;
+        let n = self.len;
+        match (self.weight, n) {
+            (None, 5) => out.pts[..5].copy_from_slice(&local(
+                bezier_part(self.fixed::<5>(), 5, a, b),
+                5,
+                ends,
+                origin,
+            )),
+            (None, 6) => out.pts[..6].copy_from_slice(&local(
+                bezier_part(self.fixed::<6>(), 6, a, b),
+                6,
+                ends,
+                origin,
+            )),
+            (None, 7) => out.pts[..7].copy_from_slice(&local(
+                bezier_part(self.fixed::<7>(), 7, a, b),
+                7,
+                ends,
+                origin,
+            )),
+            (None, 8) => out.pts[..8].copy_from_slice(&local(
+                bezier_part(self.fixed::<8>(), 8, a, b),
+                8,
+                ends,
+                origin,
+            )),
+            (None, _) => out.pts = local(bezier_part(self.pts, n, a, b), n, ends, origin),
             (Some(w), _) => {
                 let (q, wq) = conic_part(&self.fixed::<3>(), w, a, b);
-                out.len = 3;
-                out.pts[..3].copy_from_slice(&q);
+                out.pts[..3].copy_from_slice(&local(q, 3, ends, origin));
                 out.weight = Some(wq);
             }
-            _ => *out = self.subcurve(a, b),
         }
     }
 
@@ -609,19 +636,41 @@ mod tests {
         assert!(PowerForm::of(&Curve::line([0.0; 2], [1.0; 2])).is_none());
     }
 
-    /// A conic's part written in place is `Segment::subsegment`'s.
+    /// A conic's part written in place is `Segment::subsegment`'s, bitwise; a quartic's,
+    /// its ends replaced and translated, is the translated subsegment.
     #[test]
-    fn conic_parts_in_place_are_the_subsegments() {
+    fn parts_in_place_are_the_subsegments() {
         let seg = Segment::Conic([[1.0, 0.0], [1.5, 2.0], [-0.5, 1.0]], 0.4);
         let c = Curve::of(&seg);
         for (a, b) in PARTS {
             let mut part = Curve::line([0.0; 2], [0.0; 2]);
-            c.subcurve_into(a, b, &mut part);
             let Segment::Conic(want, w) = seg.subsegment(a, b) else {
                 unreachable!("a conic's part")
             };
+            c.part_into((a, b), (want[0], want[2]), [0.0; 2], &mut part);
             assert_eq!(part.weight(), Some(w));
             assert_eq!(part.points(), &want[..]);
+        }
+        let seg = Segment::Bezier(vec![
+            [1.0, 0.0],
+            [1.5, 2.0],
+            [-0.5, 1.0],
+            [3.0, 3.0],
+            [2.0, 0.5],
+        ]);
+        let c = Curve::of(&seg);
+        for (a, b) in PARTS {
+            let mut part = Curve::line([0.0; 2], [0.0; 2]);
+            let ends = ([7.0, 8.0], [9.0, 10.0]);
+            c.part_into((a, b), ends, [2.0, 3.0], &mut part);
+            let want = seg.subsegment(a, b);
+            let want = want.points();
+            assert_eq!(part.weight(), None);
+            assert_eq!(part.points()[0], [5.0, 5.0]);
+            assert_eq!(part.points()[4], [7.0, 7.0]);
+            for (p, q) in part.points()[1..4].iter().zip(&want[1..4]) {
+                assert!((p[0] + 2.0 - q[0]).abs() < 1e-14 && (p[1] + 3.0 - q[1]).abs() < 1e-14);
+            }
         }
     }
 }

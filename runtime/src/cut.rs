@@ -647,10 +647,14 @@ impl Cutter {
                 self.params[last].3[axis] = cell;
                 continue;
             }
-            let (mut p, d) = at(t);
-            p[axis] = c;
-            let mut set = [SAME; 2];
-            set[axis] = cell;
+            // Snapped by selection, not by storing into the array at a run-time index (whose
+            // 8-byte store the next 16-byte load of the point cannot forward from).
+            let (p, d) = at(t);
+            let (p, set) = if axis == 0 {
+                ([c, p[1]], [cell, SAME])
+            } else {
+                ([p[0], c], [SAME, cell])
+            };
             self.params.push((t, p, d, set));
         }
         self.xcuts = xs;
@@ -696,25 +700,25 @@ impl Cutter {
             if cell.0 < window.x.0 {
                 continue;
             }
-            let cell = if cell.0 > window.x.1 {
+            if cell.0 > window.x.1 {
                 // Right of the window: only the end points' y matter.
                 let cell = (window.x.1 + 1, cell.1);
-                let x = edge(cell.0) + 0.5;
-                piece = Curve::line([x, pa[1]], [x, pb[1]]);
-                cell
-            } else {
-                match &power {
-                    Some(pf) if !built => pf.part_into((pa, da), (pb, db), b - a, &mut piece),
-                    Some(_) => {}
-                    None => {
-                        seg.subcurve_into(a, b, &mut piece);
-                        piece.set_start(pa);
-                        piece.set_end(pb);
-                    }
+                let y0 = edge(cell.1);
+                piece = Curve::line([0.5, pa[1] - y0], [0.5, pb[1] - y0]);
+                emit(cell, &piece);
+                continue;
+            }
+            let (x0, y0) = (edge(cell.0), edge(cell.1));
+            match &power {
+                // Built in the cell's coordinates from the translated ends (rather than
+                // translated after: reading back the points just written would stall).
+                Some(pf) if !built => {
+                    let (la, lb) = ([pa[0] - x0, pa[1] - y0], [pb[0] - x0, pb[1] - y0]);
+                    pf.part_into((la, da), (lb, db), b - a, &mut piece);
                 }
-                cell
-            };
-            piece.translate(edge(cell.0), edge(cell.1));
+                Some(_) => piece.translate(x0, y0),
+                None => seg.part_into((a, b), (pa, pb), [x0, y0], &mut piece),
+            }
             emit(cell, &piece);
         }
     }
