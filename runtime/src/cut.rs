@@ -294,8 +294,18 @@ fn root_in(
             } else {
                 at_t0
             };
-            let start = taylor_start(f0, d0, dd0, (t0, t1), f1);
-            newton_bracketed(|t| poly.cubic(c, t), (t0, t1), f0, start)
+            // The Taylor polynomial's root by series reversion, `s ≈ −f₀/d − f₀² d''/(2 d³)`
+            // (no square root; the same order), else the secant.
+            let r = 1.0 / d0;
+            let s = -f0 * r * (1.0 + 0.5 * dd0 * f0 * r * r);
+            let start = if t0 + s > t0 && t0 + s < t1 {
+                t0 + s
+            } else {
+                (t0 * f1 - t1 * f0) / (f1 - f0)
+            };
+            let eval = |t| poly.cubic(c, t);
+            newton_unguarded(eval, (t0, t1), start)
+                .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
         }
         (n, _) => {
             // The value is affine in `c` (the Bernstein basis sums to 1): evaluated on the
@@ -334,6 +344,34 @@ fn taylor_start(f0: f64, d: f64, dd: f64, (t0, t1): (f64, f64), f1: f64) -> f64 
     } else {
         (t0 * f1 - t1 * f0) / (f1 - f0)
     }
+}
+
+/// The common case of [`newton_bracketed`], without its bracket bookkeeping: up to four
+/// Newton steps from `start` (which the Taylor start puts close to the root), accepted once a
+/// step's predicted error (the same criterion) is below an ulp, provided every point stays
+/// inside `(t0, t1)`; `None` otherwise, for the safeguarded iteration. Returns the root and
+/// `(f', f'')` at the last point evaluated.
+#[inline(always)]
+fn newton_unguarded(
+    fd: impl Fn(f64) -> (f64, f64, f64),
+    (t0, t1): (f64, f64),
+    start: f64,
+) -> Option<(f64, (f64, f64))> {
+    let mut t = start;
+    for _ in 0..4 {
+        let (f, d, dd) = fd(t);
+        let step = f / d;
+        let next = t - step;
+        if !(next > t0 && next < t1) {
+            return None;
+        }
+        let ulp = 2.0 * f64::EPSILON * next.abs().max(1e-300);
+        if (dd * step * step).abs() <= ulp * 2.0 * d.abs() {
+            return Some((next, (d, dd)));
+        }
+        t = next;
+    }
+    None
 }
 
 /// The root in `[t0, t1]` of a function monotone there whose value at `t0` is `f0` (of the
