@@ -211,6 +211,16 @@ fn quadratic_root((a, b, c): (f64, f64, f64), (t0, t1): (f64, f64), (f0, f1): (f
     } else {
         let disc = (b * b - 4.0 * a * c).max(0.0);
         let q = -0.5 * (b + disc.sqrt().copysign(b));
+        // The root sought is where the polynomial rises if `f1 > f0` (derivative `+√disc`),
+        // falls otherwise: `(−b ± √disc) / 2a`, which is `q / a` when the sign before the
+        // root is the opposite of `b`'s and `c / q` otherwise — one division, chosen before
+        // it is made. The other root only if rounding put this one outside.
+        let rising = f1 > f0;
+        let (num, den) = if rising == (b < 0.0) { (q, a) } else { (c, q) };
+        let t = num / den;
+        if t.is_finite() && inside(t) {
+            return t.clamp(t0, t1);
+        }
         for t in [q / a, c / q] {
             if t.is_finite() && inside(t) {
                 return t.clamp(t0, t1);
