@@ -292,6 +292,15 @@ impl Accumulator {
     }
 }
 
+/// A row no piece touched (see `ColourAccumulator::extent`).
+const NO_EXTENT: (usize, usize) = (usize::MAX, 0);
+
+/// Widens a row's touched pixels `(lo, hi)` to include `a ..= b`.
+#[inline(always)]
+fn widen(e: &mut (usize, usize), a: usize, b: usize) {
+    *e = (e.0.min(a), e.1.max(b));
+}
+
 /// Most channels a [`ColourAccumulator`] holds (RGBA).
 pub const MAX_CHANNELS: usize = 4;
 
@@ -322,8 +331,20 @@ pub struct ColourAccumulator {
     /// Slope and curvature deposits `[S, T]`, allocated only once a non-constant colour is
     /// set.
     deposit_st: Vec<[f64; 2]>,
+    /// Whether a colour since the last reset varies with `x` (only then are the slope and
+    /// curvature deposits non-zero: a colour of `y` alone has the same expansion in every
+    /// cell of a row).
+    sloped: bool,
     colour: Vec<ColourPoly>,
     degree: Degree,
+    /// Per row, the pixels whose values pieces touched, `(lo, hi)` inclusive (in-cell values
+    /// at a pixel, deposits at the pixels left of theirs); `(usize::MAX, 0)` for none.
+    extent: Vec<(usize, usize)>,
+    /// Whether every entry of `in_cell`, `deposit` and `deposit_st` is zero, so that
+    /// [`ColourAccumulator::reset`] need not clear them.
+    zeroed: bool,
+    /// One row's values, for [`ColourAccumulator::drain_rows`].
+    row_values: Vec<f64>,
     cutter: Cutter,
     solid: Vec<f64>,
     solid_prop: Vec<f64>,
@@ -364,8 +385,12 @@ impl ColourAccumulator {
             in_cell: vec![0.0; width * height * channels],
             deposit: vec![0.0; (width + 1) * height * channels],
             deposit_st: Vec::new(),
+            sloped: false,
             colour: vec![[0.0; 6]; channels],
             degree: Degree::Constant,
+            extent: vec![NO_EXTENT; height],
+            zeroed: true,
+            row_values: Vec::new(),
             cutter: Cutter::new(),
             solid: Vec::new(),
             solid_prop: Vec::new(),
@@ -388,17 +413,27 @@ impl ColourAccumulator {
         );
         (self.col0, self.width, self.row0, self.height) = (col0 as i64, width, row0 as i64, rows);
         self.channels = channels;
+        // All zero after a drain: the entries then only need to exist (any layout of zeros
+        // is a zeroed target).
+        let zeroed = std::mem::replace(&mut self.zeroed, true);
         for (v, n) in [
             (&mut self.in_cell, width * rows * channels),
             (&mut self.deposit, (width + 1) * rows * channels),
         ] {
-            v.clear();
+            if !zeroed {
+                v.clear();
+            }
             v.resize(n, 0.0);
         }
         if !self.deposit_st.is_empty() {
-            self.deposit_st.clear();
+            if !zeroed {
+                self.deposit_st.clear();
+            }
             self.deposit_st.resize(self.deposit.len(), [0.0; 2]);
         }
+        self.extent.clear();
+        self.extent.resize(rows, NO_EXTENT);
+        self.sloped = false;
         self.colour.clear();
         self.colour.resize(channels, [0.0; 6]);
         self.degree = Degree::Constant;
@@ -420,8 +455,15 @@ impl ColourAccumulator {
         } else {
             Degree::Constant
         };
-        if self.degree != Degree::Constant && self.deposit_st.is_empty() {
-            self.deposit_st = vec![[0.0; 2]; self.deposit.len()];
+        // S and T (below) vanish unless C10, C20 or C11 does not.
+        if colour
+            .iter()
+            .any(|c| c[1] != 0.0 || c[3] != 0.0 || c[4] != 0.0)
+        {
+            self.sloped = true;
+            if self.deposit_st.len() < self.deposit.len() {
+                self.deposit_st.resize(self.deposit.len(), [0.0; 2]);
+            }
         }
     }
 
@@ -479,14 +521,18 @@ impl ColourAccumulator {
                         continue;
                     }
                     let row = py as usize;
+                    self.zeroed = false;
                     if (0..w).contains(&px) {
+                        widen(&mut self.extent[row], px as usize, px as usize);
                         let at = (row * self.width + px as usize) * nc;
                         for (d, c) in self.in_cell[at..at + nc].iter_mut().zip(wc) {
                             *d += c * self.solid[k];
                         }
                     }
                     if px > 0 {
-                        let at = (row * (self.width + 1) + px.min(w) as usize) * nc;
+                        let col = px.min(w) as usize;
+                        widen(&mut self.extent[row], col - 1, col - 1);
+                        let at = (row * (self.width + 1) + col) * nc;
                         for (d, c) in self.deposit[at..at + nc].iter_mut().zip(wc) {
                             *d += c * self.solid_prop[k];
                         }
@@ -540,6 +586,14 @@ impl ColourAccumulator {
             }
             let row = py as usize;
             let (v, p) = (&parts[k], &parts[np + k]);
+            self.zeroed = false;
+            if (0..w).contains(&px) {
+                widen(&mut self.extent[row], px as usize, px as usize);
+            }
+            if px > 0 {
+                let col = px.min(w) as usize;
+                widen(&mut self.extent[row], col - 1, col - 1);
+            }
             for (ch, c) in self.colour.iter().enumerate() {
                 if (0..w).contains(&px) {
                     let d = shifted(c, ox, oy);
@@ -557,8 +611,10 @@ impl ColourAccumulator {
                     let t = c[3] * p[0];
                     let at = (row * (self.width + 1) + col) * nc + ch;
                     self.deposit[at] += weight * kk;
-                    self.deposit_st[at][0] += weight * s;
-                    self.deposit_st[at][1] += weight * t;
+                    if self.sloped {
+                        self.deposit_st[at][0] += weight * s;
+                        self.deposit_st[at][1] += weight * t;
+                    }
                 }
             }
         }
@@ -569,6 +625,47 @@ impl ColourAccumulator {
         let mut out = vec![0.0; self.width * self.height * self.channels];
         self.finish_into(&mut out);
         out
+    }
+
+    /// The pixel values row by row, handed to `row(y, x0, values)` for the run of pixels from
+    /// column `x0` whose values may be non-zero (`channels` per pixel): the pixels pieces
+    /// touched, and, when `left_open`, all pixels left of them (where the accumulated
+    /// polynomial is constant; see [`Accumulator::drain_spans`] for when it is zero). Only
+    /// those runs are swept and cleared, leaving the target zeroed for
+    /// [`ColourAccumulator::reset`] without clearing it again.
+    pub fn drain_rows(&mut self, left_open: bool, mut row: impl FnMut(usize, usize, &[f64])) {
+        let (nc, width) = (self.channels, self.width);
+        let mut values = std::mem::take(&mut self.row_values);
+        let sloped = self.sloped;
+        for y in 0..self.height {
+            let (lo, hi) = std::mem::replace(&mut self.extent[y], NO_EXTENT);
+            if lo > hi {
+                continue;
+            }
+            let lo = if left_open { 0 } else { lo };
+            values.clear();
+            values.resize((hi + 1 - lo) * nc, 0.0);
+            for ch in 0..nc {
+                let (mut k, mut s, mut t) = (0.0, 0.0, 0.0);
+                for x in (lo..=hi).rev() {
+                    let d = (y * (width + 1) + x + 1) * nc + ch;
+                    let at = (y * width + x) * nc + ch;
+                    k += std::mem::take(&mut self.deposit[d]);
+                    let mut v = std::mem::take(&mut self.in_cell[at]) + k;
+                    if sloped {
+                        let st = std::mem::take(&mut self.deposit_st[d]);
+                        s += st[0];
+                        t += st[1];
+                        let xf = (self.col0 + x as i64) as f64;
+                        v += (s + t * xf) * xf;
+                    }
+                    values[(x - lo) * nc + ch] = v;
+                }
+            }
+            row(y, lo, &values);
+        }
+        self.row_values = values;
+        self.zeroed = true;
     }
 
     /// [`ColourAccumulator::finish`] into `out` (`width × height × channels` values).
@@ -582,7 +679,7 @@ impl ColourAccumulator {
                     let d = (y * (self.width + 1) + x + 1) * nc + ch;
                     k += self.deposit[d];
                     let at = (y * self.width + x) * nc + ch;
-                    if self.deposit_st.is_empty() {
+                    if !self.sloped {
                         out[at] = self.in_cell[at] + k;
                     } else {
                         s += self.deposit_st[d][0];
@@ -656,6 +753,60 @@ mod tests {
             }
             assert!(acc.in_cell.iter().chain(&acc.deposit).all(|&v| v == 0.0));
             assert!(acc.marks.iter().all(|&m| m == 0));
+        }
+    }
+
+    /// The colour target's drained rows are its dense sweep, bitwise, for constant colours,
+    /// colours of `y` alone and colours of `x` and `y` (slopes and curvatures), one and four
+    /// channels; it is left zeroed, and a reset after a drain (which skips the clearing) moved
+    /// to another window renders the same as a fresh target.
+    #[test]
+    fn drained_colour_rows_are_the_dense_sweep() {
+        let curve = [
+            Segment::Bezier(vec![
+                [-5.0, 2.5],
+                [30.0, 60.0],
+                [90.0, -20.0],
+                [150.2, 30.7],
+            ]),
+            Segment::Conic([[150.2, 30.7], [60.0, 50.0], [-5.0, 2.5]], 0.6),
+        ];
+        let constant: ColourPoly = [0.5, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let of_y: ColourPoly = [0.2, 0.0, 0.01, 0.0, 0.0, 3e-4];
+        let of_xy: ColourPoly = [0.1, 0.004, 0.01, 2e-5, -3e-5, 1e-4];
+        let mut acc = ColourAccumulator::window(3, 130, 1, 38, 1);
+        for nc in [1, 4] {
+            for colour in [constant, of_y, of_xy] {
+                let colours = vec![colour; nc];
+                for left_open in [true, false] {
+                    let k = crate::filters::by_name("mitchell").unwrap();
+                    let mut fresh = ColourAccumulator::window(3, 130, 1, 38, nc);
+                    acc.reset(3, 130, 1, 38, nc);
+                    for a in [&mut fresh, &mut acc] {
+                        for s in &curve {
+                            a.add_segment(k, s, &colours, 0.75);
+                        }
+                    }
+                    let dense = fresh.finish();
+                    let mut drained = vec![0.0; dense.len()];
+                    acc.drain_rows(left_open, |y, x0, v| {
+                        let at = (y * 130 + x0) * nc;
+                        drained[at..at + v.len()].copy_from_slice(v)
+                    });
+                    for (p, (d, s)) in dense.iter().zip(&drained).enumerate() {
+                        // Left of a closed contour's first piece the dense sweep sums
+                        // rounding noise.
+                        let noise = !left_open && d.abs() < 1e-12;
+                        assert!(d.to_bits() == s.to_bits() || noise, "{p}: {d} vs {s}");
+                    }
+                    assert!(
+                        acc.in_cell.iter().chain(&acc.deposit).all(|&v| v == 0.0)
+                            && acc.deposit_st.iter().all(|v| *v == [0.0; 2])
+                    );
+                    // Elsewhere next time: the reset skips clearing the zeroed target.
+                    acc.reset(0, 17, 5, 9, nc);
+                }
+            }
         }
     }
 }

@@ -256,7 +256,6 @@ pub struct Scratch {
     cutter: Cutter,
     coverage: Accumulator,
     colour: ColourAccumulator,
-    values: Vec<f64>,
 }
 
 impl Default for Scratch {
@@ -265,7 +264,6 @@ impl Default for Scratch {
             cutter: Cutter::new(),
             coverage: Accumulator::window(0, 0, 0, 0),
             colour: ColourAccumulator::window(0, 0, 0, 0, 1),
-            values: Vec::new(),
         }
     }
 }
@@ -292,6 +290,18 @@ fn composite_span<const N: usize>(dst: &mut [f64], run: Span, c: &[f64]) {
                     *d = cv + keep * *d;
                 }
             }
+        }
+    }
+}
+
+/// Source-over of premultiplied values `src` (`N` channels per pixel, alpha last) onto `dst`
+/// (from its start).
+#[inline(always)]
+fn composite_values<const N: usize>(dst: &mut [f64], src: &[f64]) {
+    for (d, s) in dst.chunks_exact_mut(N).zip(src.chunks_exact(N)) {
+        let keep = 1.0 - s[N - 1];
+        for (d, s) in d.iter_mut().zip(s) {
+            *d = s + keep * *d;
         }
     }
 }
@@ -372,7 +382,6 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         cutter,
         coverage,
         colour: acc,
-        values: src,
     } = scratch;
     match compose {
         Compose::Sum if channels == 1 && constant => {
@@ -443,19 +452,17 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 shape.cut_into(cutter, kernels, window, |cell, piece, w| {
                     acc.add_curve(kernels, cell, piece, w)
                 });
-                src.resize((x1 - x0) * (y1 - y0) * channels, 0.0);
-                acc.finish_into(src);
-                let a = channels - 1;
-                for (y, row) in src.chunks(channels * (x1 - x0)).enumerate() {
-                    let at = ((y0 - r0 + y) * width + x0) * channels;
-                    let dst = &mut out[at..at + row.len()];
-                    for (d, s) in dst.chunks_mut(channels).zip(row.chunks(channels)) {
-                        let keep = 1.0 - s[a];
-                        for (d, s) in d.iter_mut().zip(s) {
-                            *d = s + keep * *d;
-                        }
+                // Only the runs of rows the shape may reach are swept and composited (as for
+                // solid colours above).
+                let left_open = shape.left_cell(offset) - span.0.1 < 0;
+                acc.drain_rows(left_open, |y, lo, row| {
+                    let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
+                    match channels {
+                        1 => composite_values::<1>(&mut out[at..], row),
+                        4 => composite_values::<4>(&mut out[at..], row),
+                        _ => unreachable!("coverage or RGBA"),
                     }
-                }
+                });
             }
         }
     }
