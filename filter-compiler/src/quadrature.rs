@@ -92,8 +92,10 @@ pub fn bezier_nodes(n: usize, moments: &[(u32, u32)]) -> usize {
         .max(1)
 }
 
-/// A conic is split at `t = ½` until `|q| ≤ CONIC_Q_MAX`, `q = (w − 1)/(w + 1)`.
-pub const CONIC_Q_MAX: f64 = 1.0 / 32.0;
+/// A conic is split at `t = ½` until `|q| ≤ CONIC_Q_MAX`, `q = (w − 1)/(w + 1)`: a
+/// quarter circle (`w = √½`, `q ≈ −0.172`) needs no split, so that a whole circle in a cell
+/// costs four rules rather than sixteen.
+pub const CONIC_Q_MAX: f64 = 0.2;
 
 /// Bound on the relative truncation error of the conic rule.
 pub const CONIC_TOLERANCE: f64 = 1e-17;
@@ -111,10 +113,11 @@ pub fn conic_nodes(moments: &[(u32, u32)]) -> usize {
 }
 
 /// Smaller bounds on `|q|` for which the generated kernels carry shorter rules
-/// ([`conic_nodes_within`]): a conic piece cut to one cell of a circle of radius `r` pixels
-/// spans an angle `θ ≲ 1.5/r`, and `q ≈ −θ²/16`, so most pieces of circles wider than a few
-/// pixels take the shortest rule.
-pub const CONIC_Q_TIERS: [f64; 2] = [1.0 / 512.0, 1.0 / 8192.0];
+/// ([`conic_nodes_within`]), longest first: an arc of angle `θ` has `q ≈ −θ²/16`; a conic
+/// piece cut to one cell of a circle of radius `r` pixels spans `θ ≲ 1.5/r`, so most pieces of
+/// circles wider than a few pixels take the shortest rule, while arcs of circles smaller than
+/// a pixel, uncut, take the tiers near [`CONIC_Q_MAX`] (an eighth of a circle: `|q| ≈ 0.04`).
+pub const CONIC_Q_TIERS: [f64; 5] = [1.0 / 8.0, 1.0 / 16.0, 1.0 / 32.0, 1.0 / 512.0, 1.0 / 8192.0];
 
 /// [`conic_nodes`] for conics with `|q| ≤ q_max` (at most [`CONIC_Q_MAX`]): the same bound on
 /// the truncation error, which falls with `|q|`.
@@ -175,11 +178,12 @@ mod tests {
         assert_eq!(bezier_nodes(1, &[(1, 0)]), 1);
         assert_eq!(bezier_nodes(3, &[(4, 3), (5, 3), (4, 4)]), 14);
         let n = conic_nodes(&[(1, 0)]);
-        assert!((4..=16).contains(&n), "{n}");
+        assert!((4..=32).contains(&n), "{n}");
     }
 
     /// Each tier's rule is exact to rounding (truncation below 1e-17) on the integrands of its class: the
-    /// terms `u^{2j} (1 − q u²)^{−k}` at `|q|` = the tier's bound, against a 60-point rule.
+    /// terms `u^{2j} (1 − q u²)^{−k}` at `|q|` = the tier's bound, against their exact integrals
+    /// (the binomial series, term by term).
     #[test]
     fn conic_rules_meet_their_bound_at_every_tier() {
         let (t60, w60) = gauss_legendre(60);
@@ -195,33 +199,48 @@ mod tests {
                 .map(|(t, w)| 2.0 * w * f(2.0 * t - 1.0))
                 .sum::<f64>()
         };
+        // Rounding, not truncation: each value of the (positive) integrand takes at most
+        // 2j + k + 2 ≤ 17 roundings, the weighted sum of ≤ 64 terms about 6 more, relative to
+        // the sum itself.
+        let rounding = 24.0 * f64::EPSILON;
         let mut counts = Vec::new();
-        for q_max in [CONIC_Q_MAX, CONIC_Q_TIERS[0], CONIC_Q_TIERS[1]] {
+        for q_max in [CONIC_Q_MAX].iter().chain(&CONIC_Q_TIERS).copied() {
             for (a, b) in [(1, 0), (1, 1), (2, 0), (3, 2)] {
                 let n = conic_nodes_within(&[(a, b)], q_max);
                 let k = (a + b + 2) as i32;
                 for q in [q_max, -q_max] {
+                    // The exact integral over [−1, 1], by the series of (1 − q u²)^{−k}:
+                    // Σ_m C(m + k − 1, k − 1) q^m · 2 / (2j + 2m + 1).
+                    let exact = |j: i32| {
+                        let (mut sum, mut c) = (0.0, 1.0);
+                        for m in 0..400 {
+                            sum += c * 2.0 / (2 * j + 2 * m + 1) as f64;
+                            c *= q * (m + k) as f64 / (m + 1) as f64;
+                        }
+                        sum
+                    };
                     for j in 0..=(a + b + 1) as i32 {
                         let f = |u: f64| u.powi(2 * j) / (1.0 - q * u * u).powi(k);
-                        let (got, want) = (rule(n, &f), rule(60, &f));
+                        let (got, want) = (rule(n, &f), exact(j));
                         assert!(
-                            (got - want).abs() <= 4e-15 * want.abs(),
+                            (got - want).abs() <= rounding * want.abs(),
                             "q = {q}, (a, b) = ({a}, {b}), j = {j}: {got} vs {want}"
                         );
                     }
-                    // The check sees truncation: half the points miss it.
+                    // The check sees truncation: a third of the points miss it.
                     let j = (a + b + 1) as i32;
                     let f = |u: f64| u.powi(2 * j) / (1.0 - q * u * u).powi(k);
-                    let (short, want) = (rule(n / 2, &f), rule(60, &f));
+                    let (short, want) = (rule(n / 3, &f), exact(j));
                     assert!(
-                        (short - want).abs() > 4e-15 * want.abs(),
+                        (short - want).abs() > rounding * want.abs(),
                         "q = {q}: {short}"
                     );
                 }
                 counts.push(n);
             }
         }
-        // Box filter's moment x dy: 16, 10 and 7 points.
-        assert_eq!([counts[0], counts[4], counts[8]], [16, 10, 7]);
+        // Box filter's moment x dy: 32, 25, 19, 16, 10 and 7 points.
+        let box_counts: Vec<usize> = counts.iter().step_by(4).copied().collect();
+        assert_eq!(box_counts, [32, 25, 19, 16, 10, 7]);
     }
 }
