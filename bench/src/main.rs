@@ -71,6 +71,44 @@ pub struct Row {
     pub ms: f64,
 }
 
+/// A rayon pool that, when dropped, waits until its workers have exited.
+struct Pool {
+    pool: Option<rayon::ThreadPool>,
+    alive: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl Pool {
+    fn new(threads: usize) -> Pool {
+        use std::sync::atomic::Ordering::SeqCst;
+        let alive = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(threads));
+        let exits = alive.clone();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .exit_handler(move |_| {
+                exits.fetch_sub(1, SeqCst);
+            })
+            .build()
+            .expect("thread pool");
+        Pool {
+            pool: Some(pool),
+            alive,
+        }
+    }
+
+    fn install<T: Send>(&self, f: impl FnOnce() -> T + Send) -> T {
+        self.pool.as_ref().expect("alive").install(f)
+    }
+}
+
+impl Drop for Pool {
+    fn drop(&mut self) {
+        drop(self.pool.take());
+        while self.alive.load(std::sync::atomic::Ordering::SeqCst) > 0 {
+            std::thread::sleep(std::time::Duration::from_micros(100));
+        }
+    }
+}
+
 /// Median per-call time of `f` in milliseconds.
 fn time(samples: usize, mut f: impl FnMut()) -> f64 {
     f();
@@ -150,11 +188,18 @@ fn main() {
     // one process (idle workers of the others), a 2-thread pool often ran no faster than a
     // 1-thread one on renders of a millisecond or two, which the same renders from the CLI
     // (one pool) did not show.
-    let pool = |threads: usize| polyraster::render::thread_pool(threads).expect("thread pool");
+    // A dropped pool's workers wind down asynchronously (spinning a little first), so each
+    // pool is waited out when dropped: otherwise the next measurements (often the peers', of
+    // a fraction of a millisecond) shared the cores with them.
+    let pool = Pool::new;
     let mut rows = Vec::new();
     let mut agreement = Vec::new();
     for case in &cases {
-        let resolved = polyraster::render::resolve_scene(&case.scene).expect("resolves");
+        // Resolved on a pool of its own, waited out (not the global pool, whose workers
+        // would spin beside the first measurements).
+        let resolved = pool(2)
+            .install(|| polyraster::render::resolve_scene(&case.scene))
+            .expect("resolves");
         let s = &resolved;
         let row = |renderer: &str, filter: &str, coverage: bool, threads: usize, ms: f64| Row {
             scene: case.name.clone(),
@@ -234,7 +279,9 @@ fn main() {
             }),
         ));
         // Same geometry: each peer's coverage against the exact box coverage.
-        let exact = polyraster::render::render_mask(s, polyraster::filters::BOX).expect("renders");
+        let exact = pool(2)
+            .install(|| polyraster::render::render_mask(s, polyraster::filters::BOX))
+            .expect("renders");
         ts.coverage(&mut mask);
         let tsc: Vec<u8> = mask.data().to_vec();
         z.coverage(&mut target, &mut scratch);
@@ -301,7 +348,9 @@ fn main() {
     // Time against pixel count: Fig. 5 at more scales, box, coverage, one thread.
     let mut by_pixels = Vec::new();
     for scale in [1.0, 2.0, 4.0, 8.0, 16.0] {
-        let s = polyraster::render::resolve_scene(&polyraster::paper::fig5_fan().scaled(scale))
+        let fig5 = polyraster::paper::fig5_fan().scaled(scale);
+        let s = pool(1)
+            .install(|| polyraster::render::resolve_scene(&fig5))
             .expect("resolves");
         let mut target = Vec::new();
         let ms = pool(1).install(|| {
