@@ -242,15 +242,26 @@ fn banded(
         let band_rows = band_rows(height);
         out.par_chunks_mut(band_rows * row_len)
             .enumerate()
-            .for_each_init(Scratch::default, |scratch, (b, rows)| {
+            .for_each(|(b, rows)| {
                 rows.fill(0.0);
-                band(scratch, b * band_rows, rows.len() / row_len, rows)
+                SCRATCH.with_borrow_mut(|scratch| {
+                    band(scratch, b * band_rows, rows.len() / row_len, rows)
+                })
             });
     }
 }
 
-/// What a band's work reuses from one band to the next on the same thread (rayon hands each
-/// of its jobs one): nothing of a band's size is allocated per band.
+thread_local! {
+    /// Each thread's scratch space, kept from band to band and from render to render: a fresh
+    /// one per rayon job would allocate band-sized buffers each render and free them, which
+    /// for large buffers unmaps memory and interrupts the other cores (TLB shootdowns: the
+    /// gradient icon at 512² took 0.59 ms on one thread and 0.47 on two). A band's work makes
+    /// no rayon calls, so no other band runs on the thread while it holds the borrow.
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+/// What a band's work reuses from one band to the next on the same thread: nothing of a
+/// band's size is allocated per band.
 #[doc(hidden)]
 pub struct Scratch {
     cutter: Cutter,
