@@ -697,6 +697,16 @@ impl ColourAccumulator {
 mod tests {
     use super::*;
 
+    /// A cubic from (−5, 2.5) to (150.2, 30.7) reaching outside a 130 × 38 window.
+    fn arch() -> Segment {
+        Segment::Bezier(vec![
+            [-5.0, 2.5],
+            [30.0, 60.0],
+            [90.0, -20.0],
+            [150.2, 30.7],
+        ])
+    }
+
     /// The sparse drain hands exactly the dense sweep's values ([`Accumulator::finish`]),
     /// bitwise: touched columns one by one, the rest as constant runs, zeros left out; and it
     /// leaves the target zeroed for the next shape.
@@ -711,15 +721,7 @@ mod tests {
                 Segment::line(p(k), p(k + 1))
             })
             .collect();
-        let curve = [
-            Segment::Bezier(vec![
-                [-5.0, 2.5],
-                [30.0, 60.0],
-                [90.0, -20.0],
-                [150.2, 30.7],
-            ]),
-            Segment::Bezier(vec![[150.2, 30.7], [-5.0, 2.5]]),
-        ];
+        let curve = [arch(), Segment::Bezier(vec![[150.2, 30.7], [-5.0, 2.5]])];
         let mut acc = Accumulator::window(3, 130, 1, 38);
         for (shape, left_open) in [(&star[..], false), (&curve[..], true), (&star[..], true)] {
             acc.reset(3, 130, 1, 38);
@@ -763,12 +765,7 @@ mod tests {
     #[test]
     fn drained_colour_rows_are_the_dense_sweep() {
         let curve = [
-            Segment::Bezier(vec![
-                [-5.0, 2.5],
-                [30.0, 60.0],
-                [90.0, -20.0],
-                [150.2, 30.7],
-            ]),
+            arch(),
             Segment::Conic([[150.2, 30.7], [60.0, 50.0], [-5.0, 2.5]], 0.6),
         ];
         let constant: ColourPoly = [0.5, 0.0, 0.0, 0.0, 0.0, 0.0];

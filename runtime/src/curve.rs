@@ -315,58 +315,33 @@ impl Curve {
     /// snapped onto their grid lines), written into `out` (no fresh curve on the stack) in
     /// coordinates relative to `origin`: translated before it is stored, since reading back
     /// points just stored, to translate them, would wait on the stores.
-    pub fn part_into(
+    pub fn part_into(&self, ab: (f64, f64), ends: (Point, Point), origin: Point, out: &mut Curve) {
+        out.len = self.len;
+        out.weight = None;
+        match (self.weight, self.len) {
+            (None, 5) => self.local_part_into::<5>(ab, ends, origin, out),
+            (None, 6) => self.local_part_into::<6>(ab, ends, origin, out),
+            (None, 7) => self.local_part_into::<7>(ab, ends, origin, out),
+            (None, 8) => self.local_part_into::<8>(ab, ends, origin, out),
+            (None, n) => out.pts = local(bezier_part(self.pts, n, ab.0, ab.1), n, ends, origin),
+            (Some(w), _) => {
+                let (q, wq) = conic_part(&self.fixed::<3>(), w, ab.0, ab.1);
+                out.pts[..3].copy_from_slice(&local(q, 3, ends, origin));
+                out.weight = Some(wq);
+            }
+        }
+    }
+
+    /// [`Curve::part_into`] for a Bézier of `N` control points, unrolled.
+    fn local_part_into<const N: usize>(
         &self,
         (a, b): (f64, f64),
         ends: (Point, Point),
         origin: Point,
         out: &mut Curve,
     ) {
-        fn local<const N: usize>(
-            mut q: [Point; N],
-            n: usize,
-            ends: (Point, Point),
-            o: Point,
-        ) -> [Point; N] {
-            q[0] = ends.0;
-            q[n - 1] = ends.1;
-            q.map(|p| [p[0] - o[0], p[1] - o[1]])
-        }
-        out.len = self.len;
-        out.weight = None;
-        let n = self.len;
-        match (self.weight, n) {
-            (None, 5) => out.pts[..5].copy_from_slice(&local(
-                bezier_part(self.fixed::<5>(), 5, a, b),
-                5,
-                ends,
-                origin,
-            )),
-            (None, 6) => out.pts[..6].copy_from_slice(&local(
-                bezier_part(self.fixed::<6>(), 6, a, b),
-                6,
-                ends,
-                origin,
-            )),
-            (None, 7) => out.pts[..7].copy_from_slice(&local(
-                bezier_part(self.fixed::<7>(), 7, a, b),
-                7,
-                ends,
-                origin,
-            )),
-            (None, 8) => out.pts[..8].copy_from_slice(&local(
-                bezier_part(self.fixed::<8>(), 8, a, b),
-                8,
-                ends,
-                origin,
-            )),
-            (None, _) => out.pts = local(bezier_part(self.pts, n, a, b), n, ends, origin),
-            (Some(w), _) => {
-                let (q, wq) = conic_part(&self.fixed::<3>(), w, a, b);
-                out.pts[..3].copy_from_slice(&local(q, 3, ends, origin));
-                out.weight = Some(wq);
-            }
-        }
+        let part = bezier_part(self.fixed::<N>(), N, a, b);
+        out.pts[..N].copy_from_slice(&local(part, N, ends, origin));
     }
 
     /// The first `N` control points as an array (for the unrolled low-degree paths).
@@ -491,6 +466,18 @@ impl PowerForm {
             out.pts[2] = pb;
         }
     }
+}
+
+/// The first `n` of control points `q` with the ends replaced by `ends`, relative to `o`.
+fn local<const N: usize>(
+    mut q: [Point; N],
+    n: usize,
+    ends: (Point, Point),
+    o: Point,
+) -> [Point; N] {
+    q[0] = ends.0;
+    q[n - 1] = ends.1;
+    q.map(|p| [p[0] - o[0], p[1] - o[1]])
 }
 
 /// The part on `[a, b]` (`0 ≤ a < b ≤ 1`) of the standard-form conic `p`, `w`: subdivided in
