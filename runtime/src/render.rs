@@ -128,12 +128,18 @@ pub fn contour_weights(shape: &Shape) -> Vec<f64> {
 }
 
 /// Rows per band of the parallel accumulation (§2.2: scanlines are independent once the
-/// curves are cut), for an image `height` rows tall: 16 to 64, about 32 bands. Every band cuts
-/// again each segment that reaches it, so taller bands cut less; more bands balance two
-/// threads better on small images (measured: 32-row bands are 5 % faster on the 1024² tiger
-/// and 10–15 % slower with two threads on 512² scenes than 16-row ones).
+/// curves are cut), for an image `height` rows tall: 16 to 64, about 32 bands, and 32 rows (two
+/// to four bands) for images up to 128 rows. Every band cuts again each segment that reaches
+/// it, so taller bands cut less; more bands balance two threads better (measured: 32-row bands
+/// are 5 % faster on the 1024² tiger and 10–15 % slower with two threads on 512² scenes than
+/// 16-row ones; on the paper's scenes at scale 1, 32-row bands are 6–14 % faster on one
+/// thread).
 fn band_rows(height: usize) -> usize {
-    (height / 32).clamp(16, 64)
+    if height <= 128 {
+        32
+    } else {
+        (height / 32).clamp(16, 64)
+    }
 }
 
 /// One shape ready for the bands: per contour its fill-rule weight and its segments as
