@@ -295,10 +295,19 @@ impl Accumulator {
 /// A row no piece touched (see `ColourAccumulator::extent`).
 const NO_EXTENT: (usize, usize) = (usize::MAX, 0);
 
-/// Widens a row's touched pixels `(lo, hi)` to include `a ..= b`.
+/// Widens a row's touched pixels `e` (see `ColourAccumulator::extent`) by what a filter piece
+/// whose pixel is `px` puts in a row `width` pixels wide: its in-cell value there (if inside)
+/// and its deposit left of it (if any pixel is).
 #[inline(always)]
-fn widen(e: &mut (usize, usize), a: usize, b: usize) {
-    *e = (e.0.min(a), e.1.max(b));
+fn touch(e: &mut (usize, usize), px: i64, width: usize) {
+    let w = width as i64;
+    if (0..w).contains(&px) {
+        *e = (e.0.min(px as usize), e.1.max(px as usize));
+    }
+    if px > 0 {
+        let last = px.min(w) as usize - 1;
+        *e = (e.0.min(last), e.1.max(last));
+    }
 }
 
 /// Most channels a [`ColourAccumulator`] holds (RGBA).
@@ -328,8 +337,8 @@ pub struct ColourAccumulator {
     in_cell: Vec<f64>,
     /// Constant deposits `K`, `(width + 1)` per row and channel.
     deposit: Vec<f64>,
-    /// Slope and curvature deposits `[S, T]`, allocated only once a non-constant colour is
-    /// set.
+    /// Slope and curvature deposits `[S, T]`, allocated only once a colour varying with `x`
+    /// is set.
     deposit_st: Vec<[f64; 2]>,
     /// Whether a colour since the last reset varies with `x` (only then are the slope and
     /// curvature deposits non-zero: a colour of `y` alone has the same expansion in every
@@ -522,17 +531,15 @@ impl ColourAccumulator {
                     }
                     let row = py as usize;
                     self.zeroed = false;
+                    touch(&mut self.extent[row], px, self.width);
                     if (0..w).contains(&px) {
-                        widen(&mut self.extent[row], px as usize, px as usize);
                         let at = (row * self.width + px as usize) * nc;
                         for (d, c) in self.in_cell[at..at + nc].iter_mut().zip(wc) {
                             *d += c * self.solid[k];
                         }
                     }
                     if px > 0 {
-                        let col = px.min(w) as usize;
-                        widen(&mut self.extent[row], col - 1, col - 1);
-                        let at = (row * (self.width + 1) + col) * nc;
+                        let at = (row * (self.width + 1) + px.min(w) as usize) * nc;
                         for (d, c) in self.deposit[at..at + nc].iter_mut().zip(wc) {
                             *d += c * self.solid_prop[k];
                         }
@@ -587,13 +594,7 @@ impl ColourAccumulator {
             let row = py as usize;
             let (v, p) = (&parts[k], &parts[np + k]);
             self.zeroed = false;
-            if (0..w).contains(&px) {
-                widen(&mut self.extent[row], px as usize, px as usize);
-            }
-            if px > 0 {
-                let col = px.min(w) as usize;
-                widen(&mut self.extent[row], col - 1, col - 1);
-            }
+            touch(&mut self.extent[row], px, self.width);
             for (ch, c) in self.colour.iter().enumerate() {
                 if (0..w).contains(&px) {
                     let d = shifted(c, ox, oy);

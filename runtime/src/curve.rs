@@ -281,37 +281,8 @@ impl Curve {
         }
     }
 
-    /// The part on `[a, b]` of the parameter (`0 ≤ a < b ≤ 1`), as [`Segment::subsegment`].
-    pub fn subcurve(&self, a: f64, b: f64) -> Curve {
-        match self.weight {
-            None if self.len == 2 => Curve::line(self.eval(a), self.eval(b)),
-            None => {
-                let mut out = Curve {
-                    pts: [[0.0; 2]; MAX_POINTS],
-                    len: self.len,
-                    weight: None,
-                };
-                match self.len {
-                    3 => out.pts[..3].copy_from_slice(&bezier_part(self.fixed::<3>(), 3, a, b)),
-                    4 => out.pts[..4].copy_from_slice(&bezier_part(self.fixed::<4>(), 4, a, b)),
-                    n => out.pts = bezier_part(self.pts, n, a, b),
-                }
-                out
-            }
-            Some(w) => {
-                let (q, wq) = conic_part(&self.fixed::<3>(), w, a, b);
-                let mut pts = [[0.0; 2]; MAX_POINTS];
-                pts[..3].copy_from_slice(&q);
-                Curve {
-                    pts,
-                    len: 3,
-                    weight: Some(wq),
-                }
-            }
-        }
-    }
-
-    /// [`Curve::subcurve`] on `[a, b]` with its end points replaced by `ends` (cut points
+    /// The part on `[a, b]` of the parameter (`0 ≤ a < b ≤ 1`, as [`Segment::subsegment`])
+    /// with its end points replaced by `ends` (cut points
     /// snapped onto their grid lines), written into `out` (no fresh curve on the stack) in
     /// coordinates relative to `origin`: translated before it is stored, since reading back
     /// points just stored, to translate them, would wait on the stores.

@@ -308,11 +308,7 @@ fn root_in(
             // (no square root; the same order), else the secant.
             let r = 1.0 / d0;
             let s = -f0 * r * (1.0 + 0.5 * dd0 * f0 * r * r);
-            let start = if t0 + s > t0 && t0 + s < t1 {
-                t0 + s
-            } else {
-                (t0 * f1 - t1 * f0) / (f1 - f0)
-            };
+            let start = inside_or_secant(t0 + s, (t0, t1), (f0, f1));
             let eval = |t| poly.cubic(c, t);
             newton_unguarded(eval, (t0, t1), start)
                 .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
@@ -348,7 +344,12 @@ fn taylor_start(f0: f64, d: f64, dd: f64, (t0, t1): (f64, f64), f1: f64) -> f64 
     } else {
         -f0 / d
     };
-    let t = t0 + s;
+    inside_or_secant(t0 + s, (t0, t1), (f0, f1))
+}
+
+/// `t` if it lies in `(t0, t1)`, else the secant's root through `(t0, f0)` and `(t1, f1)`.
+#[inline(always)]
+fn inside_or_secant(t: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
     if t > t0 && t < t1 {
         t
     } else {

@@ -434,7 +434,11 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     acc.add_curve(kernels, cell, piece, w)
                 });
             }
-            acc.finish_into(out);
+            // Into the zeroed band: only the rows' touched runs (and left of them) are written.
+            acc.drain_rows(true, |y, x0, values| {
+                let at = (y * width + x0) * channels;
+                out[at..at + values.len()].copy_from_slice(values)
+            });
         }
         Compose::Over => {
             // Constant colours: one coverage channel, then colour × coverage.
@@ -444,16 +448,15 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     continue;
                 };
                 let window = ((x0 as i64, x1 - x0), (y0 as i64, y1 - y0));
+                // Drains skip the run left of a row's pieces, valid when no piece of the shape
+                // was dropped left of the window (the hull starts inside the image).
+                let left_open = shape.left_cell(offset) - span.0.1 < 0;
                 if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
                     coverage.reset(x0, x1 - x0, y0, y1 - y0);
                     shape.cut_into(cutter, kernels, window, |cell, piece, w| {
                         coverage.add_curve(kernels, cell, piece, w)
                     });
-                    // Spans skip the run left of a row's pieces, valid when no piece of
-                    // the shape was dropped left of the window (the hull starts inside the
-                    // image).
                     let c: Vec<f64> = colour.iter().map(|c| c[0]).collect();
-                    let left_open = shape.left_cell(offset) - span.0.1 < 0;
                     coverage.drain_spans(left_open, |y, lo, run| {
                         let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
                         match channels {
@@ -471,7 +474,6 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 });
                 // Only the runs of rows the shape may reach are swept and composited (as for
                 // solid colours above).
-                let left_open = shape.left_cell(offset) - span.0.1 < 0;
                 acc.drain_rows(left_open, |y, lo, row| {
                     let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
                     match channels {
