@@ -230,30 +230,109 @@ fn quadratic_root((a, b, c): (f64, f64, f64), (t0, t1): (f64, f64), (f0, f1): (f
     solve_bracketed(|t| (a * t + b) * t + c, t0, t1, f0, f1)
 }
 
+/// Coefficients of the power forms kept for Béziers of degree 4 to 7 (above, the power
+/// basis's coefficients grow like binomials and the Bernstein form is kept).
+const POWER_MAX: usize = 8;
+
+/// The power form `Σ kⱼ tʲ` of each coordinate of a Bézier of degree 4 to 7, for Horner
+/// evaluation of its crossings and cut points (`O(n)` rather than de Casteljau's `O(n²)`):
+/// `kⱼ = C(n, j) Δʲb₀`, the forward differences of the control points.
+#[derive(Clone, Copy)]
+struct HighPower {
+    k: [[f64; POWER_MAX]; 2],
+    n: usize,
+}
+
+impl HighPower {
+    fn of(seg: &Curve) -> Option<HighPower> {
+        let p = seg.points();
+        let n = p.len();
+        if seg.weight().is_some() || !(5..=POWER_MAX).contains(&n) {
+            return None;
+        }
+        let mut k = [[0.0; POWER_MAX]; 2];
+        for (axis, k) in k.iter_mut().enumerate() {
+            let mut d = [0.0; POWER_MAX];
+            for (d, q) in d.iter_mut().zip(p) {
+                *d = q[axis];
+            }
+            let mut binomial = 1.0;
+            for (j, k) in k[..n].iter_mut().enumerate() {
+                *k = binomial * d[0];
+                for i in 0..n - 1 - j {
+                    d[i] = d[i + 1] - d[i];
+                }
+                binomial = binomial * (n - 1 - j) as f64 / (j + 1) as f64;
+            }
+        }
+        Some(HighPower { k, n })
+    }
+
+    /// The point at `t`.
+    #[inline(always)]
+    fn point(&self, t: f64) -> Point {
+        match self.n {
+            5 => [horner::<5>(&self.k[0], t), horner::<5>(&self.k[1], t)],
+            6 => [horner::<6>(&self.k[0], t), horner::<6>(&self.k[1], t)],
+            7 => [horner::<7>(&self.k[0], t), horner::<7>(&self.k[1], t)],
+            _ => [horner::<8>(&self.k[0], t), horner::<8>(&self.k[1], t)],
+        }
+    }
+}
+
+/// `Σ kⱼ tʲ` over the first `N` coefficients.
+#[inline(always)]
+fn horner<const N: usize>(k: &[f64; POWER_MAX], t: f64) -> f64 {
+    let mut f = k[N - 1];
+    for j in (0..N - 1).rev() {
+        f = f * t + k[j];
+    }
+    f
+}
+
+/// Value, first and second derivative at `t` of `Σ kⱼ tʲ` over the first `N` coefficients
+/// (Horner's scheme carried to the derivatives: `p''/2` accumulates as `p'` does).
+#[inline(always)]
+fn horner_dd<const N: usize>(k: &[f64; POWER_MAX], t: f64) -> (f64, f64, f64) {
+    let (mut f, mut d, mut dd) = (k[N - 1], 0.0, 0.0);
+    for j in (0..N - 1).rev() {
+        dd = dd * t + d;
+        d = d * t + f;
+        f = f * t + k[j];
+    }
+    (f, d, 2.0 * dd)
+}
+
 /// Coordinate `axis` of a segment, prepared once for its crossings with many lines
 /// `axis = c`: the crossing condition's Bernstein coefficients before `c` is subtracted
-/// (`X − c D` for conics, whose middle coefficient carries the weight), and for cubics the
-/// power form, for Horner steps.
+/// (`X − c D` for conics, whose middle coefficient carries the weight), and for cubics and
+/// degrees 4 to 7 the power form, for Horner steps.
 struct AxisPoly {
     b: [f64; MAX_COEFFS],
     n: usize,
     weight: Option<f64>,
-    /// Cubics: `((k3 t + k2) t + k1) t + k0`.
-    power: [f64; 4],
+    /// Cubics: `((k3 t + k2) t + k1) t + k0`; degrees 4 to 7: [`HighPower`]'s coefficients.
+    power: [f64; POWER_MAX],
 }
 
 impl AxisPoly {
-    fn new(seg: &Curve, axis: usize, power: Option<&PowerForm>) -> AxisPoly {
+    fn new(seg: &Curve, axis: usize, (power, high): Powers) -> AxisPoly {
         let p = seg.points();
         let mut b = [0.0; MAX_COEFFS];
         for (b, q) in b.iter_mut().zip(p) {
             *b = q[axis];
         }
+        let mut k = [0.0; POWER_MAX];
+        if let Some(pf) = power {
+            k[..4].copy_from_slice(&pf.axis(axis));
+        } else if let Some(high) = high {
+            k = high.k[axis];
+        }
         AxisPoly {
             b,
             n: p.len(),
             weight: seg.weight(),
-            power: power.map_or([0.0; 4], |pf| pf.axis(axis)),
+            power: k,
         }
     }
 
@@ -313,23 +392,69 @@ fn root_in(
             newton_unguarded(eval, (t0, t1), start)
                 .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
         }
-        (n, _) => {
-            // The value is affine in `c` (the Bernstein basis sums to 1): evaluated on the
-            // coordinate's own coefficients, `c` subtracted after.
-            let eval = |t| {
-                let (v, d, dd) = bernstein_eval_dd(&b[..n], t);
-                (v - c, d, dd)
-            };
-            let (d0, dd0) = if at_t0.0.is_nan() {
-                let (_, d, dd) = eval(t0);
-                (d, dd)
-            } else {
-                at_t0
-            };
-            let start = taylor_start(f0, d0, dd0, (t0, t1), f1);
-            newton_bracketed(eval, (t0, t1), f0, start)
-        }
+        (5, _) => root_high(
+            |t| horner_dd::<5>(&poly.power, t),
+            c,
+            (t0, t1),
+            (f0, f1),
+            at_t0,
+        ),
+        (6, _) => root_high(
+            |t| horner_dd::<6>(&poly.power, t),
+            c,
+            (t0, t1),
+            (f0, f1),
+            at_t0,
+        ),
+        (7, _) => root_high(
+            |t| horner_dd::<7>(&poly.power, t),
+            c,
+            (t0, t1),
+            (f0, f1),
+            at_t0,
+        ),
+        (8, _) => root_high(
+            |t| horner_dd::<8>(&poly.power, t),
+            c,
+            (t0, t1),
+            (f0, f1),
+            at_t0,
+        ),
+        // The value is affine in `c` (the Bernstein basis sums to 1): evaluated on the
+        // coordinate's own coefficients, `c` subtracted after.
+        (n, _) => root_high(
+            |t| bernstein_eval_dd(&b[..n], t),
+            c,
+            (t0, t1),
+            (f0, f1),
+            at_t0,
+        ),
     }
+}
+
+/// [`root_in`] for degrees above 3, `vd(t)` giving the coordinate's value and derivatives:
+/// safeguarded Newton from the Taylor start.
+#[inline(always)]
+fn root_high(
+    vd: impl Fn(f64) -> (f64, f64, f64),
+    c: f64,
+    (t0, t1): (f64, f64),
+    (f0, f1): (f64, f64),
+    at_t0: (f64, f64),
+) -> (f64, (f64, f64)) {
+    let eval = |t| {
+        let (v, d, dd) = vd(t);
+        (v - c, d, dd)
+    };
+    let (d0, dd0) = if at_t0.0.is_nan() {
+        let (_, d, dd) = eval(t0);
+        (d, dd)
+    } else {
+        at_t0
+    };
+    let start = taylor_start(f0, d0, dd0, (t0, t1), f1);
+    newton_unguarded(eval, (t0, t1), start)
+        .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
 }
 
 /// A starting point for Newton in `(t0, t1)`: the root of `f0 + d s + ½ dd s²` nearest the
@@ -580,6 +705,9 @@ pub struct Cutter {
     params: Vec<(f64, Point, Point, [i64; 2])>,
 }
 
+/// The power forms of a segment, where it has one: quadratics and cubics, degrees 4 to 7.
+type Powers<'a> = (Option<&'a PowerForm>, Option<&'a HighPower>);
+
 /// A crossing of a grid line: parameter, axis, line coordinate, cell index after it.
 type Crossing = (f64, usize, f64, i64);
 
@@ -623,10 +751,11 @@ impl Cutter {
         }
         self.cuts.clear();
         let power = PowerForm::of(seg);
+        let high = HighPower::of(seg);
         // Horizontal lines inside the window's rows and on its borders, then the parameter
         // intervals between them that lie inside the rows: only there are vertical lines cut.
         self.crossings(
-            (seg, power.as_ref()),
+            (seg, (power.as_ref(), high.as_ref())),
             1,
             offset,
             (lo[1], hi[1]),
@@ -657,7 +786,7 @@ impl Cutter {
         self.cuts.clear();
         let inside = std::mem::take(&mut self.inside);
         self.crossings(
-            (seg, power.as_ref()),
+            (seg, (power.as_ref(), high.as_ref())),
             0,
             offset,
             (lo[0], hi[0]),
@@ -670,9 +799,10 @@ impl Cutter {
         debug_assert!(self.cuts.is_sorted_by(|a, b| a.0 <= b.0));
         // Cut points, snapped to their lines; coincident crossings (corners) merge. Quadratics
         // and cubics carry the tangent there too, from which their parts are built.
-        let at = |t: f64| match &power {
-            Some(pf) => pf.eval_d(t),
-            None => (seg.eval(t), [f64::NAN; 2]),
+        let at = |t: f64| match (&power, &high) {
+            (Some(pf), _) => pf.eval_d(t),
+            (None, Some(high)) => (high.point(t), [f64::NAN; 2]),
+            (None, None) => (seg.eval(t), [f64::NAN; 2]),
         };
         self.params.clear();
         self.params
@@ -777,7 +907,7 @@ impl Cutter {
     /// parameter intervals `within`. `span` is the control points' range on that axis.
     fn crossings(
         &mut self,
-        (seg, power): (&Curve, Option<&PowerForm>),
+        (seg, powers): (&Curve, Powers),
         axis: usize,
         offset: f64,
         span: (f64, f64),
@@ -790,7 +920,7 @@ impl Cutter {
             return;
         }
         turning_points(seg, axis, &mut self.turns);
-        let poly = AxisPoly::new(seg, axis, power);
+        let poly = AxisPoly::new(seg, axis, powers);
         // Between turning points the coordinate is monotone: each line between the values at
         // the ends of an interval is crossed exactly once in it.
         let turns = std::mem::take(&mut self.turns);
@@ -1115,8 +1245,9 @@ mod tests {
         assert_eq!(out.len(), 3);
     }
 
-    /// `bernstein_eval_dd` against the explicit Bernstein sums of the polynomial and of its
-    /// first and second differences (`p' = m Σ Δc_i B_i^{m−1}`, `p'' = m(m−1) Σ Δ²c_i B_i^{m−2}`).
+    /// `bernstein_eval_dd`, and for degrees 4 to 7 Horner on [`HighPower`]'s coefficients,
+    /// against the explicit Bernstein sums of the polynomial and of its first and second
+    /// differences (`p' = m Σ Δc_i B_i^{m−1}`, `p'' = m(m−1) Σ Δ²c_i B_i^{m−2}`).
     #[test]
     fn bernstein_value_and_derivatives() {
         let basis = |m: usize, i: usize, t: f64| {
@@ -1131,19 +1262,37 @@ mod tests {
         for c in [
             vec![3.0, -1.0, 4.5],
             vec![0.5, 2.0, -7.0, 1.0, 3.25],
+            vec![1.0, -3.0, 2.5, 8.0, -0.5, 4.0],
+            vec![6.0, 0.25, -5.0, 3.0, 7.5, -2.0, 1.0],
             vec![-2.0, 9.0, 1.5, -4.0, 6.0, 0.0, 2.0, -1.0],
         ] {
             let m = (c.len() - 1) as f64;
+            let pts: Vec<Point> = c.iter().map(|&v| [v, -2.0 * v]).collect();
+            let high = HighPower::of(&Curve::of(&Segment::Bezier(pts)));
+            assert_eq!(high.is_some(), (5..=8).contains(&c.len()));
             for t in [0.0, 0.1, 0.37, 0.5, 0.9, 1.0] {
-                let (f, d, dd) = bernstein_eval_dd(&c, t);
                 let want = (
                     sum(&c, t),
                     m * sum(&diff(&c), t),
                     m * (m - 1.0) * sum(&diff(&diff(&c)), t),
                 );
-                assert!((f - want.0).abs() < 1e-13, "{c:?} {t}: {f} vs {}", want.0);
-                assert!((d - want.1).abs() < 1e-12, "{c:?} {t}: {d} vs {}", want.1);
-                assert!((dd - want.2).abs() < 1e-11, "{c:?} {t}: {dd} vs {}", want.2);
+                let mut got = vec![bernstein_eval_dd(&c, t)];
+                if let Some(high) = high {
+                    let k = high.k[0];
+                    got.push(match c.len() {
+                        5 => horner_dd::<5>(&k, t),
+                        6 => horner_dd::<6>(&k, t),
+                        7 => horner_dd::<7>(&k, t),
+                        _ => horner_dd::<8>(&k, t),
+                    });
+                    let p = high.point(t);
+                    assert!((p[0] - want.0).abs() < 1e-13 && (p[1] + 2.0 * want.0).abs() < 1e-13);
+                }
+                for (f, d, dd) in got {
+                    assert!((f - want.0).abs() < 1e-13, "{c:?} {t}: {f} vs {}", want.0);
+                    assert!((d - want.1).abs() < 1e-12, "{c:?} {t}: {d} vs {}", want.1);
+                    assert!((dd - want.2).abs() < 1e-11, "{c:?} {t}: {dd} vs {}", want.2);
+                }
             }
         }
     }
