@@ -310,6 +310,31 @@ fn touch(e: &mut (usize, usize), px: i64, width: usize) {
     }
 }
 
+/// Marks in `marks` (rows of [`words`]`(width)` words) what a filter piece whose pixel is `px`
+/// puts in row `row`: its in-cell value's column (if inside) and its deposit's (if any pixel
+/// is left of it).
+#[inline(always)]
+fn mark(marks: &mut [u64], row: usize, px: i64, width: usize) {
+    let marks = &mut marks[row * words(width)..][..words(width)];
+    if (0..width as i64).contains(&px) {
+        marks[px as usize / 64] |= 1 << (px % 64);
+    }
+    if px > 0 {
+        let col = px.min(width as i64) as usize;
+        marks[col / 64] |= 1 << (col % 64);
+    }
+}
+
+/// A run of one row's pixels from [`ColourAccumulator::drain_rows`], `channels` values per
+/// pixel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Run<'a> {
+    /// The pixels' values, one after the other.
+    Values(&'a [f64]),
+    /// `n` pixels of the one value.
+    Constant(usize, &'a [f64]),
+}
+
 /// Most channels a [`ColourAccumulator`] holds (RGBA).
 pub const MAX_CHANNELS: usize = 4;
 
@@ -349,6 +374,9 @@ pub struct ColourAccumulator {
     /// Per row, the pixels whose values pieces touched, `(lo, hi)` inclusive (in-cell values
     /// at a pixel, deposits at the pixels left of theirs); `(usize::MAX, 0)` for none.
     extent: Vec<(usize, usize)>,
+    /// Per row, one bit per column `0 ..= width`, as [`Accumulator`]'s: where a piece put an
+    /// in-cell value or a deposit (colours without slopes drain as runs between them).
+    marks: Vec<u64>,
     /// Whether every entry of `in_cell`, `deposit` and `deposit_st` is zero, so that
     /// [`ColourAccumulator::reset`] need not clear them.
     zeroed: bool,
@@ -398,6 +426,7 @@ impl ColourAccumulator {
             colour: vec![[0.0; 6]; channels],
             degree: Degree::Constant,
             extent: vec![NO_EXTENT; height],
+            marks: vec![0; words(width) * height],
             zeroed: true,
             row_values: Vec::new(),
             cutter: Cutter::new(),
@@ -442,6 +471,12 @@ impl ColourAccumulator {
         }
         self.extent.clear();
         self.extent.resize(rows, NO_EXTENT);
+        if !zeroed {
+            self.marks.clear();
+        }
+        debug_assert!(self.marks.iter().all(|&m| m == 0));
+        let marks = words(width) * rows;
+        self.marks.resize(marks.max(self.marks.len()), 0);
         self.sloped = false;
         self.colour.clear();
         self.colour.resize(channels, [0.0; 6]);
@@ -532,6 +567,7 @@ impl ColourAccumulator {
                     let row = py as usize;
                     self.zeroed = false;
                     touch(&mut self.extent[row], px, self.width);
+                    mark(&mut self.marks, row, px, self.width);
                     if (0..w).contains(&px) {
                         let at = (row * self.width + px as usize) * nc;
                         for (d, c) in self.in_cell[at..at + nc].iter_mut().zip(wc) {
@@ -595,6 +631,7 @@ impl ColourAccumulator {
             let (v, p) = (&parts[k], &parts[np + k]);
             self.zeroed = false;
             touch(&mut self.extent[row], px, self.width);
+            mark(&mut self.marks, row, px, self.width);
             for (ch, c) in self.colour.iter().enumerate() {
                 if (0..w).contains(&px) {
                     let d = shifted(c, ox, oy);
@@ -628,45 +665,96 @@ impl ColourAccumulator {
         out
     }
 
-    /// The pixel values row by row, handed to `row(y, x0, values)` for the run of pixels from
-    /// column `x0` whose values may be non-zero (`channels` per pixel): the pixels pieces
-    /// touched, and, when `left_open`, all pixels left of them (where the accumulated
-    /// polynomial is constant; see [`Accumulator::drain_spans`] for when it is zero). Only
-    /// those runs are swept and cleared, leaving the target zeroed for
-    /// [`ColourAccumulator::reset`] without clearing it again.
-    pub fn drain_rows(&mut self, left_open: bool, mut row: impl FnMut(usize, usize, &[f64])) {
-        let (nc, width) = (self.channels, self.width);
+    /// The pixel values row by row, handed to `row(y, x0, run)` as runs of pixels from column
+    /// `x0` that may be non-zero ([`Run`], `channels` values per pixel): the pixels pieces
+    /// touched, the pixels between them, and, when `left_open`, all pixels left of them (where
+    /// the accumulated polynomial is constant; see [`Accumulator::drain_spans`] for when it is
+    /// zero). Colours without slopes (constant in `x` between touched columns) come as the
+    /// touched columns' values and constant runs between them, as [`Accumulator::drain_spans`];
+    /// colours with slopes as one run of values per row. Only those runs are swept and
+    /// cleared, leaving the target zeroed for [`ColourAccumulator::reset`] without clearing it
+    /// again.
+    pub fn drain_rows(&mut self, left_open: bool, mut row: impl FnMut(usize, usize, Run)) {
+        let (nc, width, words) = (self.channels, self.width, words(self.width));
         let mut values = std::mem::take(&mut self.row_values);
-        let sloped = self.sloped;
         for y in 0..self.height {
             let (lo, hi) = std::mem::replace(&mut self.extent[y], NO_EXTENT);
+            let marks = &mut self.marks[y * words..][..words];
             if lo > hi {
                 continue;
             }
-            let lo = if left_open { 0 } else { lo };
-            values.clear();
-            values.resize((hi + 1 - lo) * nc, 0.0);
-            for ch in 0..nc {
-                let (mut k, mut s, mut t) = (0.0, 0.0, 0.0);
-                for x in (lo..=hi).rev() {
-                    let d = (y * (width + 1) + x + 1) * nc + ch;
-                    let at = (y * width + x) * nc + ch;
-                    k += std::mem::take(&mut self.deposit[d]);
-                    let mut v = std::mem::take(&mut self.in_cell[at]) + k;
-                    if sloped {
-                        let st = std::mem::take(&mut self.deposit_st[d]);
-                        s += st[0];
-                        t += st[1];
-                        let xf = (self.col0 + x as i64) as f64;
-                        v += (s + t * xf) * xf;
+            if self.sloped {
+                marks.fill(0);
+                let lo = if left_open { 0 } else { lo };
+                values.clear();
+                values.resize((hi + 1 - lo) * nc, 0.0);
+                self.sweep_sloped(y, (lo, hi), &mut values);
+                row(y, lo, Run::Values(&values));
+                continue;
+            }
+            values.resize(width * nc, 0.0);
+            let dep = &mut self.deposit[y * (width + 1) * nc..][..(width + 1) * nc];
+            let cells = &mut self.in_cell[y * width * nc..][..width * nc];
+            // Columns right to left, as `Accumulator::drain_spans`: `next` is the last column
+            // visited, `end` the end of the run of touched columns since the last gap (their
+            // values written at their columns in `values`).
+            let (mut acc, mut next, mut end) = ([0.0; MAX_CHANNELS], width + 1, width);
+            for word in (0..words).rev() {
+                let mut bits = std::mem::take(&mut marks[word]);
+                while bits != 0 {
+                    let c = word * 64 + 63 - bits.leading_zeros() as usize;
+                    bits &= !(1 << (c % 64));
+                    if c + 1 < next {
+                        if next < end {
+                            row(y, next, Run::Values(&values[next * nc..end * nc]));
+                        }
+                        let gap = next.min(width);
+                        if acc[..nc].iter().any(|&a| a != 0.0) && c + 1 < gap {
+                            row(y, c + 1, Run::Constant(gap - c - 1, &acc[..nc]));
+                        }
+                        end = c + 1;
                     }
-                    values[(x - lo) * nc + ch] = v;
+                    if c < width {
+                        for ch in 0..nc {
+                            values[c * nc + ch] = std::mem::take(&mut cells[c * nc + ch]) + acc[ch];
+                        }
+                    }
+                    for (a, d) in acc.iter_mut().zip(&mut dep[c * nc..(c + 1) * nc]) {
+                        *a += std::mem::take(d);
+                    }
+                    next = c;
                 }
             }
-            row(y, lo, &values);
+            if next < end {
+                row(y, next, Run::Values(&values[next * nc..end * nc]));
+            }
+            if left_open && acc[..nc].iter().any(|&a| a != 0.0) && next > 0 && next <= width {
+                row(y, 0, Run::Constant(next, &acc[..nc]));
+            }
         }
         self.row_values = values;
         self.zeroed = true;
+    }
+
+    /// The values of row `y`'s pixels `lo ..= hi` into `values` (zeroed, `channels` per pixel)
+    /// for colours with slopes: the sweep of the constant, slope and curvature deposits, which
+    /// it clears with the in-cell values.
+    fn sweep_sloped(&mut self, y: usize, (lo, hi): (usize, usize), values: &mut [f64]) {
+        let (nc, width) = (self.channels, self.width);
+        for ch in 0..nc {
+            let (mut k, mut s, mut t) = (0.0, 0.0, 0.0);
+            for x in (lo..=hi).rev() {
+                let d = (y * (width + 1) + x + 1) * nc + ch;
+                let at = (y * width + x) * nc + ch;
+                k += std::mem::take(&mut self.deposit[d]);
+                let st = std::mem::take(&mut self.deposit_st[d]);
+                s += st[0];
+                t += st[1];
+                let xf = (self.col0 + x as i64) as f64;
+                values[(x - lo) * nc + ch] =
+                    std::mem::take(&mut self.in_cell[at]) + k + (s + t * xf) * xf;
+            }
+        }
     }
 
     /// [`ColourAccumulator::finish`] into `out` (`width × height × channels` values).
@@ -787,9 +875,16 @@ mod tests {
                     }
                     let dense = fresh.finish();
                     let mut drained = vec![0.0; dense.len()];
-                    acc.drain_rows(left_open, |y, x0, v| {
+                    acc.drain_rows(left_open, |y, x0, run| {
                         let at = (y * 130 + x0) * nc;
-                        drained[at..at + v.len()].copy_from_slice(v)
+                        match run {
+                            Run::Values(v) => drained[at..at + v.len()].copy_from_slice(v),
+                            Run::Constant(n, v) => {
+                                for p in drained[at..at + n * nc].chunks_exact_mut(nc) {
+                                    p.copy_from_slice(v)
+                                }
+                            }
+                        }
                     });
                     for (p, (d, s)) in dense.iter().zip(&drained).enumerate() {
                         // Left of a closed contour's first piece the dense sweep sums
@@ -800,6 +895,7 @@ mod tests {
                     assert!(
                         acc.in_cell.iter().chain(&acc.deposit).all(|&v| v == 0.0)
                             && acc.deposit_st.iter().all(|v| *v == [0.0; 2])
+                            && acc.marks.iter().all(|&m| m == 0)
                     );
                     // Elsewhere next time: the reset skips clearing the zeroed target.
                     acc.reset(0, 17, 5, 9, nc);

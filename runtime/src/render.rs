@@ -13,7 +13,7 @@
 //! module needs: see `prepare_scene`; [`render_resolved`] skips it for shapes already resolved). The lower-level [`coverage`] and [`colour_fill`] take
 //! the shape as given: callers with crossing contours resolve them first.
 
-use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, Span, in_cell_solid};
+use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, Run, Span, in_cell_solid};
 use crate::curve::{Curve, Point, Segment};
 use crate::cut::{Cutter, Window, crossings, floor_i64};
 use crate::filters::BOX;
@@ -311,14 +311,27 @@ fn composite_span<const N: usize>(dst: &mut [f64], run: Span, c: &[f64]) {
     }
 }
 
-/// Source-over of premultiplied values `src` (`N` channels per pixel, alpha last) onto `dst`
-/// (from its start).
+/// Source-over of a run of premultiplied values (`N` channels per pixel, alpha last) onto
+/// `dst` (from its start).
 #[inline(always)]
-fn composite_values<const N: usize>(dst: &mut [f64], src: &[f64]) {
-    for (d, s) in dst.chunks_exact_mut(N).zip(src.chunks_exact(N)) {
-        let keep = 1.0 - s[N - 1];
-        for (d, s) in d.iter_mut().zip(s) {
-            *d = s + keep * *d;
+fn composite_run<const N: usize>(dst: &mut [f64], run: Run) {
+    match run {
+        Run::Values(src) => {
+            for (d, s) in dst.chunks_exact_mut(N).zip(src.chunks_exact(N)) {
+                let keep = 1.0 - s[N - 1];
+                for (d, s) in d.iter_mut().zip(s) {
+                    *d = s + keep * *d;
+                }
+            }
+        }
+        Run::Constant(n, s) => {
+            let s: [f64; N] = std::array::from_fn(|k| s[k]);
+            let keep = 1.0 - s[N - 1];
+            for d in dst[..n * N].chunks_exact_mut(N) {
+                for (d, s) in d.iter_mut().zip(&s) {
+                    *d = s + keep * *d;
+                }
+            }
         }
     }
 }
@@ -435,9 +448,16 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 });
             }
             // Into the zeroed band: only the rows' touched runs (and left of them) are written.
-            acc.drain_rows(true, |y, x0, values| {
+            acc.drain_rows(true, |y, x0, run| {
                 let at = (y * width + x0) * channels;
-                out[at..at + values.len()].copy_from_slice(values)
+                match run {
+                    Run::Values(v) => out[at..at + v.len()].copy_from_slice(v),
+                    Run::Constant(n, v) => {
+                        for p in out[at..at + n * channels].chunks_exact_mut(channels) {
+                            p.copy_from_slice(v)
+                        }
+                    }
+                }
             });
         }
         Compose::Over => {
@@ -474,11 +494,11 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 });
                 // Only the runs of rows the shape may reach are swept and composited (as for
                 // solid colours above).
-                acc.drain_rows(left_open, |y, lo, row| {
+                acc.drain_rows(left_open, |y, lo, run| {
                     let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
                     match channels {
-                        1 => composite_values::<1>(&mut out[at..], row),
-                        4 => composite_values::<4>(&mut out[at..], row),
+                        1 => composite_run::<1>(&mut out[at..], run),
+                        4 => composite_run::<4>(&mut out[at..], run),
                         _ => unreachable!("coverage or RGBA"),
                     }
                 });
