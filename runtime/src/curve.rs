@@ -256,10 +256,10 @@ impl Curve {
             Some(w) => {
                 let p = &self.pts;
                 let (b0, b1, b2) = ((1.0 - t) * (1.0 - t), 2.0 * w * t * (1.0 - t), t * t);
-                let d = b0 + b1 + b2;
+                let r = 1.0 / (b0 + b1 + b2);
                 [
-                    (b0 * p[0][0] + b1 * p[1][0] + b2 * p[2][0]) / d,
-                    (b0 * p[0][1] + b1 * p[1][1] + b2 * p[2][1]) / d,
+                    (b0 * p[0][0] + b1 * p[1][0] + b2 * p[2][0]) * r,
+                    (b0 * p[0][1] + b1 * p[1][1] + b2 * p[2][1]) * r,
                 ]
             }
             None if self.len == 2 => {
@@ -296,9 +296,11 @@ impl Curve {
             (None, 8) => self.local_part_into::<8>(ab, ends, origin, out),
             (None, n) => out.pts = local(bezier_part(self.pts, n, ab.0, ab.1), n, ends, origin),
             (Some(w), _) => {
-                let (q, wq) = conic_part(&self.fixed::<3>(), w, ab.0, ab.1);
+                // The ends are replaced: only the middle point and the weight are needed.
+                let h = conic_part_homogeneous(&self.fixed::<3>(), w, ab.0, ab.1);
+                let q = [ends.0, projected(h[1]), ends.1];
                 out.pts[..3].copy_from_slice(&local(q, 3, ends, origin));
-                out.weight = Some(wq);
+                out.weight = Some(standard_weight(&h));
             }
         }
     }
@@ -455,6 +457,14 @@ fn local<const N: usize>(
 /// homogeneous coordinates, where the parameter stays linear, and brought back to standard
 /// form (weights `(w0, w1, w2)` ≡ `(1, w1/√(w0 w2), 1)`) only at the end.
 fn conic_part(p: &[Point; 3], w: f64, a: f64, b: f64) -> ([Point; 3], f64) {
+    let h = conic_part_homogeneous(p, w, a, b);
+    (h.map(projected), standard_weight(&h))
+}
+
+/// The homogeneous control points `(w x, w y, w)` of the part on `[a, b]` of the conic `p`,
+/// `w` (see [`conic_part`]).
+#[inline(always)]
+fn conic_part_homogeneous(p: &[Point; 3], w: f64, a: f64, b: f64) -> [[f64; 3]; 3] {
     let h: [[f64; 3]; 3] = [
         [p[0][0], p[0][1], 1.0],
         [w * p[1][0], w * p[1][1], w],
@@ -469,10 +479,21 @@ fn conic_part(p: &[Point; 3], w: f64, a: f64, b: f64) -> ([Point; 3], f64) {
         ([h[0], x, m], [m, y, h[2]])
     };
     let left = if b < 1.0 { split(h, b).0 } else { h };
-    let part = if a > 0.0 { split(left, a / b).1 } else { left };
-    let pt = |v: [f64; 3]| [v[0] / v[2], v[1] / v[2]];
-    let w = part[1][2] / (part[0][2] * part[2][2]).sqrt();
-    ([pt(part[0]), pt(part[1]), pt(part[2])], w)
+    if a > 0.0 { split(left, a / b).1 } else { left }
+}
+
+/// The point of a homogeneous control point `(w x, w y, w)`.
+#[inline(always)]
+fn projected(v: [f64; 3]) -> Point {
+    let r = 1.0 / v[2];
+    [v[0] * r, v[1] * r]
+}
+
+/// The middle weight of homogeneous control points brought to standard form (end weights
+/// 1): `w₁ / √(w₀ w₂)`.
+#[inline(always)]
+fn standard_weight(h: &[[f64; 3]; 3]) -> f64 {
+    h[1][2] / (h[0][2] * h[2][2]).sqrt()
 }
 
 /// The point at `t` of the Bézier with the first `n` of the control points `w`, by
