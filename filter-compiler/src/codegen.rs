@@ -2,10 +2,12 @@
 //!
 //! For each filter the generated module holds, per variant (`solid`, `linear`):
 //!
-//! * `{variant}_moments_bezier{n}` for every degree `n` up to the filter's maximum, and
-//!   `{variant}_moments_conic`: the segment moments `M_ab = ∫ x^a y^b dy` by the exact
-//!   Gauss–Legendre rule (see [`crate::quadrature`]), with the Bernstein basis values at the
-//!   nodes and the weights folded into constant tables;
+//! * `{variant}_moments_bezier{n}` for every degree `n` up to the filter's maximum: the
+//!   segment moments `M_ab = ∫ x^a y^b dy` by the exact Gauss–Legendre rule (see
+//!   [`crate::quadrature`]), with the Bernstein basis values at the nodes and the weights
+//!   folded into constant tables; and `{variant}_moments_conic`: the same moments of a conic as
+//!   series in its shape parameter `q`, division-free, truncated below 1e-17 (see
+//!   [`conic_moments_fn`]);
 //! * `{variant}_combine`: the two linear stages from moments to per-piece in-cell
 //!   contributions (Eq. 4), coefficients folded to `f64`, zero terms dropped;
 //! * `{variant}_propagate`: `H(y1) − H(y0)` in Horner form and its per-piece combination (the
@@ -17,7 +19,8 @@ use crate::derive::{Combination, Plan, Variant, plan};
 use crate::filter::{Filter, Structure};
 use crate::poly::{Poly, Q, to_f64};
 use crate::quadrature::{
-    CONIC_Q_MAX, CONIC_Q_TIERS, bernstein, bezier_nodes, conic_nodes_within, gauss_legendre,
+    CONIC_Q_MAX, CONIC_Q_TIERS, bernstein, bezier_nodes, conic_nodes, conic_series_coefficient,
+    conic_series_terms, gauss_legendre,
 };
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -228,34 +231,144 @@ fn bezier_moments_fn(variant: Variant, n: usize, moments: &[(u32, u32)]) -> Toke
     }
 }
 
+/// The series pairs `(k, i)` of a moment list: for each `k = a + b + 2` among the moments, the
+/// even powers `u^{2i}`, `i < k`, of the numerators (see [`conic_moments_fn`]).
+pub fn series_pairs(moments: &[(u32, u32)]) -> Vec<(u32, u32)> {
+    let ks: std::collections::BTreeSet<u32> = moments.iter().map(|(a, b)| a + b + 2).collect();
+    ks.iter()
+        .flat_map(|&k| (0..k).map(move |i| (k, i)))
+        .collect()
+}
+
+/// The conic moments `M_ab = ∫ x^a y^b dy` as series in `q`, with no division per point.
+///
+/// In `u = 2t − 1` a standard-form conic is `x = A(u)/E(u)`, `y = B(u)/E(u)` with `A`, `B`
+/// quadratic and `E = 1 − q u²`, `q = (w − 1)/(w + 1)`; then `dy = G/E² du` with `G = B'E −
+/// BE' = b₁ + 2(b₂ + q b₀) u + q b₁ u²` (the cubic terms cancel), and `M_ab = ∫_{−1}^{1}
+/// A^a B^b G E^{−(a+b+2)} du = Σ_i n_{2i} S_{2i,k}(q)` over the even coefficients of the
+/// numerator `N = A^a B^b G`, `k = a + b + 2`, with the series `S_{j,k}` of
+/// [`crate::quadrature::conic_series_coefficient`], truncated per bound on `|q|`
+/// ([`crate::quadrature::conic_series_terms`]). Beyond [`CONIC_Q_MAX`] (reached only at the
+/// split depth limit) the Gauss–Legendre rule of [`crate::quadrature::conic_nodes`] runs.
 fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
     let name = format_ident!("{}_moments_conic", variant.name());
     let inner = format_ident!("{}_moments_conic_into", variant.name());
     let nm = idx(moments.len());
-    let acc = accumulate(moments);
-    // One Gauss–Legendre rule per bound on |q|, shortest first: the first whose bound holds
-    // runs (bounds that give the same count share the longer rule's tier).
+    // Terms per bound on |q|, shortest first (bounds that give the same count share the
+    // larger bound's tier).
     let mut tiers: Vec<(f64, usize)> = Vec::new();
     for q_max in CONIC_Q_TIERS.iter().rev().chain([&CONIC_Q_MAX]) {
-        let n = conic_nodes_within(moments, *q_max);
+        let n = conic_series_terms(moments, *q_max);
         if let Some(last) = tiers.last_mut().filter(|t| t.1 == n) {
             last.0 = *q_max;
         } else {
             tiers.push((*q_max, n));
         }
     }
-    let rules: Vec<TokenStream> = tiers
-        .iter()
-        .map(|&(q_max, nodes_n)| {
-            let nodes = idx(nodes_n);
-            let (t, w) = gauss_legendre(nodes_n);
-            let basis: Vec<TokenStream> = t.iter().map(|&t| f64_array(&bernstein(2, t))).collect();
-            let dbasis: Vec<TokenStream> = t
+    let most = tiers.last().map_or(1, |t| t.1);
+    let pairs = series_pairs(moments);
+    let np = idx(pairs.len());
+    let rows: Vec<TokenStream> = (0..most)
+        .map(|m| {
+            let row: Vec<f64> = pairs
                 .iter()
-                .map(|&t| f64_array(&[-2.0 * (1.0 - t), 2.0 * (1.0 - 2.0 * t), 2.0 * t]))
+                .map(|&(k, i)| conic_series_coefficient(2 * i, k, m as u32))
                 .collect();
-            let wts = f64_array(&w);
-            let body = quote! {
+            f64_array(&row)
+        })
+        .collect();
+    let rows_n = idx(most);
+    let mut select = TokenStream::new();
+    for &(q_max, n) in &tiers[..tiers.len() - 1] {
+        let (q, n) = (lit(q_max), idx(n));
+        select.extend(quote!(if d <= #q * (w + 1.0) { #n } else));
+    }
+    select.extend(quote!({ #rows_n }));
+    // Powers A^a and B^b G, as coefficient arrays in u.
+    let amax = moments.iter().map(|m| m.0).max().unwrap_or(0);
+    let bmax = moments.iter().map(|m| m.1).max().unwrap_or(0);
+    let ap = |e: u32| format_ident!("a{}", e);
+    let bg = |e: u32| format_ident!("bg{}", e);
+    let mut powers = quote!(let a0 = [1.0f64]; let bg0 = g;);
+    for e in 1..=amax {
+        let (cur, prev, len) = (ap(e), ap(e - 1), idx(2 * e as usize + 1));
+        powers.extend(quote!(let #cur: [f64; #len] = times(&#prev, &a);));
+    }
+    for e in 1..=bmax {
+        let (cur, prev, len) = (bg(e), bg(e - 1), idx(2 * e as usize + 3));
+        powers.extend(quote!(let #cur: [f64; #len] = times(&#prev, &b);));
+    }
+    // Each moment: Σ_i s[(k, i)] · n_{2i}, n_{2i} = Σ_j a^a_j (B^b G)_{2i − j}.
+    let mut sums = TokenStream::new();
+    for (mk, &(a, b)) in moments.iter().enumerate() {
+        let k = a + b + 2;
+        let (xa, yb) = (ap(a), bg(b));
+        let terms: Vec<TokenStream> = (0..k)
+            .map(|i| {
+                let at = idx(pairs
+                    .iter()
+                    .position(|&p| p == (k, i))
+                    .expect("series pair"));
+                let prods: Vec<TokenStream> = (0..=2 * a)
+                    .filter(|&j| j <= 2 * i && 2 * i - j <= 2 * b + 2)
+                    .map(|j| {
+                        let (j, l) = (idx(j as usize), idx((2 * i - j) as usize));
+                        quote!(#xa[#j] * #yb[#l])
+                    })
+                    .collect();
+                quote!(s[#at] * (#(#prods)+*))
+            })
+            .collect();
+        let mk = idx(mk);
+        sums.extend(quote!(m[#mk] += #(#terms)+*;));
+    }
+    // The Gauss–Legendre fallback.
+    let acc = accumulate(moments);
+    let nodes_n = conic_nodes(moments);
+    let nodes = idx(nodes_n);
+    let (t, wq) = gauss_legendre(nodes_n);
+    let basis: Vec<TokenStream> = t.iter().map(|&t| f64_array(&bernstein(2, t))).collect();
+    let dbasis: Vec<TokenStream> = t
+        .iter()
+        .map(|&t| f64_array(&[-2.0 * (1.0 - t), 2.0 * (1.0 - 2.0 * t), 2.0 * t]))
+        .collect();
+    let wts = f64_array(&wq);
+    let counts: Vec<String> = tiers
+        .iter()
+        .map(|(q, n)| format!("{n} terms for |q| ≤ {q}"))
+        .collect();
+    let qmax = lit(CONIC_Q_MAX);
+    let doc = format!(
+        " {} Rational quadratic in standard form (end weights 1, middle weight `w > 0`): split at \
+         t = 1/2 (the halves have weight √((1+w)/2)) until |q| = |w−1|/(w+1) ≤ {CONIC_Q_MAX}, then \
+         the moments' series in q (u = 2t − 1, x = A(u)/(1 − q u²), y = B(u)/(1 − q u²)), \
+         truncated below 1e-17: {}; a {nodes_n}-point Gauss–Legendre rule beyond (at the split \
+         depth limit only). See `filter_compiler::codegen::conic_moments_fn`.",
+        moment_doc(moments),
+        counts.join(", ")
+    );
+    quote! {
+        #[doc = #doc]
+        pub fn #name(p: &[[f64; 2]; 3], w: f64) -> [f64; #nm] {
+            let mut m = [0.0f64; #nm];
+            #inner(p, w, &mut m, 0);
+            m
+        }
+
+        fn #inner(p: &[[f64; 2]; 3], w: f64, m: &mut [f64; #nm], depth: u32) {
+            let d = (w - 1.0).abs();
+            if d > #qmax * (w + 1.0) {
+                if depth < 64 {
+                    // De Casteljau at t = 1/2 in homogeneous coordinates, renormalised.
+                    let s = 1.0 / (1.0 + w);
+                    let l1 = [(p[0][0] + w * p[1][0]) * s, (p[0][1] + w * p[1][1]) * s];
+                    let r1 = [(w * p[1][0] + p[2][0]) * s, (w * p[1][1] + p[2][1]) * s];
+                    let mid = [0.5 * (l1[0] + r1[0]), 0.5 * (l1[1] + r1[1])];
+                    let w2 = (0.5 * (1.0 + w)).sqrt();
+                    #inner(&[p[0], l1, mid], w2, m, depth + 1);
+                    #inner(&[mid, r1, p[2]], w2, m, depth + 1);
+                    return;
+                }
                 const B: [[f64; 3]; #nodes] = [#(#basis),*];
                 const DB: [[f64; 3]; #nodes] = [#(#dbasis),*];
                 const W: [f64; #nodes] = #wts;
@@ -273,55 +386,39 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
                     let dy = W[k] * (dny - y * dden) * inv;
                     #acc
                 }
-            };
-            if q_max == CONIC_Q_MAX {
-                // The longest rule: also for the depth limit's rare |q| > CONIC_Q_MAX.
-                return quote! { #body };
-            }
-            let q = lit(q_max);
-            quote! {
-                if d <= #q * (w + 1.0) {
-                    #body
-                    return;
-                }
-            }
-        })
-        .collect();
-    let counts: Vec<String> = tiers
-        .iter()
-        .map(|(q, n)| format!("{n} points for |q| ≤ {q}"))
-        .collect();
-    let qmax = lit(CONIC_Q_MAX);
-    let doc = format!(
-        " {} Rational quadratic in standard form (end weights 1, middle weight `w > 0`): split at \
-         t = 1/2 (the halves have weight √((1+w)/2)) until |q| = |w−1|/(w+1) ≤ {CONIC_Q_MAX}, then a \
-         Gauss–Legendre rule whose truncation error is below 1e-17: {} (see \
-         `filter_compiler::quadrature::conic_nodes_within`).",
-        moment_doc(moments),
-        counts.join(", ")
-    );
-    quote! {
-        #[doc = #doc]
-        pub fn #name(p: &[[f64; 2]; 3], w: f64) -> [f64; #nm] {
-            let mut m = [0.0f64; #nm];
-            #inner(p, w, &mut m, 0);
-            m
-        }
-
-        fn #inner(p: &[[f64; 2]; 3], w: f64, m: &mut [f64; #nm], depth: u32) {
-            let d = (w - 1.0).abs();
-            if d > #qmax * (w + 1.0) && depth < 64 {
-                // De Casteljau at t = 1/2 in homogeneous coordinates, renormalised.
-                let s = 1.0 / (1.0 + w);
-                let l1 = [(p[0][0] + w * p[1][0]) * s, (p[0][1] + w * p[1][1]) * s];
-                let r1 = [(w * p[1][0] + p[2][0]) * s, (w * p[1][1] + p[2][1]) * s];
-                let mid = [0.5 * (l1[0] + r1[0]), 0.5 * (l1[1] + r1[1])];
-                let w2 = (0.5 * (1.0 + w)).sqrt();
-                #inner(&[p[0], l1, mid], w2, m, depth + 1);
-                #inner(&[mid, r1, p[2]], w2, m, depth + 1);
                 return;
             }
-            #(#rules)*
+            /// `S_{2i,k}` coefficients, row `m` for `q^m`, one column per series.
+            const S: [[f64; #np]; #rows_n] = [#(#rows),*];
+            /// The product of polynomials in `u` (coefficients, lowest first) with a quadratic.
+            #[inline(always)]
+            fn times<const P: usize, const R: usize>(x: &[f64; P], y: &[f64; 3]) -> [f64; R] {
+                let mut out = [0.0; R];
+                for (i, x) in x.iter().enumerate() {
+                    for (l, y) in y.iter().enumerate() {
+                        out[i + l] += x * y;
+                    }
+                }
+                out
+            }
+            let r = 1.0 / (1.0 + w);
+            let (q, h) = ((w - 1.0) * r, 0.5 * r);
+            // A(u), B(u): the numerators over 1 − q u².
+            let numerator = |c: usize| {
+                let (v0, v1, v2) = (p[0][c], w * p[1][c], p[2][c]);
+                [(v0 + 2.0 * v1 + v2) * h, 2.0 * (v2 - v0) * h, (v0 - 2.0 * v1 + v2) * h]
+            };
+            let (a, b) = (numerator(0), numerator(1));
+            let g = [b[1], 2.0 * (b[2] + q * b[0]), q * b[1]];
+            #powers
+            let terms = #select;
+            let mut s = [0.0f64; #np];
+            for row in S[..terms].iter().rev() {
+                for (s, c) in s.iter_mut().zip(row) {
+                    *s = *s * q + c;
+                }
+            }
+            #sums
         }
     }
 }

@@ -3,7 +3,7 @@
 use crate::codegen::{CurveKind, generate_for_curve, pretty};
 use crate::derive::{Plan, Variant, plan};
 use crate::filter::{Filter, integral_piece};
-use crate::quadrature::{bezier_nodes, conic_nodes};
+use crate::quadrature::{CONIC_Q_MAX, bezier_nodes, conic_series_terms};
 use num_traits::Zero;
 use serde_json::{Value, json};
 
@@ -12,7 +12,8 @@ use serde_json::{Value, json};
 pub struct KernelStats {
     /// `solid` or `linear`.
     pub variant: &'static str,
-    /// Quadrature nodes of the moment rule.
+    /// Quadrature nodes of the moment rule (Béziers), or the most terms of the moments'
+    /// series in `q` (conics, for `|q|` up to the split bound).
     pub nodes: usize,
     /// Moments per segment.
     pub moments: usize,
@@ -50,13 +51,39 @@ pub fn stats(plan: &Plan, curve: CurveKind) -> KernelStats {
     let bmax = m.iter().map(|p| p.1).max().unwrap_or(0) as usize;
     let powers = amax.saturating_sub(1) + bmax;
     let accumulate = 2 * m.len();
-    let (nodes, per_node) = match curve {
-        CurveKind::Bezier(n) => (
-            bezier_nodes(n, m),
-            2 * (2 * (n + 1) - 1) + (2 * n - 1) + powers + accumulate,
-        ),
-        // Rational evaluation: 3 numerators/denominator + derivative terms + division.
-        CurveKind::Conic => (conic_nodes(m), 28 + powers + accumulate),
+    let (nodes, moment_flops) = match curve {
+        CurveKind::Bezier(n) => {
+            let nodes = bezier_nodes(n, m);
+            let per_node = 2 * (2 * (n + 1) - 1) + (2 * n - 1) + powers + accumulate;
+            (nodes, nodes * per_node)
+        }
+        CurveKind::Conic => {
+            // See `codegen::conic_moments_fn`: q, the numerators A, B and G (25), the powers
+            // of A and B·G (a quadratic factor each: 6 per coefficient), one multiply-add per
+            // term of each series, and each moment's sum of products.
+            let terms = conic_series_terms(m, CONIC_Q_MAX);
+            let (amax, bmax) = (amax as u32, bmax as u32);
+            let series: usize = crate::codegen::series_pairs(m).len();
+            let powers: u32 = (2..=amax).map(|e| 6 * (2 * e - 1)).sum::<u32>()
+                + (1..=bmax).map(|e| 6 * (2 * e + 1)).sum::<u32>();
+            let sums: u32 = m
+                .iter()
+                .map(|&(a, b)| {
+                    (0..a + b + 2)
+                        .map(|i| {
+                            let prods = (0..=2 * a)
+                                .filter(|&j| j <= 2 * i && 2 * i - j <= 2 * b + 2)
+                                .count() as u32;
+                            2 * prods + 1
+                        })
+                        .sum::<u32>()
+                })
+                .sum();
+            (
+                terms,
+                25 + powers as usize + 2 * terms * series + sums as usize,
+            )
+        }
     };
     let propagate_flops = plan
         .propagated
@@ -69,7 +96,7 @@ pub fn stats(plan: &Plan, curve: CurveKind) -> KernelStats {
         variant: plan.variant.name(),
         nodes,
         moments: m.len(),
-        moment_flops: nodes * per_node,
+        moment_flops,
         combine_flops: stage_flops(&plan.in_cell.stage1) + stage_flops(&plan.in_cell.stage2),
         propagate_flops,
     }

@@ -1,4 +1,5 @@
-//! Gauss–Legendre rules on `[0, 1]`, and the node counts that make them exact.
+//! Gauss–Legendre rules on `[0, 1]`, and the node counts that make them exact; for conics,
+//! the series in `q` that the generated kernels sum instead.
 //!
 //! An `N`-point Gauss–Legendre rule integrates every polynomial of degree `≤ 2N − 1` exactly.
 //! The integrand of a segment moment `∫ x(t)^a y(t)^b y'(t) dt` over a Bézier curve of degree `n`
@@ -112,11 +113,12 @@ pub fn conic_nodes(moments: &[(u32, u32)]) -> usize {
     conic_nodes_within(moments, CONIC_Q_MAX)
 }
 
-/// Smaller bounds on `|q|` for which the generated kernels carry shorter rules
-/// ([`conic_nodes_within`]), longest first: an arc of angle `θ` has `q ≈ −θ²/16`; a conic
+/// Smaller bounds on `|q|` for which the generated kernels sum shorter series
+/// ([`conic_series_terms`]), largest first: an arc of angle `θ` has `q ≈ −θ²/16`; a conic
 /// piece cut to one cell of a circle of radius `r` pixels spans `θ ≲ 1.5/r`, so most pieces of
-/// circles wider than a few pixels take the shortest rule, while arcs of circles smaller than
-/// a pixel, uncut, take the tiers near [`CONIC_Q_MAX`] (an eighth of a circle: `|q| ≈ 0.04`).
+/// circles wider than a few pixels take the shortest series, while arcs of circles smaller
+/// than a pixel, uncut, take the tiers near [`CONIC_Q_MAX`] (an eighth of a circle: `|q| ≈
+/// 0.04`). [`conic_nodes_within`] gives the Gauss–Legendre rules of the same bounds.
 pub const CONIC_Q_TIERS: [f64; 5] = [1.0 / 8.0, 1.0 / 16.0, 1.0 / 32.0, 1.0 / 512.0, 1.0 / 8192.0];
 
 /// [`conic_nodes`] for conics with `|q| ≤ q_max` (at most [`CONIC_Q_MAX`]): the same bound on
@@ -145,6 +147,45 @@ pub fn conic_nodes_within(moments: &[(u32, u32)], q_max: f64) -> usize {
                 m0 += 1;
             }
             (m0 + (a + b) as u64 + 2) as usize
+        })
+        .max()
+        .unwrap_or(1)
+}
+
+/// Coefficient `m` of the series `S_{j,k}(q) = ∫_{−1}^{1} u^j (1 − q u²)^{−k} du = Σ_m
+/// C(m + k − 1, k − 1) · 2/(j + 2m + 1) · q^m` (`j` even), exactly, rounded once to `f64`.
+///
+/// A conic moment is `Σ_j n_j S_{j,k}(q)` over the even coefficients `n_j` of its numerator
+/// polynomial (see [`conic_nodes`] for the integrand): the generated kernels sum these
+/// series in `q` instead of sampling the integrand, without a division per point.
+pub fn conic_series_coefficient(j: u32, k: u32, m: u32) -> f64 {
+    use num_bigint::BigInt;
+    let choose = binomial(BigInt::from(m + k - 1), BigInt::from(k - 1));
+    let v = crate::poly::Q::new(choose * 2, BigInt::from(j + 2 * m + 1));
+    crate::poly::to_f64(&v)
+}
+
+/// Terms of the series [`conic_series_coefficient`] that the moments `x^a y^b dy` need for
+/// `|q| ≤ q_max` (at most [`CONIC_Q_MAX`]): the least `M` with `Σ_{m ≥ M} C(m + k − 1, k − 1)
+/// · 2/(2m + 1) · q_max^m ≤ CONIC_TOLERANCE` for every `k = a + b + 2`, the tail of the
+/// largest series (`j = 0`). The truncation error of a moment is then below
+/// `CONIC_TOLERANCE × Σ_j |n_j|`.
+pub fn conic_series_terms(moments: &[(u32, u32)], q_max: f64) -> usize {
+    assert!(
+        q_max > 0.0 && q_max <= CONIC_Q_MAX,
+        "q_max in (0, {CONIC_Q_MAX}]"
+    );
+    moments
+        .iter()
+        .map(|&(a, b)| {
+            let k = (a + b + 2) as u64;
+            let choose = |m: u64| (1..k).fold(1.0, |c, i| c * (m + i) as f64 / i as f64);
+            let tail = |from: u64| -> f64 {
+                (from..from + 400)
+                    .map(|m| choose(m) * 2.0 / (2 * m + 1) as f64 * q_max.powi(m as i32))
+                    .sum()
+            };
+            (1..).find(|&m| tail(m) <= CONIC_TOLERANCE).unwrap_or(1) as usize
         })
         .max()
         .unwrap_or(1)
@@ -179,6 +220,57 @@ mod tests {
         assert_eq!(bezier_nodes(3, &[(4, 3), (5, 3), (4, 4)]), 14);
         let n = conic_nodes(&[(1, 0)]);
         assert!((4..=32).contains(&n), "{n}");
+    }
+
+    /// The conic series: each coefficient against the integral it stands for (a 60-point
+    /// rule, to its own rounding: the identity), and each tier's truncation against the
+    /// series summed far beyond it (the bound: within `CONIC_TOLERANCE` of `Σ_j |n_j|`, here
+    /// of 1, plus rounding), missed when a third of the terms is kept.
+    #[test]
+    fn conic_series_meet_their_bound_at_every_tier() {
+        let (t60, w60) = gauss_legendre(60);
+        let sum = |j: u32, k: u32, q: f64, terms: usize| -> f64 {
+            (0..terms as u32)
+                .rev()
+                .fold(0.0, |s, m| s * q + conic_series_coefficient(j, k, m))
+        };
+        let mut box_terms = Vec::new();
+        for q_max in [CONIC_Q_MAX].iter().chain(&CONIC_Q_TIERS).copied() {
+            for (a, b) in [(1, 0), (1, 1), (2, 0), (3, 2), (4, 4)] {
+                let terms = conic_series_terms(&[(a, b)], q_max);
+                let k = a + b + 2;
+                for q in [q_max, -q_max] {
+                    for i in 0..k {
+                        let j = 2 * i;
+                        let full = sum(j, k, q, 400);
+                        let integrand =
+                            |u: f64| u.powi(j as i32) / (1.0 - q * u * u).powi(k as i32);
+                        let rule: f64 = t60
+                            .iter()
+                            .zip(&w60)
+                            .map(|(t, w)| 2.0 * w * integrand(2.0 * t - 1.0))
+                            .sum();
+                        assert!((full - rule).abs() <= 1e-13 * rule.abs(), "{q} {j} {k}");
+                        let err = (sum(j, k, q, terms) - full).abs();
+                        let rounding = 8.0 * f64::EPSILON * full.abs();
+                        assert!(
+                            err <= CONIC_TOLERANCE + rounding,
+                            "q = {q}, k = {k}, j = {j}: {err:e}"
+                        );
+                    }
+                    let short = (sum(0, k, q, terms / 3) - sum(0, k, q, 400)).abs();
+                    assert!(
+                        short > CONIC_TOLERANCE + 8.0 * f64::EPSILON,
+                        "q = {q}: {short:e}"
+                    );
+                }
+                if (a, b) == (1, 0) {
+                    box_terms.push(terms);
+                }
+            }
+        }
+        // Box filter's moment x dy: 27, 21, 15, 12, 7 and 5 terms.
+        assert_eq!(box_terms, [27, 21, 15, 12, 7, 5]);
     }
 
     /// Each tier's rule is exact to rounding (truncation below 1e-17) on the integrands of its class: the

@@ -370,19 +370,19 @@ fn run(cli: Cli) -> Result<(), String> {
                 f.name,
                 kind.name()
             );
-            // Conics: the longest of their rules (shorter ones serve pieces nearer a parabola).
-            let most = if kind.name() == "conic" {
-                "at most "
-            } else {
-                ""
+            // Conics: the longest of their series (shorter ones serve pieces nearer a
+            // parabola).
+            let rule = |n: usize| match kind.name() == "conic" {
+                true => format!("series of at most {n} terms"),
+                false => format!("{n}-point rule"),
             };
             for s in &stats {
                 let _ = writeln!(
                     out,
-                    "// {}: {} moments, {most}{}-point rule; flops per segment: moments {}, combine {}, propagate {}",
+                    "// {}: {} moments, {}; flops per segment: moments {}, combine {}, propagate {}",
                     s.variant,
                     s.moments,
-                    s.nodes,
+                    rule(s.nodes),
                     s.moment_flops,
                     s.combine_flops,
                     s.propagate_flops
