@@ -256,9 +256,11 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
     let nm = idx(moments.len());
     // Terms per bound on |q|, shortest first (bounds that give the same count share the
     // larger bound's tier).
+    // Counts rounded up to whole pairs: the series run as two interleaved chains in q² (a
+    // single Horner chain of up to 30 steps would wait on each multiply-add).
     let mut tiers: Vec<(f64, usize)> = Vec::new();
     for q_max in CONIC_Q_TIERS.iter().rev().chain([&CONIC_Q_MAX]) {
-        let n = conic_series_terms(moments, *q_max);
+        let n = conic_series_terms(moments, *q_max).next_multiple_of(2);
         if let Some(last) = tiers.last_mut().filter(|t| t.1 == n) {
             last.0 = *q_max;
         } else {
@@ -412,12 +414,17 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
             let g = [b[1], 2.0 * (b[2] + q * b[0]), q * b[1]];
             #powers
             let terms = #select;
-            let mut s = [0.0f64; #np];
-            for row in S[..terms].iter().rev() {
-                for (s, c) in s.iter_mut().zip(row) {
-                    *s = *s * q + c;
+            // Even and odd rows summed as two chains in q², then s = s₀ + q s₁.
+            let q2 = q * q;
+            let mut chains = [[0.0f64; #np]; 2];
+            for rows in S[..terms].chunks_exact(2).rev() {
+                for (chain, row) in chains.iter_mut().zip(rows) {
+                    for (s, c) in chain.iter_mut().zip(row) {
+                        *s = *s * q2 + c;
+                    }
                 }
             }
+            let s: [f64; #np] = core::array::from_fn(|i| chains[0][i] + q * chains[1][i]);
             #sums
         }
     }
