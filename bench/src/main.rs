@@ -4,9 +4,10 @@
 //! vello_common, all in one run; prints a markdown table (median times and ratios to tiny-skia
 //! and vello_common) and writes it with plots under `--out`.
 //!
-//! Timing: paths are built once outside the timing (for polyraster: crossing contours resolved
-//! once by `render::resolve_scene`, which none of these scenes need; the renders then skip the
-//! crossing test); a sample is one or more back-to-back
+//! Timing: paths are built once outside the timing (for polyraster: the scene prepared once by
+//! `render::PreparedScene` — crossing contours resolved, which none of these scenes need, the
+//! segments converted to the cutter's curves and the fill-rule weights settled — whose time is
+//! reported on its own row, "polyraster (preparation)"); a sample is one or more back-to-back
 //! renders (clearing the target and drawing every shape into it) lasting at least 5 ms; the
 //! reported time is the median of the samples' per-render times.
 
@@ -201,6 +202,7 @@ fn main() {
             .install(|| polyraster::render::resolve_scene(&case.scene))
             .expect("resolves");
         let s = &resolved;
+        let prepared = pool(2).install(|| polyraster::render::PreparedScene::resolved(s));
         let row = |renderer: &str, filter: &str, coverage: bool, threads: usize, ms: f64| Row {
             scene: case.name.clone(),
             scale: case.scale,
@@ -305,8 +307,14 @@ fn main() {
                 max: d.iter().copied().fold(0.0, f64::max),
             });
         }
-        // polyraster.
-        // Into one target, like the peers.
+        // polyraster: the preparation once (reported on its own), then renders into one
+        // target, like the peers.
+        let prep_ms = pool(1).install(|| {
+            time(args.samples, || {
+                std::hint::black_box(polyraster::render::PreparedScene::resolved(s));
+            })
+        });
+        rows.push(row("polyraster (preparation)", "-", true, 1, prep_ms));
         let (mut mask, mut image) = (Vec::new(), polyraster::render::Image::default());
         for k in &filters {
             for threads in [1, 2] {
@@ -315,11 +323,11 @@ fn main() {
                     let ms = pool.install(|| {
                         time(args.samples, || {
                             if coverage {
-                                polyraster::render::render_mask_resolved_into(s, *k, &mut mask)
-                                    .expect("renders");
+                                polyraster::render::render_mask_prepared_into(
+                                    &prepared, *k, &mut mask,
+                                );
                             } else {
-                                polyraster::render::render_resolved_into(s, *k, &mut image)
-                                    .expect("renders");
+                                polyraster::render::render_prepared_into(&prepared, *k, &mut image);
                             }
                             std::hint::black_box((&mask, &image));
                         })
@@ -336,8 +344,9 @@ fn main() {
                 let interp = polyraster::interp::Interpreted::new(&f);
                 let ms = pool(1).install(|| {
                     time(args.samples, || {
-                        polyraster::render::render_mask_resolved_into(s, &interp, &mut mask)
-                            .expect("renders");
+                        polyraster::render::render_mask_prepared_into(
+                            &prepared, &interp, &mut mask,
+                        );
                         std::hint::black_box(&mask);
                     })
                 });
@@ -352,15 +361,15 @@ fn main() {
         let s = pool(1)
             .install(|| polyraster::render::resolve_scene(&fig5))
             .expect("resolves");
+        let prepared = pool(1).install(|| polyraster::render::PreparedScene::resolved(&s));
         let mut target = Vec::new();
         let ms = pool(1).install(|| {
             time(args.samples.min(5), || {
-                polyraster::render::render_mask_resolved_into(
-                    &s,
+                polyraster::render::render_mask_prepared_into(
+                    &prepared,
                     polyraster::filters::BOX,
                     &mut target,
-                )
-                .expect("renders");
+                );
                 std::hint::black_box(&target);
             })
         });

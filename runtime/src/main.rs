@@ -52,8 +52,9 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         threads: usize,
         /// Time the rendering: render N more times after one warm-up and print
-        /// `render median <ms> ms (<N> runs, <T> threads)` to stderr (parsing and writing the
-        /// file are not timed).
+        /// `render median <ms> ms (<N> runs, <T> threads)` to stderr (parsing, the scene's
+        /// one-time preparation — crossing contours resolved, curves and fill-rule weights
+        /// settled, as `render::PreparedScene` does — and writing the file are not timed).
         #[arg(long, value_name = "N")]
         repeat: Option<usize>,
         /// Refuse canvases of more pixels than this, before allocating anything.
@@ -261,34 +262,34 @@ fn run(cli: Cli) -> Result<(), String> {
             };
             polyraster::scene::check_pixel_budget(parsed.width, parsed.height, max_pixels)
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
-            // Crossing contours are resolved once, like parsing, outside the timed renders.
-            use polyraster::render::{render_mask_resolved, render_resolved, resolve_scene};
-            let parsed = resolve_scene(&parsed).map_err(|e| format!("{}: {e}", scene.display()))?;
+            // The scene is prepared once (crossing contours resolved, curves and fill-rule
+            // weights settled), like parsing, outside the timed renders.
+            use polyraster::render::{
+                PreparedScene, render_mask_prepared_into, render_prepared_into,
+            };
+            let pool = polyraster::render::thread_pool(threads)?;
+            let prepared = pool
+                .install(|| PreparedScene::new(&parsed))
+                .map_err(|e| format!("{}: {e}", scene.display()))?;
+            // Into one target, cleared by every render, as a program drawing frames would.
+            let (mut mask, mut img) = (Vec::new(), polyraster::render::Image::default());
             if let Some(n) = repeat {
-                // Into one target, cleared by every render, as a program drawing frames would.
-                let (mut mask, mut img) = (Vec::new(), polyraster::render::Image::default());
                 time_renders(threads, n, || {
-                    use polyraster::render::{render_mask_resolved_into, render_resolved_into};
                     if coverage {
-                        render_mask_resolved_into(&parsed, kernels, &mut mask)?;
+                        render_mask_prepared_into(&prepared, kernels, &mut mask);
                     } else {
-                        render_resolved_into(&parsed, kernels, &mut img)?;
+                        render_prepared_into(&prepared, kernels, &mut img);
                     }
                     std::hint::black_box((&mask, &img));
                     Ok(())
                 })
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
             }
-            let pool = polyraster::render::thread_pool(threads)?;
             if coverage {
-                let mask = pool
-                    .install(|| render_mask_resolved(&parsed, kernels))
-                    .map_err(|e| format!("{}: {e}", scene.display()))?;
+                pool.install(|| render_mask_prepared_into(&prepared, kernels, &mut mask));
                 return polyraster::output::write_mask(&mask, parsed.width, parsed.height, &output);
             }
-            let img = pool
-                .install(|| render_resolved(&parsed, kernels))
-                .map_err(|e| format!("{}: {e}", scene.display()))?;
+            pool.install(|| render_prepared_into(&prepared, kernels, &mut img));
             polyraster::output::write_image(&img, &output)?;
             Ok(())
         }

@@ -654,17 +654,76 @@ fn mask_shapes(
     resolve: bool,
     out: &mut Vec<f64>,
 ) -> Result<(), String> {
-    let cuts = prepare_scene(scene, resolve)?;
-    let alphas: Vec<Vec<ColourPoly>> = scene
-        .shapes
-        .iter()
-        .map(|s| vec![premultiplied(&s.fill)[3]])
-        .collect();
+    render_mask_prepared_into(&PreparedScene::with(scene, resolve)?, kernels, out);
+    Ok(())
+}
+
+/// A scene prepared once for any number of renders (frames of unchanged geometry, one scene
+/// under several filters): each shape's crossing contours resolved
+/// ([`crate::overlap::resolve`]), its segments as [`Curve`]s, its contours' fill-rule weights
+/// settled (winding tests between them) and its fill's premultiplied colour polynomials. The
+/// renders from it ([`render_prepared_into`], [`render_mask_prepared_into`]) do the filtering
+/// alone, bitwise as [`render`] and [`render_mask`] do.
+pub struct PreparedScene {
+    width: usize,
+    height: usize,
+    background: [f64; 4],
+    compose: Compose,
+    shapes: Vec<Prepared>,
+    /// Per shape, its four premultiplied channels.
+    colours: Vec<Vec<ColourPoly>>,
+    /// Per shape, its alpha alone (for masks).
+    alphas: Vec<Vec<ColourPoly>>,
+}
+
+impl PreparedScene {
+    /// Prepares `scene`, resolving crossing contours (an error names the shape that cannot
+    /// be resolved).
+    pub fn new(scene: &Scene) -> Result<PreparedScene, String> {
+        PreparedScene::with(scene, true)
+    }
+
+    /// Prepares a scene already resolved by [`resolve_scene`] (or known to have no crossing
+    /// contours): the crossing test is not repeated.
+    pub fn resolved(scene: &Scene) -> PreparedScene {
+        PreparedScene::with(scene, false).expect("nothing to resolve")
+    }
+
+    fn with(scene: &Scene, resolve: bool) -> Result<PreparedScene, String> {
+        let colours: Vec<Vec<ColourPoly>> = scene
+            .shapes
+            .iter()
+            .map(|s| premultiplied(&s.fill).to_vec())
+            .collect();
+        Ok(PreparedScene {
+            width: scene.width,
+            height: scene.height,
+            background: scene.background,
+            compose: scene.compose,
+            shapes: prepare_scene(scene, resolve)?,
+            alphas: colours.iter().map(|c| vec![c[3]]).collect(),
+            colours,
+        })
+    }
+
+    /// Width and height in pixels.
+    pub fn size(&self) -> (usize, usize) {
+        (self.width, self.height)
+    }
+}
+
+/// [`render_mask`] of a prepared scene into `out` (resized to `width × height`, every value
+/// overwritten).
+pub fn render_mask_prepared_into(
+    scene: &PreparedScene,
+    kernels: &dyn FilterKernels,
+    out: &mut Vec<f64>,
+) {
     out.resize(scene.width * scene.height, 0.0);
     let bg = scene.background[3];
     accumulate_scene(
-        &cuts,
-        &alphas,
+        &scene.shapes,
+        &scene.alphas,
         scene.compose,
         kernels,
         (scene.width, 1),
@@ -677,7 +736,6 @@ fn mask_shapes(
             }
         },
     );
-    Ok(())
 }
 
 /// The premultiplied channels of a fill as colour polynomials in scene coordinates:
@@ -757,21 +815,22 @@ fn render_shapes(
     resolve: bool,
     image: &mut Image,
 ) -> Result<(), String> {
+    render_prepared_into(&PreparedScene::with(scene, resolve)?, kernels, image);
+    Ok(())
+}
+
+/// [`render`] of a prepared scene into `image` (resized to the scene, every pixel
+/// overwritten).
+pub fn render_prepared_into(scene: &PreparedScene, kernels: &dyn FilterKernels, image: &mut Image) {
     let (w, h) = (scene.width, scene.height);
-    let cuts = prepare_scene(scene, resolve)?;
-    let colours: Vec<Vec<ColourPoly>> = scene
-        .shapes
-        .iter()
-        .map(|s| premultiplied(&s.fill).to_vec())
-        .collect();
     (image.width, image.height) = (w, h);
     image.pixels.resize(w * h, [0.0; 4]);
     // Everything over the background.
     let b = scene.background;
     let bg = [b[0] * b[3], b[1] * b[3], b[2] * b[3], b[3]];
     accumulate_scene(
-        &cuts,
-        &colours,
+        &scene.shapes,
+        &scene.colours,
         scene.compose,
         kernels,
         (w, 4),
@@ -787,7 +846,6 @@ fn render_shapes(
             }
         },
     );
-    Ok(())
 }
 
 #[cfg(test)]
@@ -876,6 +934,16 @@ mod tests {
             assert_eq!(mask, render_mask(&scene, k).unwrap());
             render_resolved_into(&scene, k, &mut image).unwrap();
             assert_eq!(image, render(&scene, k).unwrap());
+        }
+        // One preparation serves renders with any filter, in any order, into used targets.
+        let prepared = PreparedScene::new(&b).unwrap();
+        assert_eq!(prepared.size(), (b.width, b.height));
+        let m = crate::filters::by_name("mitchell").unwrap();
+        for k in [k, m, k] {
+            render_mask_prepared_into(&prepared, k, &mut mask);
+            assert_eq!(mask, render_mask(&b, k).unwrap());
+            render_prepared_into(&prepared, k, &mut image);
+            assert_eq!(image, render(&b, k).unwrap());
         }
     }
 }
