@@ -64,8 +64,11 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
     let _ = writeln!(
         s,
         "Command: `cargo run --release -p polyraster-bench -- --out docs/bench`. Median time per \
-         render (clear + every shape into one target), paths built (and crossing contours \
-         resolved) outside the timing. Peers are single-threaded and draw 8-bit coverage; \
+         render (clear + every shape into one target), paths built outside the timing (for \
+         polyraster the scene prepared once by `render::PreparedScene`: crossing contours \
+         resolved, curves and fill-rule weights settled; its time is listed in the rows \
+         `polyraster (preparation)` under Every measurement). Peers are single-threaded and \
+         draw 8-bit coverage; \
          polyraster computes f64 exactly with the named filter. `× ts` and `× vello` are \
          polyraster's time over tiny-skia's and vello_common's (same scene, scale and mode; \
          below 1 is faster).\n"
