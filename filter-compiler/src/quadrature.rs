@@ -124,32 +124,40 @@ pub const CONIC_Q_TIERS: [f64; 5] = [1.0 / 8.0, 1.0 / 16.0, 1.0 / 32.0, 1.0 / 51
 /// [`conic_nodes`] for conics with `|q| ≤ q_max` (at most [`CONIC_Q_MAX`]): the same bound on
 /// the truncation error, which falls with `|q|`.
 pub fn conic_nodes_within(moments: &[(u32, u32)], q_max: f64) -> usize {
+    most_over_moments(moments, q_max, |k| {
+        let mut m0 = 0u64;
+        // Tail Σ_{m > m0}: terms decrease geometrically once m ≥ k, sum a generous number.
+        while 4.0 * series_tail(q_max, m0 + 1, |m| choose(m, k)) > CONIC_TOLERANCE {
+            m0 += 1;
+        }
+        (m0 + k) as usize
+    })
+}
+
+/// The largest of `count(k)` over the moments `x^a y^b dy`, `k = a + b + 2` (1 for none), for
+/// a bound `q_max` in `(0, CONIC_Q_MAX]`.
+fn most_over_moments(moments: &[(u32, u32)], q_max: f64, count: impl Fn(u64) -> usize) -> usize {
     assert!(
         q_max > 0.0 && q_max <= CONIC_Q_MAX,
         "q_max in (0, {CONIC_Q_MAX}]"
     );
     moments
         .iter()
-        .map(|&(a, b)| {
-            let k = (a + b + 2) as u64;
-            let mut m0 = 0u64;
-            loop {
-                // Tail Σ_{m > m0}: terms decrease geometrically once m ≥ k, sum a generous
-                // number of them.
-                // In f64: C(m + k − 1, k − 1) overflows 64-bit integers here.
-                let choose = |m: u64| (1..k).fold(1.0, |c, i| c * (m + i) as f64 / i as f64);
-                let tail: f64 = (m0 + 1..m0 + 400)
-                    .map(|m| choose(m) * q_max.powi(m as i32))
-                    .sum();
-                if 4.0 * tail <= CONIC_TOLERANCE {
-                    break;
-                }
-                m0 += 1;
-            }
-            (m0 + (a + b) as u64 + 2) as usize
-        })
+        .map(|&(a, b)| count((a + b + 2) as u64))
         .max()
         .unwrap_or(1)
+}
+
+/// `C(m + k − 1, k − 1)` in f64 (it overflows 64-bit integers for the terms summed here).
+fn choose(m: u64, k: u64) -> f64 {
+    (1..k).fold(1.0, |c, i| c * (m + i) as f64 / i as f64)
+}
+
+/// `Σ_{m ≥ from} term(m) q_max^m` over 400 terms (past `m ≥ k` they fall geometrically).
+fn series_tail(q_max: f64, from: u64, term: impl Fn(u64) -> f64) -> f64 {
+    (from..from + 400)
+        .map(|m| term(m) * q_max.powi(m as i32))
+        .sum()
 }
 
 /// Coefficient `m` of the series `S_{j,k}(q) = ∫_{−1}^{1} u^j (1 − q u²)^{−k} du = Σ_m
@@ -171,24 +179,12 @@ pub fn conic_series_coefficient(j: u32, k: u32, m: u32) -> f64 {
 /// largest series (`j = 0`). The truncation error of a moment is then below
 /// `CONIC_TOLERANCE × Σ_j |n_j|`.
 pub fn conic_series_terms(moments: &[(u32, u32)], q_max: f64) -> usize {
-    assert!(
-        q_max > 0.0 && q_max <= CONIC_Q_MAX,
-        "q_max in (0, {CONIC_Q_MAX}]"
-    );
-    moments
-        .iter()
-        .map(|&(a, b)| {
-            let k = (a + b + 2) as u64;
-            let choose = |m: u64| (1..k).fold(1.0, |c, i| c * (m + i) as f64 / i as f64);
-            let tail = |from: u64| -> f64 {
-                (from..from + 400)
-                    .map(|m| choose(m) * 2.0 / (2 * m + 1) as f64 * q_max.powi(m as i32))
-                    .sum()
-            };
-            (1..).find(|&m| tail(m) <= CONIC_TOLERANCE).unwrap_or(1) as usize
-        })
-        .max()
-        .unwrap_or(1)
+    most_over_moments(moments, q_max, |k| {
+        let term = |m: u64| choose(m, k) * 2.0 / (2 * m + 1) as f64;
+        (1..)
+            .find(|&m| series_tail(q_max, m, term) <= CONIC_TOLERANCE)
+            .unwrap_or(1) as usize
+    })
 }
 
 #[cfg(test)]
