@@ -690,6 +690,23 @@ impl Window {
     }
 }
 
+/// The parameters in `(0, 1)` where each coordinate (`x`, `y`) of a segment has a turning
+/// point, sorted: between them it is monotone. Found once for a segment cut many times
+/// ([`Cutter::cut_turning`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Turns([Vec<f64>; 2]);
+
+impl Turns {
+    /// The turning points of `seg` (none for lines).
+    pub fn of(seg: &Curve) -> Turns {
+        let mut turns = Turns::default();
+        for (axis, t) in turns.0.iter_mut().enumerate() {
+            turning_points(seg, axis, t);
+        }
+        turns
+    }
+}
+
 /// Reusable scratch space for cutting, so that cutting allocates nothing once warm.
 #[derive(Default)]
 pub struct Cutter {
@@ -730,6 +747,19 @@ impl Cutter {
         seg: &Curve,
         offset: f64,
         window: &Window,
+        emit: impl FnMut((i64, i64), &Curve),
+    ) {
+        self.cut_turning(seg, None, offset, window, emit)
+    }
+
+    /// [`Cutter::cut`] with the segment's turning points found beforehand (`turns`, from
+    /// [`Turns::of`]; `None`: found here), for a segment cut many times (once per band).
+    pub fn cut_turning(
+        &mut self,
+        seg: &Curve,
+        turns: Option<&Turns>,
+        offset: f64,
+        window: &Window,
         mut emit: impl FnMut((i64, i64), &Curve),
     ) {
         if seg.is_line() {
@@ -756,6 +786,7 @@ impl Cutter {
         // intervals between them that lie inside the rows: only there are vertical lines cut.
         self.crossings(
             (seg, (power.as_ref(), high.as_ref())),
+            turns.map(|t| &t.0[1][..]),
             1,
             offset,
             (lo[1], hi[1]),
@@ -787,6 +818,7 @@ impl Cutter {
         let inside = std::mem::take(&mut self.inside);
         self.crossings(
             (seg, (power.as_ref(), high.as_ref())),
+            turns.map(|t| &t.0[0][..]),
             0,
             offset,
             (lo[0], hi[0]),
@@ -904,10 +936,13 @@ impl Cutter {
 
     /// Appends the crossings of `seg` with the lines `offset + k` of `axis`, `k` in
     /// `range.0 ..= range.1 + 1` (the window's lines and borders), found only within the
-    /// parameter intervals `within`. `span` is the control points' range on that axis.
+    /// parameter intervals `within`. `span` is the control points' range on that axis; `given`
+    /// the turning points on that axis, if known.
+    #[allow(clippy::too_many_arguments)]
     fn crossings(
         &mut self,
         (seg, powers): (&Curve, Powers),
+        given: Option<&[f64]>,
         axis: usize,
         offset: f64,
         span: (f64, f64),
@@ -919,11 +954,14 @@ impl Cutter {
         if first > last || within.is_empty() {
             return;
         }
-        turning_points(seg, axis, &mut self.turns);
+        let mut found = std::mem::take(&mut self.turns);
+        if given.is_none() {
+            turning_points(seg, axis, &mut found);
+        }
+        let turns = given.unwrap_or(&found);
         let poly = AxisPoly::new(seg, axis, powers);
         // Between turning points the coordinate is monotone: each line between the values at
         // the ends of an interval is crossed exactly once in it.
-        let turns = std::mem::take(&mut self.turns);
         for &(w0, w1) in within {
             let mut t0 = w0;
             let mut v0 = if w0 == 0.0 {
@@ -969,7 +1007,7 @@ impl Cutter {
                 (t0, v0) = (t1, v1);
             }
         }
-        self.turns = turns;
+        self.turns = found;
     }
 }
 

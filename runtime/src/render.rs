@@ -15,7 +15,7 @@
 
 use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, Run, Span, in_cell_solid};
 use crate::curve::{Curve, Point, Segment};
-use crate::cut::{Cutter, Window, crossings, floor_i64};
+use crate::cut::{Cutter, Turns, Window, crossings, floor_i64};
 use crate::filters::BOX;
 use crate::kernel::FilterKernels;
 use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
@@ -145,9 +145,10 @@ fn band_rows(height: usize) -> usize {
 }
 
 /// One shape ready for the bands: per contour its fill-rule weight and its segments as
-/// [`Curve`]s, and the hull of its control points.
+/// [`Curve`]s with their turning points (each band cuts them again), and the hull of its
+/// control points.
 struct Prepared {
-    contours: Vec<(f64, Vec<Curve>)>,
+    contours: Vec<(f64, Vec<(Curve, Turns)>)>,
     /// `[x_min, y_min, x_max, y_max]` of the control points.
     hull: [f64; 4],
 }
@@ -174,7 +175,8 @@ impl Prepared {
                         hull[3].max(p[1]),
                     ];
                 }
-                (w, c.iter().map(Curve::of).collect())
+                let curves = c.iter().map(Curve::of);
+                (w, curves.map(|c| (c, Turns::of(&c))).collect())
             })
             .collect();
         Prepared { contours, hull }
@@ -219,8 +221,9 @@ impl Prepared {
         let info = kernels.info();
         let window = Window::for_pixels(cols, rows, info.pieces);
         for (w, curves) in &self.contours {
-            for c in curves {
-                cutter.cut(c, info.offset, &window, |cell, piece| add(cell, piece, *w));
+            for (c, turns) in curves {
+                let emit = |cell, piece: &Curve| add(cell, piece, *w);
+                cutter.cut_turning(c, Some(turns), info.offset, &window, emit);
             }
         }
     }
