@@ -785,8 +785,11 @@ impl Cutter {
         // Horizontal lines inside the window's rows and on its borders, then the parameter
         // intervals between them that lie inside the rows: only there are vertical lines cut.
         self.crossings(
-            (seg, (power.as_ref(), high.as_ref())),
-            turns.map(|t| &t.0[1][..]),
+            (
+                seg,
+                (power.as_ref(), high.as_ref()),
+                turns.map(|t| &t.0[1][..]),
+            ),
             1,
             offset,
             (lo[1], hi[1]),
@@ -817,8 +820,11 @@ impl Cutter {
         self.cuts.clear();
         let inside = std::mem::take(&mut self.inside);
         self.crossings(
-            (seg, (power.as_ref(), high.as_ref())),
-            turns.map(|t| &t.0[0][..]),
+            (
+                seg,
+                (power.as_ref(), high.as_ref()),
+                turns.map(|t| &t.0[0][..]),
+            ),
             0,
             offset,
             (lo[0], hi[0]),
@@ -937,12 +943,10 @@ impl Cutter {
     /// Appends the crossings of `seg` with the lines `offset + k` of `axis`, `k` in
     /// `range.0 ..= range.1 + 1` (the window's lines and borders), found only within the
     /// parameter intervals `within`. `span` is the control points' range on that axis; `given`
-    /// the turning points on that axis, if known.
-    #[allow(clippy::too_many_arguments)]
+    /// the segment's turning points on that axis, if known.
     fn crossings(
         &mut self,
-        (seg, powers): (&Curve, Powers),
-        given: Option<&[f64]>,
+        (seg, powers, given): (&Curve, Powers, Option<&[f64]>),
         axis: usize,
         offset: f64,
         span: (f64, f64),
