@@ -800,12 +800,20 @@ impl Cutter {
         if lo[1] >= top && hi[1] <= bottom {
             self.inside.push((0.0, 1.0));
         } else {
+            // After a crossing, the row it enters says; before the first (and after a
+            // turning point on a line, whose row the crossing does not give), the middle's y.
             let mut t0 = 0.0;
             for k in 0..=self.cuts.len() {
                 let t1 = self.cuts.get(k).map_or(1.0, |c| c.0);
                 if t1 > t0 {
-                    let y = seg.eval(0.5 * (t0 + t1))[1];
-                    if y > top && y < bottom {
+                    let inside = match k.checked_sub(1).map(|k| self.cuts[k].3) {
+                        Some(row) if row != UNKNOWN => (window.y.0..=window.y.1).contains(&row),
+                        _ => {
+                            let y = seg.eval(0.5 * (t0 + t1))[1];
+                            y > top && y < bottom
+                        }
+                    };
+                    if inside {
                         match self.inside.last_mut() {
                             Some(last) if last.1 == t0 => last.1 = t1,
                             _ => self.inside.push((t0, t1)),
