@@ -665,6 +665,10 @@ fn trait_impl(filter: &Filter, krate: &TokenStream) -> TokenStream {
                 };
                 solid_combine(&m, pieces_of(out));
             }
+            #[inline]
+            fn line_solid(&self, pts: &[[f64; 2]; 2], out: &mut [f64]) {
+                solid_combine(&solid_moments_bezier1(pts), pieces_of(out));
+            }
             fn bezier_linear(&self, pts: &[[f64; 2]], out: &mut [[f64; 3]]) {
                 let m = match pts.len() {
                     #(#la,)*

@@ -27,7 +27,10 @@ pub fn in_cell_solid(kernels: &dyn FilterKernels, seg: &Segment, out: &mut [f64]
 #[inline(always)]
 fn in_cell_solid_curve<K: FilterKernels + ?Sized>(kernels: &K, piece: &Curve, out: &mut [f64]) {
     match piece.weight() {
-        None => kernels.bezier_solid(piece.points(), out),
+        None => match piece.points() {
+            &[a, b] => kernels.line_solid(&[a, b], out),
+            p => kernels.bezier_solid(p, out),
+        },
         Some(w) => {
             let p = piece.points();
             kernels.conic_solid(&[p[0], p[1], p[2]], w, out)

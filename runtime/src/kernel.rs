@@ -75,6 +75,10 @@ pub trait FilterKernels: Sync + Send {
     /// # Panics
     /// If the degree is 0 or above [`FilterInfo::max_curve_degree`].
     fn bezier_solid(&self, pts: &[[f64; 2]], out: &mut [f64]);
+    /// [`FilterKernels::bezier_solid`] of a line segment (a call the compiler can inline).
+    fn line_solid(&self, pts: &[[f64; 2]; 2], out: &mut [f64]) {
+        self.bezier_solid(pts, out)
+    }
     /// In-cell contributions `[F0, F1, F2]` of a Bézier segment, for linear colours.
     ///
     /// # Panics
