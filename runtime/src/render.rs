@@ -307,6 +307,13 @@ fn composite_span<const N: usize>(dst: &mut [f64], run: Span, c: &[f64]) {
         Span::Constant(n, v) => {
             let keep = 1.0 - c[N - 1] * v;
             let cv: [f64; N] = std::array::from_fn(|k| c[k] * v);
+            if keep == 0.0 {
+                // Opaque: the source alone (`c × v + 0 × d`, `d` finite).
+                for d in dst[..n * N].chunks_exact_mut(N) {
+                    d.copy_from_slice(&cv);
+                }
+                return;
+            }
             for d in dst[..n * N].chunks_exact_mut(N) {
                 for (d, cv) in d.iter_mut().zip(&cv) {
                     *d = cv + keep * *d;
@@ -332,6 +339,13 @@ fn composite_run<const N: usize>(dst: &mut [f64], run: Run) {
         Run::Constant(n, s) => {
             let s: [f64; N] = std::array::from_fn(|k| s[k]);
             let keep = 1.0 - s[N - 1];
+            if keep == 0.0 {
+                // Opaque: the source alone, as in `composite_span`.
+                for d in dst[..n * N].chunks_exact_mut(N) {
+                    d.copy_from_slice(&s);
+                }
+                return;
+            }
             for d in dst[..n * N].chunks_exact_mut(N) {
                 for (d, s) in d.iter_mut().zip(&s) {
                     *d = s + keep * *d;
