@@ -86,16 +86,6 @@ pub enum Span<'a> {
     Constant(usize, f64),
 }
 
-/// Hands the touched columns collected right to left in `values` (ending just left of nothing
-/// touched: the run starts at column `x0`) to `row`, in left-to-right order, and empties it.
-fn flush(values: &mut Vec<f64>, y: usize, x0: usize, row: &mut impl FnMut(usize, usize, Span)) {
-    if !values.is_empty() {
-        values.reverse();
-        row(y, x0, Span::Values(values));
-        values.clear();
-    }
-}
-
 /// A single-channel accumulation target (coverage, or one colour channel), for the pixels
 /// `col0 .. col0 + width × row0 .. row0 + height` (a band or a window, for parallel and
 /// per-shape rendering; the whole image by default).
@@ -235,28 +225,32 @@ impl Accumulator {
     pub fn drain_spans(&mut self, left_open: bool, mut row: impl FnMut(usize, usize, Span)) {
         let mut values = std::mem::take(&mut self.row_values);
         let (width, words) = (self.width, words(self.width));
+        values.resize(width.max(values.len()), 0.0);
         for y in 0..self.height {
             let marks = &mut self.marks[y * words..][..words];
             let dep = &mut self.deposit[y * (width + 1)..][..width + 1];
             let cells = &mut self.in_cell[y * width..][..width];
             // Columns right to left: `next` is the last column visited (initially past the
-            // deposits' column), `values` the touched columns since the last gap, reversed.
-            let (mut acc, mut next) = (0.0, width + 1);
-            values.clear();
+            // deposits' column); the touched columns since the last gap, `next .. end`, are
+            // written into `values` at their columns.
+            let (mut acc, mut next, mut end) = (0.0, width + 1, width);
             for word in (0..words).rev() {
                 let mut bits = std::mem::take(&mut marks[word]);
                 while bits != 0 {
                     let c = word * 64 + 63 - bits.leading_zeros() as usize;
                     bits &= !(1 << (c % 64));
                     if c + 1 < next {
-                        flush(&mut values, y, next, &mut row);
-                        let end = next.min(width);
-                        if acc != 0.0 && c + 1 < end {
-                            row(y, c + 1, Span::Constant(end - c - 1, acc));
+                        if next < end {
+                            row(y, next, Span::Values(&values[next..end]));
                         }
+                        let right = next.min(width);
+                        if acc != 0.0 && c + 1 < right {
+                            row(y, c + 1, Span::Constant(right - c - 1, acc));
+                        }
+                        end = c + 1;
                     }
                     if c < width {
-                        values.push(cells[c] + acc);
+                        values[c] = cells[c] + acc;
                         cells[c] = 0.0;
                     }
                     acc += dep[c];
@@ -264,7 +258,9 @@ impl Accumulator {
                     next = c;
                 }
             }
-            flush(&mut values, y, next, &mut row);
+            if next < end {
+                row(y, next, Span::Values(&values[next..end]));
+            }
             if left_open && acc != 0.0 && next > 0 && next <= width {
                 row(y, 0, Span::Constant(next, acc));
             }
