@@ -352,8 +352,9 @@ impl AxisPoly {
 /// safeguarded Newton for higher degrees.
 ///
 /// `at_t0` is `(v', v'')` at `t0` when known (NaN otherwise, then computed for cubics): Newton
-/// starts from the root of the second-order Taylor polynomial there, which for consecutive grid
-/// lines along a curve (one unit of `v` apart) is already close. Returns the root and
+/// starts from the root of the Taylor polynomial there (for cubics, the whole cubic's by series
+/// reversion), which for consecutive grid lines along a curve (one unit of `v` apart) is
+/// already close. Returns the root and
 /// `(v', v'')` there (NaN for the closed forms).
 fn root_in(
     poly: &AxisPoly,
@@ -383,11 +384,21 @@ fn root_in(
             } else {
                 at_t0
             };
-            // The Taylor polynomial's root by series reversion, `s ≈ −f₀/d − f₀² d''/(2 d³)`
-            // (no square root; the same order), else the secant.
+            // About `t0` the cubic is exactly `f₀ + d s + ½d'' s² + k₃ s³`; its root by series
+            // reversion in `u = −f₀/d` (no square root), with `α = d''/(2d)`, `β = k₃/d`:
+            // `s = u − α u² + (2α² − β) u³ + 5α(β − α²) u⁴ + O(u⁵)`. From one grid line to the
+            // next `u` is small and half the roots then need one Newton evaluation (the rest
+            // two or three; tiger: 1.64 per root, 2.25 from the second-order term alone). Where
+            // it leaves the bracket — from a turning point, where `d` vanishes — the quadratic
+            // Taylor polynomial's root, else the secant.
             let r = 1.0 / d0;
-            let s = -f0 * r * (1.0 + 0.5 * dd0 * f0 * r * r);
-            let start = inside_or_secant(t0 + s, (t0, t1), (f0, f1));
+            let (u, a, b) = (-f0 * r, 0.5 * dd0 * r, poly.power[3] * r);
+            let s = u * (1.0 - a * u + ((2.0 * a * a - b) + 5.0 * a * (b - a * a) * u) * u * u);
+            let start = if t0 + s > t0 && t0 + s < t1 {
+                t0 + s
+            } else {
+                taylor_start(f0, d0, dd0, (t0, t1), f1)
+            };
             let eval = |t| poly.cubic(c, t);
             newton_unguarded(eval, (t0, t1), start)
                 .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
