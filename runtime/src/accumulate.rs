@@ -11,6 +11,10 @@ use crate::curve::{Curve, Segment};
 use crate::cut::{Cutter, Window};
 use crate::kernel::{FilterInfo, FilterKernels};
 
+/// Filters of up to this many pieces have their per-piece contributions computed into a stack
+/// buffer ([`Accumulator::add_curve`]).
+const STACK_PIECES: usize = 16;
+
 /// Whether a piece in the (window-relative) cell row `cy` reaches any of the rows `0..h`: the
 /// pixel rows it feeds are `cy − j` for the filter pieces' `j`.
 fn reaches_rows(info: &FilterInfo, cy: i64, h: i64) -> bool {
@@ -188,26 +192,33 @@ impl Accumulator {
         }
         let np = info.pieces.len();
         self.zeroed = false;
-        self.scratch.resize(np, 0.0);
-        self.prop.resize(np, 0.0);
-        in_cell_solid_curve(kernels, piece, &mut self.scratch);
-        kernels.propagate_solid(piece.start()[1], piece.end()[1], &mut self.prop);
-        let words = words(self.width);
+        // Small filters' contributions on the stack (no vector to size and reload per piece).
+        let mut stack = [0.0; 2 * STACK_PIECES];
+        let (scratch, prop) = if np <= STACK_PIECES {
+            stack.split_at_mut(STACK_PIECES)
+        } else {
+            self.scratch.resize(np, 0.0);
+            self.prop.resize(np, 0.0);
+            (&mut self.scratch[..], &mut self.prop[..])
+        };
+        let (scratch, prop) = (&mut scratch[..np], &mut prop[..np]);
+        in_cell_solid_curve(kernels, piece, scratch);
+        kernels.propagate_solid(piece.start()[1], piece.end()[1], prop);
+        let (width, words) = (self.width, words(self.width));
         for (k, &(i, j)) in info.pieces.iter().enumerate() {
             let (px, py) = (cx - i as i64, cy - j as i64);
             if py < 0 || py >= h {
                 continue;
             }
-            let row = py as usize;
-            let marks = &mut self.marks[row * words..][..words];
+            let (row, marks) = (py as usize, py as usize * words);
             if (0..w).contains(&px) {
-                self.in_cell[row * self.width + px as usize] += weight * self.scratch[k];
-                marks[px as usize / 64] |= 1 << (px % 64);
+                self.in_cell[row * width + px as usize] += weight * scratch[k];
+                self.marks[marks + px as usize / 64] |= 1 << (px % 64);
             }
             if px > 0 {
                 let col = px.min(w) as usize;
-                self.deposit[row * (self.width + 1) + col] += weight * self.prop[k];
-                marks[col / 64] |= 1 << (col % 64);
+                self.deposit[row * (width + 1) + col] += weight * prop[k];
+                self.marks[marks + col / 64] |= 1 << (col % 64);
             }
         }
     }
