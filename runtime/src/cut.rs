@@ -346,25 +346,28 @@ impl AxisPoly {
     }
 }
 
+/// A monotone coordinate's derivatives at a point, `(v', v'', 1/v')`, carried from one root to
+/// the next along a curve.
+type Slope = (f64, f64, f64);
+
 /// The parameter in `[t0, t1]` where the coordinate `v` of `poly` equals `c`, `v` being
 /// monotone there with `f0 = v(t0) − c` and `f1 = v(t1) − c` of opposite signs: closed forms
 /// for lines, quadratics and conics (whose crossing condition `X − c D = 0` is a quadratic),
 /// safeguarded Newton for higher degrees.
 ///
-/// `at_t0` is `(v', v'')` at `t0` when known (NaN otherwise, then computed for cubics): Newton
-/// starts from the root of the Taylor polynomial there (for cubics, the whole cubic's by series
-/// reversion), which for consecutive grid lines along a curve (one unit of `v` apart) is
-/// already close. Returns the root and
-/// `(v', v'')` there (NaN for the closed forms).
+/// `at_t0` is the [`Slope`] at `t0` when known (NaN otherwise, then computed for cubics):
+/// Newton starts from the root of the Taylor polynomial there (for cubics, the whole cubic's
+/// by series reversion), which for consecutive grid lines along a curve (one unit of `v`
+/// apart) is already close. Returns the root and the slope there (NaN for the closed forms).
 fn root_in(
     poly: &AxisPoly,
     c: f64,
     (t0, t1): (f64, f64),
     (f0, f1): (f64, f64),
-    at_t0: (f64, f64),
-) -> (f64, (f64, f64)) {
+    at_t0: Slope,
+) -> (f64, Slope) {
     let b = &poly.b;
-    let none = (f64::NAN, f64::NAN);
+    let none = (f64::NAN, f64::NAN, f64::NAN);
     match (poly.n, poly.weight) {
         (2, _) => (((b[0] - c) / (b[0] - b[1])).clamp(t0, t1), none),
         (3, w) => {
@@ -378,9 +381,9 @@ fn root_in(
             (t, none)
         }
         (4, _) => {
-            let (d0, dd0) = if at_t0.0.is_nan() {
+            let (d0, dd0, r) = if at_t0.0.is_nan() {
                 let (_, d, dd) = poly.cubic(c, t0);
-                (d, dd)
+                (d, dd, 1.0 / d)
             } else {
                 at_t0
             };
@@ -391,7 +394,6 @@ fn root_in(
             // two or three; tiger: 1.64 per root, 2.25 from the second-order term alone). Where
             // it leaves the bracket — from a turning point, where `d` vanishes — the quadratic
             // Taylor polynomial's root, else the secant.
-            let r = 1.0 / d0;
             let (u, a, b) = (-f0 * r, 0.5 * dd0 * r, poly.power[3] * r);
             let s = u * (1.0 - a * u + ((2.0 * a * a - b) + 5.0 * a * (b - a * a) * u) * u * u);
             let start = if t0 + s > t0 && t0 + s < t1 {
@@ -451,8 +453,8 @@ fn root_high(
     c: f64,
     (t0, t1): (f64, f64),
     (f0, f1): (f64, f64),
-    at_t0: (f64, f64),
-) -> (f64, (f64, f64)) {
+    at_t0: Slope,
+) -> (f64, Slope) {
     let eval = |t| {
         let (v, d, dd) = vd(t);
         (v - c, d, dd)
@@ -461,7 +463,7 @@ fn root_high(
         let (_, d, dd) = eval(t0);
         (d, dd)
     } else {
-        at_t0
+        (at_t0.0, at_t0.1)
     };
     let start = taylor_start(f0, d0, dd0, (t0, t1), f1);
     newton_unguarded(eval, (t0, t1), start)
@@ -497,24 +499,26 @@ fn inside_or_secant(t: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
 /// Newton steps from `start` (which the Taylor start puts close to the root), accepted once a
 /// step's predicted error (the same criterion) is below an ulp, provided every point stays
 /// inside `(t0, t1)`; `None` otherwise, for the safeguarded iteration. Returns the root and
-/// `(f', f'')` at the last point evaluated.
+/// the [`Slope`] at the last point evaluated (whose reciprocal, which the step multiplies by,
+/// starts the next root without a division of its own).
 #[inline(always)]
 fn newton_unguarded(
     fd: impl Fn(f64) -> (f64, f64, f64),
     (t0, t1): (f64, f64),
     start: f64,
-) -> Option<(f64, (f64, f64))> {
+) -> Option<(f64, Slope)> {
     let mut t = start;
     for _ in 0..4 {
         let (f, d, dd) = fd(t);
-        let step = f / d;
+        let r = 1.0 / d;
+        let step = f * r;
         let next = t - step;
         if !(next > t0 && next < t1) {
             return None;
         }
         let ulp = 2.0 * f64::EPSILON * next.abs().max(1e-300);
         if (dd * step * step).abs() <= ulp * 2.0 * d.abs() {
-            return Some((next, (d, dd)));
+            return Some((next, (d, dd, r)));
         }
         t = next;
     }
@@ -526,9 +530,21 @@ fn newton_unguarded(
 /// known): Newton from `start`, bisecting whenever a step leaves the bracket, so that the
 /// bracket shrinks every step. It stops when a step no longer moves `t` or when the step's
 /// predicted error `|f''| s² / (2 |f'|)` (quadratic convergence) is below an ulp. Returns the
-/// root and `(f', f'')` at the last point evaluated (within the last step of the root).
+/// root and the [`Slope`] at the last point evaluated (within the last step of the root).
 #[inline(always)]
 fn newton_bracketed(
+    fd: impl Fn(f64) -> (f64, f64, f64),
+    (t0, t1): (f64, f64),
+    f0: f64,
+    start: f64,
+) -> (f64, Slope) {
+    let (t, (d, dd)) = newton_bisecting(fd, (t0, t1), f0, start);
+    (t, (d, dd, 1.0 / d))
+}
+
+/// [`newton_bracketed`]'s iteration, returning `(f', f'')` at the last point evaluated.
+#[inline(always)]
+fn newton_bisecting(
     fd: impl Fn(f64) -> (f64, f64, f64),
     (t0, t1): (f64, f64),
     f0: f64,
@@ -1007,7 +1023,7 @@ impl Cutter {
                 let kf = floor_i64(a - offset).saturating_add(1).max(first);
                 let kl = ceil_i64(b - offset).saturating_sub(1).min(last);
                 // Lines in parameter order, each root bracketed by the previous one.
-                let (mut lo, mut vlo, mut at_lo) = (t0, v0, (f64::NAN, f64::NAN));
+                let (mut lo, mut vlo, mut at_lo) = (t0, v0, (f64::NAN, f64::NAN, f64::NAN));
                 let ascending = v1 > v0;
                 let count = (kl - kf + 1).max(0);
                 for n in 0..count {
