@@ -459,13 +459,21 @@ fn root_high(
         let (v, d, dd) = vd(t);
         (v - c, d, dd)
     };
-    let (d0, dd0) = if at_t0.0.is_nan() {
+    let (d0, dd0, r) = if at_t0.0.is_nan() {
         let (_, d, dd) = eval(t0);
-        (d, dd)
+        (d, dd, 1.0 / d)
     } else {
-        (at_t0.0, at_t0.1)
+        at_t0
     };
-    let start = taylor_start(f0, d0, dd0, (t0, t1), f1);
+    // The Taylor polynomial's root by series reversion, `s ≈ u − α u²` (`u = −f₀/d`, `α =
+    // d''/(2d)`: no division, no square root), where that stays in the bracket.
+    let (u, a) = (-f0 * r, 0.5 * dd0 * r);
+    let s = u * (1.0 - a * u);
+    let start = if t0 + s > t0 && t0 + s < t1 {
+        t0 + s
+    } else {
+        taylor_start(f0, d0, dd0, (t0, t1), f1)
+    };
     newton_unguarded(eval, (t0, t1), start)
         .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
 }
