@@ -546,18 +546,7 @@ fn newton_bracketed(
     f0: f64,
     start: f64,
 ) -> (f64, Slope) {
-    let (t, (d, dd)) = newton_bisecting(fd, (t0, t1), f0, start);
-    (t, (d, dd, 1.0 / d))
-}
-
-/// [`newton_bracketed`]'s iteration, returning `(f', f'')` at the last point evaluated.
-#[inline(always)]
-fn newton_bisecting(
-    fd: impl Fn(f64) -> (f64, f64, f64),
-    (t0, t1): (f64, f64),
-    f0: f64,
-    start: f64,
-) -> (f64, (f64, f64)) {
+    let slope = |(d, dd): (f64, f64)| (d, dd, 1.0 / d);
     let (mut lo, mut hi, mut flo) = (t0, t1, f0);
     let mut t = start;
     if !(t > lo && t < hi) {
@@ -568,7 +557,7 @@ fn newton_bisecting(
         let (f, d, dd) = fd(t);
         last = (d, dd);
         if f == 0.0 {
-            return (t, last);
+            return (t, slope(last));
         }
         if (f < 0.0) == (flo < 0.0) {
             (lo, flo) = (t, f);
@@ -580,18 +569,18 @@ fn newton_bisecting(
         if newton > lo && newton < hi {
             let ulp = 2.0 * f64::EPSILON * newton.abs().max(1e-300);
             if step.abs() <= ulp || (dd * step * step).abs() <= ulp * 2.0 * d.abs() {
-                return (newton, last);
+                return (newton, slope(last));
             }
             t = newton;
         } else {
             let mid = 0.5 * (lo + hi);
             if hi - lo <= 0.0 || mid == t {
-                return (mid, last);
+                return (mid, slope(last));
             }
             t = mid;
         }
     }
-    (t, last)
+    (t, slope(last))
 }
 
 /// Parameters in `(0, 1)` where `seg` crosses the line `axis = c` (sign changes only).
