@@ -396,11 +396,7 @@ fn root_in(
             // Taylor polynomial's root, else the secant.
             let (u, a, b) = (-f0 * r, 0.5 * dd0 * r, poly.power[3] * r);
             let s = u * (1.0 - a * u + ((2.0 * a * a - b) + 5.0 * a * (b - a * a) * u) * u * u);
-            let start = if t0 + s > t0 && t0 + s < t1 {
-                t0 + s
-            } else {
-                taylor_start(f0, d0, dd0, (t0, t1), f1)
-            };
+            let start = series_start(s, (f0, d0, dd0), (t0, t1), f1);
             let eval = |t| poly.cubic(c, t);
             newton_unguarded(eval, (t0, t1), start)
                 .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
@@ -469,13 +465,20 @@ fn root_high(
     // d''/(2d)`: no division, no square root), where that stays in the bracket.
     let (u, a) = (-f0 * r, 0.5 * dd0 * r);
     let s = u * (1.0 - a * u);
-    let start = if t0 + s > t0 && t0 + s < t1 {
-        t0 + s
-    } else {
-        taylor_start(f0, d0, dd0, (t0, t1), f1)
-    };
+    let start = series_start(s, (f0, d0, dd0), (t0, t1), f1);
     newton_unguarded(eval, (t0, t1), start)
         .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
+}
+
+/// `t0 + s`, a series reversion's step from `t0`, where it lies in `(t0, t1)`; else
+/// [`taylor_start`] from `f0` and the derivatives `d`, `dd` there.
+#[inline(always)]
+fn series_start(s: f64, (f0, d, dd): (f64, f64, f64), (t0, t1): (f64, f64), f1: f64) -> f64 {
+    if t0 + s > t0 && t0 + s < t1 {
+        t0 + s
+    } else {
+        taylor_start(f0, d, dd, (t0, t1), f1)
+    }
 }
 
 /// A starting point for Newton in `(t0, t1)`: the root of `f0 + d s + ½ dd s²` nearest the
