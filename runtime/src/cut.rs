@@ -161,39 +161,44 @@ fn solve_bracketed(
     if fa.abs() <= fb.abs() { a } else { b }
 }
 
-/// Value, first and second derivative at `t` of the polynomial with Bernstein coefficients
-/// `c` (degree `m = c.len() − 1 ≥ 2`): de Casteljau down to the three values `w₀, w₁, w₂` of
-/// the last quadratic, then `p = (1−t)² w₀ + 2t(1−t) w₁ + t² w₂`, `p' = m ((1−t)(w₁ − w₀) +
-/// t (w₂ − w₁))`, `p'' = m (m − 1) (w₂ − 2 w₁ + w₀)`.
-fn bernstein_eval_dd(c: &[f64], t: f64) -> (f64, f64, f64) {
+/// A polynomial's value and first three derivatives at a point, `(p, p', p'', p''')`.
+type Derivs = (f64, f64, f64, f64);
+
+/// [`Derivs`] at `t` of the polynomial with Bernstein coefficients `c` (degree `m = c.len() −
+/// 1 ≥ 3`): de Casteljau down to the four values `w₀ … w₃` of the last cubic, one more level to
+/// `a₀, a₁, a₂` and to `b₀, b₁`, then `p = b₀ + t (b₁ − b₀)`, `p' = m (b₁ − b₀)`, `p'' = m (m −
+/// 1) Δ²a₀`, `p''' = m (m − 1) (m − 2) Δ³w₀`.
+fn bernstein_eval_d3(c: &[f64], t: f64) -> Derivs {
     match c.len() {
-        5 => bernstein_eval_dd_n::<5>(c, t),
-        6 => bernstein_eval_dd_n::<6>(c, t),
-        7 => bernstein_eval_dd_n::<7>(c, t),
-        8 => bernstein_eval_dd_n::<8>(c, t),
-        _ => bernstein_eval_dd_n::<MAX_COEFFS>(c, t),
+        5 => bernstein_eval_d3_n::<5>(c, t),
+        6 => bernstein_eval_d3_n::<6>(c, t),
+        7 => bernstein_eval_d3_n::<7>(c, t),
+        8 => bernstein_eval_d3_n::<8>(c, t),
+        _ => bernstein_eval_d3_n::<MAX_COEFFS>(c, t),
     }
 }
 
-/// [`bernstein_eval_dd`] on the first `c.len() ≤ N` coefficients, in an array of `N` (fixed
+/// [`bernstein_eval_d3`] on the first `c.len() ≤ N` coefficients, in an array of `N` (fixed
 /// sizes unroll).
 #[inline(always)]
-fn bernstein_eval_dd_n<const N: usize>(c: &[f64], t: f64) -> (f64, f64, f64) {
+fn bernstein_eval_d3_n<const N: usize>(c: &[f64], t: f64) -> Derivs {
     let n = c.len();
-    debug_assert!((3..=N).contains(&n));
+    debug_assert!((4..=N).contains(&n));
     let mut w = [0.0; N];
     w[..n].copy_from_slice(c);
-    for level in 1..n - 2 {
+    for level in 1..n - 3 {
         for k in 0..n - level {
             w[k] += t * (w[k + 1] - w[k]);
         }
     }
     let m = (n - 1) as f64;
-    let (a, b) = (w[0] + t * (w[1] - w[0]), w[1] + t * (w[2] - w[1]));
+    let a = [0, 1, 2].map(|k| w[k] + t * (w[k + 1] - w[k]));
+    let (b0, b1) = (a[0] + t * (a[1] - a[0]), a[1] + t * (a[2] - a[1]));
     (
-        a + t * (b - a),
-        m * (b - a),
-        m * (m - 1.0) * (w[2] - 2.0 * w[1] + w[0]),
+        b0 + t * (b1 - b0),
+        m * (b1 - b0),
+        m * (m - 1.0) * (a[2] - 2.0 * a[1] + a[0]),
+        m * (m - 1.0) * (m - 2.0) * (w[3] - 3.0 * (w[2] - w[1]) - w[0]),
     )
 }
 
@@ -290,17 +295,18 @@ fn horner<const N: usize>(k: &[f64; POWER_MAX], t: f64) -> f64 {
     f
 }
 
-/// Value, first and second derivative at `t` of `Σ kⱼ tʲ` over the first `N` coefficients
-/// (Horner's scheme carried to the derivatives: `p''/2` accumulates as `p'` does).
+/// [`Derivs`] at `t` of `Σ kⱼ tʲ` over the first `N` coefficients (Horner's scheme carried
+/// to the derivatives: `p''/2` and `p'''/6` accumulate as `p'` does).
 #[inline(always)]
-fn horner_dd<const N: usize>(k: &[f64; POWER_MAX], t: f64) -> (f64, f64, f64) {
-    let (mut f, mut d, mut dd) = (k[N - 1], 0.0, 0.0);
+fn horner_d3<const N: usize>(k: &[f64; POWER_MAX], t: f64) -> Derivs {
+    let (mut f, mut d, mut dd, mut ddd) = (k[N - 1], 0.0, 0.0, 0.0);
     for j in (0..N - 1).rev() {
+        ddd = ddd * t + dd;
         dd = dd * t + d;
         d = d * t + f;
         f = f * t + k[j];
     }
-    (f, d, 2.0 * dd)
+    (f, d, 2.0 * dd, 6.0 * ddd)
 }
 
 /// Coordinate `axis` of a segment, prepared once for its crossings with many lines
@@ -336,28 +342,32 @@ impl AxisPoly {
         }
     }
 
-    /// Value, first and second derivative at `t` of a cubic's coordinate minus `c`.
+    /// [`Derivs`] at `t` of a cubic's coordinate minus `c`.
     #[inline(always)]
-    fn cubic(&self, c: f64, t: f64) -> (f64, f64, f64) {
+    fn cubic(&self, c: f64, t: f64) -> Derivs {
         let k = &self.power;
         let f = ((k[3] * t + k[2]) * t + k[1]) * t + (k[0] - c);
         let d = (3.0 * k[3] * t + 2.0 * k[2]) * t + k[1];
-        (f, d, 6.0 * k[3] * t + 2.0 * k[2])
+        (f, d, 6.0 * k[3] * t + 2.0 * k[2], 6.0 * k[3])
     }
 }
 
-/// A monotone coordinate's derivatives at a point, `(v', v'', 1/v')`, carried from one root to
-/// the next along a curve.
-type Slope = (f64, f64, f64);
+/// A monotone coordinate's derivatives at a point, `(v', v'', 1/v', v''')`, carried from one
+/// root to the next along a curve.
+type Slope = (f64, f64, f64, f64);
+
+/// A [`Slope`] not known.
+const NO_SLOPE: Slope = (f64::NAN, f64::NAN, f64::NAN, f64::NAN);
 
 /// The parameter in `[t0, t1]` where the coordinate `v` of `poly` equals `c`, `v` being
 /// monotone there with `f0 = v(t0) − c` and `f1 = v(t1) − c` of opposite signs: closed forms
 /// for lines, quadratics and conics (whose crossing condition `X − c D = 0` is a quadratic),
-/// safeguarded Newton for higher degrees.
+/// Chebyshev's iteration ([`chebyshev_unguarded`], safeguarded by Newton with bisection) for
+/// higher degrees.
 ///
-/// `at_t0` is the [`Slope`] at `t0` when known (NaN otherwise, then computed for cubics):
-/// Newton starts from the root of the Taylor polynomial there (for cubics, the whole cubic's
-/// by series reversion), which for consecutive grid lines along a curve (one unit of `v`
+/// `at_t0` is the [`Slope`] at `t0` when known (NaN otherwise, then computed): the iteration
+/// starts from the root of the Taylor polynomial there by series reversion (for cubics, the
+/// whole cubic's), which for consecutive grid lines along a curve (one unit of `v`
 /// apart) is already close. Returns the root and the slope there (NaN for the closed forms).
 fn root_in(
     poly: &AxisPoly,
@@ -367,9 +377,8 @@ fn root_in(
     at_t0: Slope,
 ) -> (f64, Slope) {
     let b = &poly.b;
-    let none = (f64::NAN, f64::NAN, f64::NAN);
     match (poly.n, poly.weight) {
-        (2, _) => (((b[0] - c) / (b[0] - b[1])).clamp(t0, t1), none),
+        (2, _) => (((b[0] - c) / (b[0] - b[1])).clamp(t0, t1), NO_SLOPE),
         (3, w) => {
             let w = w.unwrap_or(1.0);
             let b = [b[0] - c, w * (b[1] - c), b[2] - c];
@@ -378,52 +387,52 @@ fn root_in(
                 (t0, t1),
                 (f0, f1),
             );
-            (t, none)
+            (t, NO_SLOPE)
         }
         (4, _) => {
-            let (d0, dd0, r) = if at_t0.0.is_nan() {
-                let (_, d, dd) = poly.cubic(c, t0);
-                (d, dd, 1.0 / d)
+            let (d0, dd0, r, _) = if at_t0.0.is_nan() {
+                let (_, d, dd, ddd) = poly.cubic(c, t0);
+                (d, dd, 1.0 / d, ddd)
             } else {
                 at_t0
             };
             // About `t0` the cubic is exactly `f₀ + d s + ½d'' s² + k₃ s³`; its root by series
             // reversion in `u = −f₀/d` (no square root), with `α = d''/(2d)`, `β = k₃/d`:
             // `s = u − α u² + (2α² − β) u³ + 5α(β − α²) u⁴ + O(u⁵)`. From one grid line to the
-            // next `u` is small and half the roots then need one Newton evaluation (the rest
-            // two or three; tiger: 1.64 per root, 2.25 from the second-order term alone). Where
-            // it leaves the bracket — from a turning point, where `d` vanishes — the quadratic
-            // Taylor polynomial's root, else the secant.
+            // next `u` is small, and from there Chebyshev's step finishes 78 % of the tiger's
+            // roots with one evaluation (1.28 per root; Newton's step needed 1.64, and 2.25 from
+            // the second-order start alone). Where it leaves the bracket — from a turning point,
+            // where `d` vanishes — the quadratic Taylor polynomial's root, else the secant.
             let (u, a, b) = (-f0 * r, 0.5 * dd0 * r, poly.power[3] * r);
             let s = u * (1.0 - a * u + ((2.0 * a * a - b) + 5.0 * a * (b - a * a) * u) * u * u);
             let start = series_start(s, (f0, d0, dd0), (t0, t1), f1);
             let eval = |t| poly.cubic(c, t);
-            newton_unguarded(eval, (t0, t1), start)
+            chebyshev_unguarded(eval, (t0, t1), start)
                 .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
         }
         (5, _) => root_high(
-            |t| horner_dd::<5>(&poly.power, t),
+            |t| horner_d3::<5>(&poly.power, t),
             c,
             (t0, t1),
             (f0, f1),
             at_t0,
         ),
         (6, _) => root_high(
-            |t| horner_dd::<6>(&poly.power, t),
+            |t| horner_d3::<6>(&poly.power, t),
             c,
             (t0, t1),
             (f0, f1),
             at_t0,
         ),
         (7, _) => root_high(
-            |t| horner_dd::<7>(&poly.power, t),
+            |t| horner_d3::<7>(&poly.power, t),
             c,
             (t0, t1),
             (f0, f1),
             at_t0,
         ),
         (8, _) => root_high(
-            |t| horner_dd::<8>(&poly.power, t),
+            |t| horner_d3::<8>(&poly.power, t),
             c,
             (t0, t1),
             (f0, f1),
@@ -432,7 +441,7 @@ fn root_in(
         // The value is affine in `c` (the Bernstein basis sums to 1): evaluated on the
         // coordinate's own coefficients, `c` subtracted after.
         (n, _) => root_high(
-            |t| bernstein_eval_dd(&b[..n], t),
+            |t| bernstein_eval_d3(&b[..n], t),
             c,
             (t0, t1),
             (f0, f1),
@@ -441,32 +450,33 @@ fn root_in(
     }
 }
 
-/// [`root_in`] for degrees above 3, `vd(t)` giving the coordinate's value and derivatives:
-/// safeguarded Newton from the Taylor start.
+/// [`root_in`] for degrees above 3, `vd(t)` giving the coordinate's [`Derivs`]: Chebyshev's
+/// iteration from the Taylor start, safeguarded.
 #[inline(always)]
 fn root_high(
-    vd: impl Fn(f64) -> (f64, f64, f64),
+    vd: impl Fn(f64) -> Derivs,
     c: f64,
     (t0, t1): (f64, f64),
     (f0, f1): (f64, f64),
     at_t0: Slope,
 ) -> (f64, Slope) {
     let eval = |t| {
-        let (v, d, dd) = vd(t);
-        (v - c, d, dd)
+        let (v, d, dd, ddd) = vd(t);
+        (v - c, d, dd, ddd)
     };
-    let (d0, dd0, r) = if at_t0.0.is_nan() {
-        let (_, d, dd) = eval(t0);
-        (d, dd, 1.0 / d)
+    let (d0, dd0, r, ddd0) = if at_t0.0.is_nan() {
+        let (_, d, dd, ddd) = eval(t0);
+        (d, dd, 1.0 / d, ddd)
     } else {
         at_t0
     };
-    // The Taylor polynomial's root by series reversion, `s ≈ u − α u²` (`u = −f₀/d`, `α =
-    // d''/(2d)`: no division, no square root), where that stays in the bracket.
-    let (u, a) = (-f0 * r, 0.5 * dd0 * r);
-    let s = u * (1.0 - a * u);
+    // The cubic Taylor polynomial's root by series reversion, `s ≈ u − α u² + (2α² − β) u³`
+    // (`u = −f₀/d`, `α = d''/(2d)`, `β = d'''/(6d)`: no division, no square root), where that
+    // stays in the bracket.
+    let (u, a, b) = (-f0 * r, 0.5 * dd0 * r, ddd0 * r * (1.0 / 6.0));
+    let s = u * (1.0 - a * u + (2.0 * a * a - b) * u * u);
     let start = series_start(s, (f0, d0, dd0), (t0, t1), f1);
-    newton_unguarded(eval, (t0, t1), start)
+    chebyshev_unguarded(eval, (t0, t1), start)
         .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
 }
 
@@ -506,30 +516,38 @@ fn inside_or_secant(t: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
     }
 }
 
-/// The common case of [`newton_bracketed`], without its bracket bookkeeping: up to four
-/// Newton steps from `start` (which the Taylor start puts close to the root), accepted once a
-/// step's predicted error (the same criterion) is below an ulp, provided every point stays
-/// inside `(t0, t1)`; `None` otherwise, for the safeguarded iteration. Returns the root and
-/// the [`Slope`] at the last point evaluated (whose reciprocal, which the step multiplies by,
-/// starts the next root without a division of its own).
+/// The common case of the root search, without [`newton_bracketed`]'s bookkeeping: up to four
+/// steps of Chebyshev's third-order iteration from `start` (which the series start puts close
+/// to the root), `fd(t)` giving the [`Derivs`] of the function at `t`, provided every point
+/// stays inside `(t0, t1)`; `None` otherwise, for the safeguarded iteration.
+///
+/// The step is the root of the function's quadratic Taylor polynomial by series reversion,
+/// `h = u − α u²` (`u = −f/f'`, `α = f''/(2f')`): the root is `u − α u² + (2α² − β) u³ + O(u⁴)`
+/// (`β = f'''/(6f')`), so the step's error is of the third order. It is accepted once the
+/// bound `(2α² + |β|) |u|³` on that term (no cancellation) is below an ulp of the point; from
+/// the series start that is the first step for most roots (one evaluation and one division
+/// per root where Newton's second-order step needed a second evaluation to meet the same
+/// accuracy). Returns the root and the [`Slope`] at the last point evaluated (whose
+/// reciprocal, which the step multiplies by, starts the next root without a division of its
+/// own).
 #[inline(always)]
-fn newton_unguarded(
-    fd: impl Fn(f64) -> (f64, f64, f64),
+fn chebyshev_unguarded(
+    fd: impl Fn(f64) -> Derivs,
     (t0, t1): (f64, f64),
     start: f64,
 ) -> Option<(f64, Slope)> {
     let mut t = start;
     for _ in 0..4 {
-        let (f, d, dd) = fd(t);
+        let (f, d, dd, ddd) = fd(t);
         let r = 1.0 / d;
-        let step = f * r;
-        let next = t - step;
+        let (u, a, b) = (-f * r, 0.5 * dd * r, ddd * r * (1.0 / 6.0));
+        let next = t + u * (1.0 - a * u);
         if !(next > t0 && next < t1) {
             return None;
         }
         let ulp = 2.0 * f64::EPSILON * next.abs().max(1e-300);
-        if (dd * step * step).abs() <= ulp * 2.0 * d.abs() {
-            return Some((next, (d, dd, r)));
+        if (2.0 * a * a + b.abs()) * (u * u * u).abs() <= ulp {
+            return Some((next, (d, dd, r, ddd)));
         }
         t = next;
     }
@@ -544,21 +562,21 @@ fn newton_unguarded(
 /// root and the [`Slope`] at the last point evaluated (within the last step of the root).
 #[inline(always)]
 fn newton_bracketed(
-    fd: impl Fn(f64) -> (f64, f64, f64),
+    fd: impl Fn(f64) -> Derivs,
     (t0, t1): (f64, f64),
     f0: f64,
     start: f64,
 ) -> (f64, Slope) {
-    let slope = |(d, dd): (f64, f64)| (d, dd, 1.0 / d);
+    let slope = |(d, dd, ddd): (f64, f64, f64)| (d, dd, 1.0 / d, ddd);
     let (mut lo, mut hi, mut flo) = (t0, t1, f0);
     let mut t = start;
     if !(t > lo && t < hi) {
         t = 0.5 * (lo + hi);
     }
-    let mut last = (f64::NAN, f64::NAN);
+    let mut last = (f64::NAN, f64::NAN, f64::NAN);
     for _ in 0..100 {
-        let (f, d, dd) = fd(t);
-        last = (d, dd);
+        let (f, d, dd, ddd) = fd(t);
+        last = (d, dd, ddd);
         if f == 0.0 {
             return (t, slope(last));
         }
@@ -1023,7 +1041,7 @@ impl Cutter {
                 let kf = floor_i64(a - offset).saturating_add(1).max(first);
                 let kl = ceil_i64(b - offset).saturating_sub(1).min(last);
                 // Lines in parameter order, each root bracketed by the previous one.
-                let (mut lo, mut vlo, mut at_lo) = (t0, v0, (f64::NAN, f64::NAN, f64::NAN));
+                let (mut lo, mut vlo, mut at_lo) = (t0, v0, NO_SLOPE);
                 let ascending = v1 > v0;
                 let count = (kl - kf + 1).max(0);
                 for n in 0..count {
@@ -1322,9 +1340,10 @@ mod tests {
         assert_eq!(out.len(), 3);
     }
 
-    /// `bernstein_eval_dd`, and for degrees 4 to 7 Horner on [`HighPower`]'s coefficients,
-    /// against the explicit Bernstein sums of the polynomial and of its first and second
-    /// differences (`p' = m Σ Δc_i B_i^{m−1}`, `p'' = m(m−1) Σ Δ²c_i B_i^{m−2}`).
+    /// `bernstein_eval_d3`, and for degrees 4 to 7 Horner on [`HighPower`]'s coefficients,
+    /// against the explicit Bernstein sums of the polynomial and of its first three
+    /// differences (`p' = m Σ Δc_i B_i^{m−1}`, `p'' = m(m−1) Σ Δ²c_i B_i^{m−2}`, `p''' =
+    /// m(m−1)(m−2) Σ Δ³c_i B_i^{m−3}`).
     #[test]
     fn bernstein_value_and_derivatives() {
         let basis = |m: usize, i: usize, t: f64| {
@@ -1337,7 +1356,7 @@ mod tests {
         };
         let diff = |c: &[f64]| -> Vec<f64> { c.windows(2).map(|w| w[1] - w[0]).collect() };
         for c in [
-            vec![3.0, -1.0, 4.5],
+            vec![3.0, -1.0, 4.5, 2.0],
             vec![0.5, 2.0, -7.0, 1.0, 3.25],
             vec![1.0, -3.0, 2.5, 8.0, -0.5, 4.0],
             vec![6.0, 0.25, -5.0, 3.0, 7.5, -2.0, 1.0],
@@ -1352,23 +1371,29 @@ mod tests {
                     sum(&c, t),
                     m * sum(&diff(&c), t),
                     m * (m - 1.0) * sum(&diff(&diff(&c)), t),
+                    m * (m - 1.0) * (m - 2.0) * sum(&diff(&diff(&diff(&c))), t),
                 );
-                let mut got = vec![bernstein_eval_dd(&c, t)];
+                let mut got = vec![bernstein_eval_d3(&c, t)];
                 if let Some(high) = high {
                     let k = high.k[0];
                     got.push(match c.len() {
-                        5 => horner_dd::<5>(&k, t),
-                        6 => horner_dd::<6>(&k, t),
-                        7 => horner_dd::<7>(&k, t),
-                        _ => horner_dd::<8>(&k, t),
+                        5 => horner_d3::<5>(&k, t),
+                        6 => horner_d3::<6>(&k, t),
+                        7 => horner_d3::<7>(&k, t),
+                        _ => horner_d3::<8>(&k, t),
                     });
                     let p = high.point(t);
                     assert!((p[0] - want.0).abs() < 1e-13 && (p[1] + 2.0 * want.0).abs() < 1e-13);
                 }
-                for (f, d, dd) in got {
+                for (f, d, dd, ddd) in got {
                     assert!((f - want.0).abs() < 1e-13, "{c:?} {t}: {f} vs {}", want.0);
                     assert!((d - want.1).abs() < 1e-12, "{c:?} {t}: {d} vs {}", want.1);
                     assert!((dd - want.2).abs() < 1e-11, "{c:?} {t}: {dd} vs {}", want.2);
+                    assert!(
+                        (ddd - want.3).abs() < 1e-10,
+                        "{c:?} {t}: {ddd} vs {}",
+                        want.3
+                    );
                 }
             }
         }
