@@ -23,6 +23,17 @@ fn reaches_rows(info: &FilterInfo, cy: i64, h: i64) -> bool {
         .any(|&(_, j)| (0..h).contains(&(cy - j as i64)))
 }
 
+/// The smallest and largest `i`, the smallest and largest `j` of a filter's pieces.
+#[inline(always)]
+fn piece_span(pieces: &[(i32, i32)]) -> [i64; 4] {
+    let (mut i, mut j) = ((i64::MAX, i64::MIN), (i64::MAX, i64::MIN));
+    for &(pi, pj) in pieces {
+        i = (i.0.min(pi as i64), i.1.max(pi as i64));
+        j = (j.0.min(pj as i64), j.1.max(pj as i64));
+    }
+    [i.0, i.1, j.0, j.1]
+}
+
 /// In-cell contributions of one cut piece, constant colour.
 pub fn in_cell_solid(kernels: &dyn FilterKernels, seg: &Segment, out: &mut [f64]) {
     in_cell_solid_curve(kernels, &Curve::of(seg), out)
@@ -98,19 +109,23 @@ pub struct Accumulator {
     height: usize,
     col0: i64,
     row0: i64,
-    in_cell: Vec<f64>,
-    /// `(width + 1)` deposits per row: entry `x` applies to pixels `< x`.
-    deposit: Vec<f64>,
+    /// `(width + 1)` columns per row, each `[in-cell value, deposit]`: the in-cell value of
+    /// pixel `x` (none in column `width`) and the deposit applying to pixels `< x` — kept
+    /// together, as a piece adds to both at the same column.
+    cells: Vec<[f64; 2]>,
     /// Per row, one bit per column `0 ..= width`: set where a piece put an in-cell value or
     /// a deposit ([`Accumulator::drain_spans`] visits only those columns).
     marks: Vec<u64>,
     cutter: Cutter,
+    /// A piece's in-cell and propagated contributions for filters of up to [`STACK_PIECES`]
+    /// pieces (a fixed array: nothing to size, clear or reload per piece).
+    small: [f64; 2 * STACK_PIECES],
     scratch: Vec<f64>,
     prop: Vec<f64>,
     /// One row's values, for [`Accumulator::drain_spans`].
     row_values: Vec<f64>,
-    /// Whether every entry of `in_cell` and `deposit` is zero (and every `touched` empty), so
-    /// that [`Accumulator::reset`] need not clear them.
+    /// Whether every entry of `cells` is zero (and every mark clear), so that
+    /// [`Accumulator::reset`] need not clear them.
     zeroed: bool,
 }
 
@@ -134,10 +149,10 @@ impl Accumulator {
             height,
             col0: col0 as i64,
             row0: row0 as i64,
-            in_cell: vec![0.0; width * height],
-            deposit: vec![0.0; (width + 1) * height],
+            cells: vec![[0.0; 2]; (width + 1) * height],
             marks: vec![0; words(width) * height],
             cutter: Cutter::new(),
+            small: [0.0; 2 * STACK_PIECES],
             scratch: Vec::new(),
             prop: Vec::new(),
             row_values: Vec::new(),
@@ -150,16 +165,14 @@ impl Accumulator {
     /// [`Accumulator::drain_spans`], which leaves it zeroed).
     pub fn reset(&mut self, col0: usize, width: usize, row0: usize, rows: usize) {
         (self.col0, self.width, self.row0, self.height) = (col0 as i64, width, row0 as i64, rows);
-        let (cells, deposits) = (width * rows, (width + 1) * rows);
         if !self.zeroed {
-            self.in_cell.clear();
-            self.deposit.clear();
+            self.cells.clear();
             self.marks.clear();
         }
-        debug_assert!(self.in_cell.iter().chain(&self.deposit).all(|&v| v == 0.0));
+        debug_assert!(self.cells.iter().all(|&c| c == [0.0; 2]));
         debug_assert!(self.marks.iter().all(|&m| m == 0));
-        self.in_cell.resize(cells.max(self.in_cell.len()), 0.0);
-        self.deposit.resize(deposits.max(self.deposit.len()), 0.0);
+        let cells = (width + 1) * rows;
+        self.cells.resize(cells.max(self.cells.len()), [0.0; 2]);
         let marks = words(width) * rows;
         self.marks.resize(marks.max(self.marks.len()), 0);
         self.zeroed = true;
@@ -192,10 +205,8 @@ impl Accumulator {
         }
         let np = info.pieces.len();
         self.zeroed = false;
-        // Small filters' contributions on the stack (no vector to size and reload per piece).
-        let mut stack = [0.0; 2 * STACK_PIECES];
         let (scratch, prop) = if np <= STACK_PIECES {
-            stack.split_at_mut(STACK_PIECES)
+            self.small.split_at_mut(STACK_PIECES)
         } else {
             self.scratch.resize(np, 0.0);
             self.prop.resize(np, 0.0);
@@ -205,6 +216,17 @@ impl Accumulator {
         in_cell_solid_curve(kernels, piece, scratch);
         kernels.propagate_solid(piece.start()[1], piece.end()[1], prop);
         let (width, words) = (self.width, words(self.width));
+        let [i0, i1, j0, j1] = piece_span(info.pieces);
+        if np > 1 && cx - i1 >= 1 && cx - i0 < w && cy - j1 >= 0 && cy - j0 < h {
+            // Every piece's pixel inside, with a deposit column left of it (its own).
+            for (k, &(i, j)) in info.pieces.iter().enumerate() {
+                let (px, py) = ((cx - i as i64) as usize, (cy - j as i64) as usize);
+                let cell = &mut self.cells[py * (width + 1) + px];
+                *cell = [cell[0] + weight * scratch[k], cell[1] + weight * prop[k]];
+                self.marks[py * words + px / 64] |= 1 << (px % 64);
+            }
+            return;
+        }
         for (k, &(i, j)) in info.pieces.iter().enumerate() {
             let (px, py) = (cx - i as i64, cy - j as i64);
             if py < 0 || py >= h {
@@ -212,12 +234,12 @@ impl Accumulator {
             }
             let (row, marks) = (py as usize, py as usize * words);
             if (0..w).contains(&px) {
-                self.in_cell[row * width + px as usize] += weight * scratch[k];
+                self.cells[row * (width + 1) + px as usize][0] += weight * scratch[k];
                 self.marks[marks + px as usize / 64] |= 1 << (px % 64);
             }
             if px > 0 {
                 let col = px.min(w) as usize;
-                self.deposit[row * (width + 1) + col] += weight * prop[k];
+                self.cells[row * (width + 1) + col][1] += weight * prop[k];
                 self.marks[marks + col / 64] |= 1 << (col % 64);
             }
         }
@@ -239,8 +261,7 @@ impl Accumulator {
         values.resize(width.max(values.len()), 0.0);
         for y in 0..self.height {
             let marks = &mut self.marks[y * words..][..words];
-            let dep = &mut self.deposit[y * (width + 1)..][..width + 1];
-            let cells = &mut self.in_cell[y * width..][..width];
+            let cells = &mut self.cells[y * (width + 1)..][..width + 1];
             // Columns right to left: `next` is the last column visited (initially past the
             // deposits' column); the touched columns since the last gap, `next .. end`, are
             // written into `values` at their columns.
@@ -260,12 +281,11 @@ impl Accumulator {
                         }
                         end = c + 1;
                     }
+                    let [in_cell, deposit] = std::mem::take(&mut cells[c]);
                     if c < width {
-                        values[c] = cells[c] + acc;
-                        cells[c] = 0.0;
+                        values[c] = in_cell + acc;
                     }
-                    acc += dep[c];
-                    dep[c] = 0.0;
+                    acc += deposit;
                     next = c;
                 }
             }
@@ -292,11 +312,11 @@ impl Accumulator {
         out.clear();
         out.resize(self.width * self.height, 0.0);
         for y in 0..self.height {
-            let dep = &self.deposit[y * (self.width + 1)..(y + 1) * (self.width + 1)];
+            let cells = &self.cells[y * (self.width + 1)..][..self.width + 1];
             let mut acc = 0.0;
             for x in (0..self.width).rev() {
-                acc += dep[x + 1];
-                out[y * self.width + x] = self.in_cell[y * self.width + x] + acc;
+                acc += cells[x + 1][1];
+                out[y * self.width + x] = cells[x][0] + acc;
             }
         }
     }
@@ -852,7 +872,7 @@ mod tests {
                 let noise = !left_open && d.abs() < 1e-12;
                 assert!(d.to_bits() == s.to_bits() || noise, "pixel {k}: {d} vs {s}");
             }
-            assert!(acc.in_cell.iter().chain(&acc.deposit).all(|&v| v == 0.0));
+            assert!(acc.cells.iter().all(|&c| c == [0.0; 2]));
             assert!(acc.marks.iter().all(|&m| m == 0));
         }
     }
