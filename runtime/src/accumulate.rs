@@ -413,6 +413,8 @@ pub struct ColourAccumulator {
     /// One row's values, for [`ColourAccumulator::drain_rows`].
     row_values: Vec<f64>,
     cutter: Cutter,
+    /// A piece's in-cell and propagated values for small filters (as [`Accumulator`]'s).
+    small: [f64; 2 * STACK_PIECES],
     solid: Vec<f64>,
     solid_prop: Vec<f64>,
     lin: Vec<[f64; 3]>,
@@ -460,6 +462,7 @@ impl ColourAccumulator {
             zeroed: true,
             row_values: Vec::new(),
             cutter: Cutter::new(),
+            small: [0.0; 2 * STACK_PIECES],
             solid: Vec::new(),
             solid_prop: Vec::new(),
             lin: Vec::new(),
@@ -580,34 +583,61 @@ impl ColourAccumulator {
         // Kernel outputs per filter piece, widened to the six parts.
         let parts: &[[f64; 6]] = match self.degree {
             Degree::Constant => {
-                self.solid.resize(np, 0.0);
-                self.solid_prop.resize(np, 0.0);
-                in_cell_solid_curve(kernels, piece, &mut self.solid);
-                kernels.propagate_solid(y0, y1, &mut self.solid_prop);
+                // As `Accumulator::add_curve`: small filters' values in a fixed array, and
+                // pieces whose pixels all lie inside added without range checks.
+                let (solid, prop) = if np <= STACK_PIECES {
+                    self.small.split_at_mut(STACK_PIECES)
+                } else {
+                    self.solid.resize(np, 0.0);
+                    self.solid_prop.resize(np, 0.0);
+                    (&mut self.solid[..], &mut self.solid_prop[..])
+                };
+                let (solid, prop) = (&mut solid[..np], &mut prop[..np]);
+                in_cell_solid_curve(kernels, piece, solid);
+                kernels.propagate_solid(y0, y1, prop);
                 let mut wc = [0.0; MAX_CHANNELS];
                 for (wc, c) in wc.iter_mut().zip(&self.colour) {
                     *wc = weight * c[0];
                 }
                 let wc = &wc[..nc];
+                self.zeroed = false;
+                let (width, words) = (self.width, words(self.width));
+                let [i0, i1, j0, j1] = piece_span(info.pieces);
+                if np > 1 && cx - i1 >= 1 && cx - i0 < w && cy - j1 >= 0 && cy - j0 < h {
+                    for (k, &(i, j)) in info.pieces.iter().enumerate() {
+                        let (px, py) = ((cx - i as i64) as usize, (cy - j as i64) as usize);
+                        let e = &mut self.extent[py];
+                        *e = (e.0.min(px - 1), e.1.max(px));
+                        self.marks[py * words + px / 64] |= 1 << (px % 64);
+                        let at = (py * width + px) * nc;
+                        for (d, c) in self.in_cell[at..at + nc].iter_mut().zip(wc) {
+                            *d += c * solid[k];
+                        }
+                        let at = (py * (width + 1) + px) * nc;
+                        for (d, c) in self.deposit[at..at + nc].iter_mut().zip(wc) {
+                            *d += c * prop[k];
+                        }
+                    }
+                    return;
+                }
                 for (k, &(i, j)) in info.pieces.iter().enumerate() {
                     let (px, py) = (cx - i as i64, cy - j as i64);
                     if py < 0 || py >= h {
                         continue;
                     }
                     let row = py as usize;
-                    self.zeroed = false;
                     touch(&mut self.extent[row], px, self.width);
                     mark(&mut self.marks, row, px, self.width);
                     if (0..w).contains(&px) {
                         let at = (row * self.width + px as usize) * nc;
                         for (d, c) in self.in_cell[at..at + nc].iter_mut().zip(wc) {
-                            *d += c * self.solid[k];
+                            *d += c * solid[k];
                         }
                     }
                     if px > 0 {
                         let at = (row * (self.width + 1) + px.min(w) as usize) * nc;
                         for (d, c) in self.deposit[at..at + nc].iter_mut().zip(wc) {
-                            *d += c * self.solid_prop[k];
+                            *d += c * prop[k];
                         }
                     }
                 }
@@ -652,6 +682,11 @@ impl ColourAccumulator {
         };
         let o = info.offset;
         let (ox, oy) = (o + cell.0 as f64, o + cell.1 as f64);
+        // The colours in the cell's frame, the same for every filter piece.
+        let mut local = [[0.0; 6]; MAX_CHANNELS];
+        for (l, c) in local.iter_mut().zip(&self.colour) {
+            *l = shifted(c, ox, oy);
+        }
         for (k, &(i, j)) in info.pieces.iter().enumerate() {
             let (px, py) = (cx - i as i64, cy - j as i64);
             if py < 0 || py >= h {
@@ -664,8 +699,7 @@ impl ColourAccumulator {
             mark(&mut self.marks, row, px, self.width);
             for (ch, c) in self.colour.iter().enumerate() {
                 if (0..w).contains(&px) {
-                    let d = shifted(c, ox, oy);
-                    let value: f64 = d.iter().zip(v).map(|(d, v)| d * v).sum();
+                    let value: f64 = local[ch].iter().zip(v).map(|(d, v)| d * v).sum();
                     self.in_cell[(row * self.width + px as usize) * nc + ch] += weight * value;
                 }
                 if px > 0 {
