@@ -11,8 +11,8 @@ use crate::curve::{Curve, Segment};
 use crate::cut::{Cutter, Window};
 use crate::kernel::{FilterInfo, FilterKernels};
 
-/// Filters of up to this many pieces have their per-piece contributions computed into a stack
-/// buffer ([`Accumulator::add_curve`]).
+/// Filters of up to this many pieces have their per-piece contributions computed into a fixed
+/// buffer of the accumulator ([`piece_buffers`]).
 const STACK_PIECES: usize = 16;
 
 /// Whether a piece in the (window-relative) cell row `cy` reaches any of the rows `0..h`: the
@@ -23,15 +23,39 @@ fn reaches_rows(info: &FilterInfo, cy: i64, h: i64) -> bool {
         .any(|&(_, j)| (0..h).contains(&(cy - j as i64)))
 }
 
-/// The smallest and largest `i`, the smallest and largest `j` of a filter's pieces.
+/// Whether a piece in the (window-relative) cell `(cx, cy)` of a `w × h` target puts every
+/// filter piece's in-cell value inside it and its deposit in its own column (a pixel left of
+/// it exists), for filters of more than one piece: then [`Accumulator::add_curve`] and
+/// [`ColourAccumulator::add_curve`] add without range checks. (For the generated kernels the
+/// pieces are constants and the bounds fold.)
 #[inline(always)]
-fn piece_span(pieces: &[(i32, i32)]) -> [i64; 4] {
+fn inside_all(info: &FilterInfo, (cx, cy): (i64, i64), (w, h): (i64, i64)) -> bool {
     let (mut i, mut j) = ((i64::MAX, i64::MIN), (i64::MAX, i64::MIN));
-    for &(pi, pj) in pieces {
+    for &(pi, pj) in info.pieces {
         i = (i.0.min(pi as i64), i.1.max(pi as i64));
         j = (j.0.min(pj as i64), j.1.max(pj as i64));
     }
-    [i.0, i.1, j.0, j.1]
+    info.pieces.len() > 1 && cx - i.1 >= 1 && cx - i.0 < w && cy - j.1 >= 0 && cy - j.0 < h
+}
+
+/// The buffers for one piece's in-cell and propagated values for `np` filter pieces: the
+/// halves of `small` for small filters (nothing to size or clear per piece), else `scratch`
+/// and `prop`, sized here.
+#[inline(always)]
+fn piece_buffers<'a>(
+    small: &'a mut [f64; 2 * STACK_PIECES],
+    scratch: &'a mut Vec<f64>,
+    prop: &'a mut Vec<f64>,
+    np: usize,
+) -> (&'a mut [f64], &'a mut [f64]) {
+    if np <= STACK_PIECES {
+        let (a, b) = small.split_at_mut(STACK_PIECES);
+        (&mut a[..np], &mut b[..np])
+    } else {
+        scratch.resize(np, 0.0);
+        prop.resize(np, 0.0);
+        (&mut scratch[..np], &mut prop[..np])
+    }
 }
 
 /// In-cell contributions of one cut piece, constant colour.
@@ -205,19 +229,11 @@ impl Accumulator {
         }
         let np = info.pieces.len();
         self.zeroed = false;
-        let (scratch, prop) = if np <= STACK_PIECES {
-            self.small.split_at_mut(STACK_PIECES)
-        } else {
-            self.scratch.resize(np, 0.0);
-            self.prop.resize(np, 0.0);
-            (&mut self.scratch[..], &mut self.prop[..])
-        };
-        let (scratch, prop) = (&mut scratch[..np], &mut prop[..np]);
+        let (scratch, prop) = piece_buffers(&mut self.small, &mut self.scratch, &mut self.prop, np);
         in_cell_solid_curve(kernels, piece, scratch);
         kernels.propagate_solid(piece.start()[1], piece.end()[1], prop);
         let (width, words) = (self.width, words(self.width));
-        let [i0, i1, j0, j1] = piece_span(info.pieces);
-        if np > 1 && cx - i1 >= 1 && cx - i0 < w && cy - j1 >= 0 && cy - j0 < h {
+        if inside_all(info, (cx, cy), (w, h)) {
             // Every piece's pixel inside, with a deposit column left of it (its own).
             for (k, &(i, j)) in info.pieces.iter().enumerate() {
                 let (px, py) = ((cx - i as i64) as usize, (cy - j as i64) as usize);
@@ -585,14 +601,8 @@ impl ColourAccumulator {
             Degree::Constant => {
                 // As `Accumulator::add_curve`: small filters' values in a fixed array, and
                 // pieces whose pixels all lie inside added without range checks.
-                let (solid, prop) = if np <= STACK_PIECES {
-                    self.small.split_at_mut(STACK_PIECES)
-                } else {
-                    self.solid.resize(np, 0.0);
-                    self.solid_prop.resize(np, 0.0);
-                    (&mut self.solid[..], &mut self.solid_prop[..])
-                };
-                let (solid, prop) = (&mut solid[..np], &mut prop[..np]);
+                let (solid, prop) =
+                    piece_buffers(&mut self.small, &mut self.solid, &mut self.solid_prop, np);
                 in_cell_solid_curve(kernels, piece, solid);
                 kernels.propagate_solid(y0, y1, prop);
                 let mut wc = [0.0; MAX_CHANNELS];
@@ -602,8 +612,7 @@ impl ColourAccumulator {
                 let wc = &wc[..nc];
                 self.zeroed = false;
                 let (width, words) = (self.width, words(self.width));
-                let [i0, i1, j0, j1] = piece_span(info.pieces);
-                if np > 1 && cx - i1 >= 1 && cx - i0 < w && cy - j1 >= 0 && cy - j0 < h {
+                if inside_all(info, (cx, cy), (w, h)) {
                     for (k, &(i, j)) in info.pieces.iter().enumerate() {
                         let (px, py) = ((cx - i as i64) as usize, (cy - j as i64) as usize);
                         let e = &mut self.extent[py];
