@@ -10,6 +10,7 @@
 use crate::curve::{Curve, Segment};
 use crate::cut::{Cutter, Window};
 use crate::kernel::{FilterInfo, FilterKernels};
+use std::mem::take;
 
 /// Filters of up to this many pieces have their per-piece contributions computed into a fixed
 /// buffer of the accumulator ([`piece_buffers`]).
@@ -596,8 +597,9 @@ impl ColourAccumulator {
         }
         let np = info.pieces.len();
         let (y0, y1) = (piece.start()[1], piece.end()[1]);
-        // Kernel outputs per filter piece, widened to the six parts.
-        let parts: &[[f64; 6]] = match self.degree {
+        // Constant colours through the solid kernels; linear and quadratic ones through their
+        // parts (`add_parts`).
+        match self.degree {
             Degree::Constant => {
                 // As `Accumulator::add_curve`: small filters' values in a fixed array, and
                 // pieces whose pixels all lie inside added without range checks.
@@ -650,12 +652,10 @@ impl ColourAccumulator {
                         }
                     }
                 }
-                return;
             }
             Degree::Linear => {
                 self.lin.resize(np, [0.0; 3]);
                 self.lin_prop.resize(np, [0.0; 3]);
-                self.quad.resize(2 * np, [0.0; 6]);
                 match piece.weight() {
                     None => kernels.bezier_linear(piece.points(), &mut self.lin),
                     Some(wt) => {
@@ -664,12 +664,9 @@ impl ColourAccumulator {
                     }
                 }
                 kernels.propagate_linear(y0, y1, &mut self.lin_prop);
-                for k in 0..np {
-                    let (l, p) = (self.lin[k], self.lin_prop[k]);
-                    self.quad[k] = [l[0], l[1], l[2], 0.0, 0.0, 0.0];
-                    self.quad[np + k] = [p[0], p[1], p[2], 0.0, 0.0, 0.0];
-                }
-                &self.quad
+                let (lin, prop) = (take(&mut self.lin), take(&mut self.lin_prop));
+                self.add_parts(info, cell, weight, (&lin, &prop));
+                (self.lin, self.lin_prop) = (lin, prop);
             }
             Degree::Quadratic => {
                 self.quad.resize(np, [0.0; 6]);
@@ -682,13 +679,26 @@ impl ColourAccumulator {
                     }
                 }
                 kernels.propagate_quadratic(y0, y1, &mut self.quad_prop);
-                self.quad.truncate(np);
-                let prop = std::mem::take(&mut self.quad_prop);
-                self.quad.extend_from_slice(&prop);
-                self.quad_prop = prop;
-                &self.quad
+                let (quad, prop) = (take(&mut self.quad), take(&mut self.quad_prop));
+                self.add_parts(info, cell, weight, (&quad, &prop));
+                (self.quad, self.quad_prop) = (quad, prop);
             }
-        };
+        }
+    }
+
+    /// Adds `weight ×` one piece's kernel parts in `cell` (`in_cell` and `prop`, one array of
+    /// the first `P` parts — `[F0, F1, F2]` for linear colours, all six for quadratic — per
+    /// filter piece) in the colours last set.
+    #[inline(always)]
+    fn add_parts<const P: usize>(
+        &mut self,
+        info: &FilterInfo,
+        cell: (i64, i64),
+        weight: f64,
+        (in_cell, prop): (&[[f64; P]], &[[f64; P]]),
+    ) {
+        let (w, h, nc) = (self.width as i64, self.height as i64, self.channels);
+        let (cx, cy) = (cell.0 - self.col0, cell.1 - self.row0);
         let o = info.offset;
         let (ox, oy) = (o + cell.0 as f64, o + cell.1 as f64);
         // The colours in the cell's frame, the same for every filter piece.
@@ -702,7 +712,7 @@ impl ColourAccumulator {
                 continue;
             }
             let row = py as usize;
-            let (v, p) = (&parts[k], &parts[np + k]);
+            let (v, p) = (&in_cell[k], &prop[k]);
             self.zeroed = false;
             touch(&mut self.extent[row], px, self.width);
             mark(&mut self.marks, row, px, self.width);
@@ -714,7 +724,8 @@ impl ColourAccumulator {
                 if px > 0 {
                     // Pixel ℓ < px sees the segment from its piece cell ℓ + i, of origin
                     // x = o + ℓ + i: the colour's expansion there, times the parts, is
-                    // K + S·ℓ + T·ℓ² (exactly: the expansion is quadratic in ℓ).
+                    // K + S·ℓ + T·ℓ² (exactly: the expansion is quadratic in ℓ; the parts
+                    // beyond `P` are zero).
                     let col = px.min(w) as usize;
                     let d = shifted(c, o + i as f64, oy);
                     let kk: f64 = d.iter().zip(p).map(|(d, p)| d * p).sum();
