@@ -555,8 +555,8 @@ fn chebyshev_unguarded(
 }
 
 /// The root in `[t0, t1]` of a function monotone there whose value at `t0` is `f0` (of the
-/// opposite sign to its value at `t1`), from `fd(t) = (f, f', f'')` (`f''` infinite when not
-/// known): Newton from `start`, bisecting whenever a step leaves the bracket, so that the
+/// opposite sign to its value at `t1`), from its [`Derivs`] `fd(t) = (f, f', f'', f''')` (the
+/// third carried to the [`Slope`] only): Newton from `start`, bisecting whenever a step leaves the bracket, so that the
 /// bracket shrinks every step. It stops when a step no longer moves `t` or when the step's
 /// predicted error `|f''| s² / (2 |f'|)` (quadratic convergence) is below an ulp. Returns the
 /// root and the [`Slope`] at the last point evaluated (within the last step of the root).
