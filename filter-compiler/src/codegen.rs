@@ -5,22 +5,25 @@
 //! * `{variant}_moments_bezier{n}` for every degree `n` up to the filter's maximum: the
 //!   segment moments `M_ab = ∫ x^a y^b dy` by the exact Gauss–Legendre rule (see
 //!   [`crate::quadrature`]), with the Bernstein basis values at the nodes and the weights
-//!   folded into constant tables; and `{variant}_moments_conic`: the same moments of a conic as
+//!   folded into constant tables, or for lines in closed form where that is cheaper (see
+//!   [`crate::midpoint`]); and `{variant}_moments_conic`: the same moments of a conic as
 //!   series in its shape parameter `q`, division-free, truncated below 1e-17 (see
 //!   [`conic_moments_fn`]);
 //! * `{variant}_combine`: the two linear stages from moments to per-piece in-cell
 //!   contributions (Eq. 4), coefficients folded to `f64`, zero terms dropped;
-//! * `{variant}_propagate`: `H(y1) − H(y0)` in Horner form and its per-piece combination (the
-//!   accumulator terms of §2.1 and Eq. 5);
+//! * `{variant}_propagate`: `H(y1) − H(y0)` about the midpoint of `[y0, y1]` (see
+//!   [`crate::midpoint`]) and its per-piece combination (the accumulator terms of §2.1 and
+//!   Eq. 5);
 //!
 //! plus a unit struct `Kernels` implementing the runtime's `FilterKernels` trait over them.
 
 use crate::derive::{Combination, Plan, Variant, plan};
 use crate::filter::{Filter, Structure};
-use crate::poly::{Poly, Q, to_f64};
+use crate::midpoint::MIDPOINT_MAX_DEGREE;
+use crate::poly::{Q, to_f64};
 use crate::quadrature::{
-    CONIC_Q_MAX, CONIC_Q_TIERS, bernstein, bezier_nodes, conic_nodes, conic_series_coefficient,
-    conic_series_terms, gauss_legendre,
+    CONIC_Q_MAX, CONIC_Q_TIERS, bernstein, bezier_nodes, conic_area_coefficient, conic_area_terms,
+    conic_nodes, conic_series_coefficient, conic_series_terms, gauss_legendre,
 };
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -63,7 +66,7 @@ impl CurveKind {
 }
 
 /// A float literal; negative values as `-lit`.
-fn lit(v: f64) -> TokenStream {
+pub(crate) fn lit(v: f64) -> TokenStream {
     assert!(v.is_finite(), "non-finite constant in generated code");
     if v < 0.0 {
         let l = Literal::f64_unsuffixed(-v);
@@ -112,39 +115,6 @@ fn sum_expr(c: &Combination, input: impl Fn(usize) -> TokenStream) -> TokenStrea
     quote!(#head #(#rest)*)
 }
 
-/// Horner evaluation of a univariate polynomial at `var`: `c1*y + c2*y^2` becomes
-/// `y * (c1 + y * c2)`; unit coefficients and zero terms are folded away.
-fn horner(p: &Poly, var: &Ident) -> TokenStream {
-    let c: Vec<f64> = p
-        .univariate_coeffs(0)
-        .expect("univariate")
-        .iter()
-        .map(to_f64)
-        .collect();
-    // acc holds the value of Σ_{k ≥ i} c_k var^{k-i}, built from the top; `simple` marks a
-    // single literal or identifier (no parentheses needed).
-    let mut acc: Option<(TokenStream, bool)> = None;
-    for &v in c.iter().rev() {
-        acc = Some(match acc {
-            None => (lit(v), true),
-            Some((a, simple)) => {
-                let prod = match (simple, a.to_string().as_str()) {
-                    (_, "1.0") => quote!(#var),
-                    (true, _) => quote!(#var * #a),
-                    (false, _) => quote!(#var * (#a)),
-                };
-                if v == 0.0 {
-                    (prod, false)
-                } else {
-                    let l = lit(v);
-                    (quote!(#l + #prod), false)
-                }
-            }
-        });
-    }
-    acc.map_or_else(|| quote!(0.0), |(a, _)| a)
-}
-
 fn moment_doc(moments: &[(u32, u32)]) -> String {
     let list: Vec<String> = moments
         .iter()
@@ -182,9 +152,43 @@ fn accumulate(moments: &[(u32, u32)]) -> TokenStream {
     s
 }
 
+/// Operations of the Gauss–Legendre moment rule for a Bézier of degree `n`: its nodes and
+/// flops (the control points' Bernstein combinations for `x`, `y` and `dy`, the powers, and a
+/// multiply-add per moment at each node).
+pub fn bezier_rule_flops(n: usize, moments: &[(u32, u32)]) -> (usize, usize) {
+    let amax = moments.iter().map(|p| p.0).max().unwrap_or(0) as usize;
+    let bmax = moments.iter().map(|p| p.1).max().unwrap_or(0) as usize;
+    let powers = amax.saturating_sub(1) + bmax;
+    let nodes = bezier_nodes(n, moments);
+    let per_node = 2 * (2 * (n + 1) - 1) + (2 * n - 1) + powers + 2 * moments.len();
+    (nodes, nodes * per_node)
+}
+
+/// Whether a line's moments are computed in closed form ([`crate::midpoint::line_moments`])
+/// rather than by the Gauss–Legendre rule: when that costs fewer operations.
+pub fn line_in_closed_form(moments: &[(u32, u32)]) -> bool {
+    crate::midpoint::line_moments(moments).1 < bezier_rule_flops(1, moments).1
+}
+
 fn bezier_moments_fn(variant: Variant, n: usize, moments: &[(u32, u32)]) -> TokenStream {
     let name = format_ident!("{}_moments_bezier{}", variant.name(), n);
     let nm = idx(moments.len());
+    if n == 1 && line_in_closed_form(moments) {
+        let (body, _) = crate::midpoint::line_moments(moments);
+        let doc = format!(
+            " {} Line segment, in closed form about its midpoint `(xm, ym)` with half-extent \
+             `(hx, hy)`: `M_ab = Δy Σ_(i+j even) C(a,i) C(b,j) / (i+j+1) · xm^(a−i) ym^(b−j) \
+             hx^i hy^j` (see `filter_compiler::midpoint`).",
+            moment_doc(moments)
+        );
+        return quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn #name(p: &[[f64; 2]; 2]) -> [f64; #nm] {
+                #body
+            }
+        };
+    }
     let nodes_n = bezier_nodes(n, moments);
     let nodes = idx(nodes_n);
     let (t, w) = gauss_legendre(nodes_n);
@@ -240,6 +244,81 @@ pub fn series_pairs(moments: &[(u32, u32)]) -> Vec<(u32, u32)> {
         .collect()
 }
 
+/// Tiers of the conic series: `(bound on |q|, terms)` from the smallest bound up to
+/// [`CONIC_Q_MAX`], the counts from `terms(bound)` rounded up to whole pairs (the series run as
+/// two interleaved chains in `q²`: a single Horner chain of up to 30 steps would wait on each
+/// multiply-add); bounds that give the same count share the larger bound's tier.
+fn conic_tiers(terms: impl Fn(f64) -> usize) -> Vec<(f64, usize)> {
+    let mut tiers: Vec<(f64, usize)> = Vec::new();
+    for q_max in CONIC_Q_TIERS.iter().rev().chain([&CONIC_Q_MAX]) {
+        let n = terms(*q_max).next_multiple_of(2);
+        if let Some(last) = tiers.last_mut().filter(|t| t.1 == n) {
+            last.0 = *q_max;
+        } else {
+            tiers.push((*q_max, n));
+        }
+    }
+    tiers
+}
+
+/// The series count of [`conic_tiers`] for the `q` in scope: `if d <= q₁ (w + 1) { n₁ } else
+/// … { n_max }` (`d = |w − 1|`, so the test is `|q| ≤ q₁` without a division).
+fn tier_select(tiers: &[(f64, usize)]) -> TokenStream {
+    let mut select = TokenStream::new();
+    for &(q_max, n) in &tiers[..tiers.len() - 1] {
+        let (q, n) = (lit(q_max), idx(n));
+        select.extend(quote!(if d <= #q * (w + 1.0) { #n } else));
+    }
+    let most = idx(tiers.last().map_or(1, |t| t.1));
+    select.extend(quote!({ #most }));
+    select
+}
+
+/// The box filter's conic kernel (its one moment `∫ x dy`) as the chord's `∫ x dy` plus
+/// `g(q)` times the control triangle's signed area, `g` the area between the arc and its chord
+/// over the triangle's ([`crate::quadrature::conic_area_coefficient`]): one series in `q`
+/// instead of the general form's three. Returns the series part of the kernel and its
+/// documentation; `nodes` is the Gauss–Legendre fallback's rule.
+fn area_form(nodes: usize) -> (TokenStream, String) {
+    let tiers = conic_tiers(conic_area_terms);
+    let most = tiers.last().map_or(1, |t| t.1);
+    let coeffs: Vec<f64> = (0..most as u32).map(conic_area_coefficient).collect();
+    let (g, n) = (f64_array(&coeffs), idx(most));
+    let select = tier_select(&tiers);
+    let series = quote! {
+        /// `g(q) / (1 − q²)`'s coefficients `2(k+1)² / ((2k+1)(2k+3))`, `k = 0, 1, …`.
+        const G: [f64; #n] = #g;
+        let q = (w - 1.0) / (1.0 + w);
+        let terms = #select;
+        // Even and odd terms as two chains in q², then g = (1 − q²)(g₀ + q g₁).
+        let q2 = q * q;
+        let mut chains = [0.0f64; 2];
+        for c in G[..terms].chunks_exact(2).rev() {
+            chains = [chains[0] * q2 + c[0], chains[1] * q2 + c[1]];
+        }
+        let g = (1.0 - q2) * (chains[0] + q * chains[1]);
+        let (e, f) = ([p[1][0] - p[0][0], p[1][1] - p[0][1]], [p[2][0] - p[0][0], p[2][1] - p[0][1]]);
+        let chord = 0.5 * (p[0][0] + p[2][0]) * f[1];
+        let triangle = 0.5 * (e[0] * f[1] - e[1] * f[0]);
+        m[0] += chord + g * triangle;
+    };
+    let counts: Vec<String> = tiers
+        .iter()
+        .map(|(q, n)| format!("{n} terms for |q| ≤ {q}"))
+        .collect();
+    let doc = format!(
+        " {} Rational quadratic in standard form (end weights 1, middle weight `w > 0`): split at \
+         t = 1/2 (the halves have weight √((1+w)/2)) until |q| = |w−1|/(w+1) ≤ {CONIC_Q_MAX}, then \
+         the chord's ∫ x dy plus g(q) times the control triangle's signed area, g the area \
+         between arc and chord over the triangle's, g(q) = (1 − q²) Σ 2(k+1)²/((2k+1)(2k+3)) q^k \
+         truncated below 1e-17: {}; a {nodes}-point Gauss–Legendre rule beyond (at the split \
+         depth limit only). See `filter_compiler::quadrature::conic_area_coefficient`.",
+        moment_doc(&[(1, 0)]),
+        counts.join(", ")
+    );
+    (series, doc)
+}
+
 /// The conic moments `M_ab = ∫ x^a y^b dy` as series in `q`, with no division per point.
 ///
 /// In `u = 2t − 1` a standard-form conic is `x = A(u)/E(u)`, `y = B(u)/E(u)` with `A`, `B`
@@ -254,19 +333,7 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
     let name = format_ident!("{}_moments_conic", variant.name());
     let inner = format_ident!("{}_moments_conic_into", variant.name());
     let nm = idx(moments.len());
-    // Terms per bound on |q|, shortest first (bounds that give the same count share the
-    // larger bound's tier).
-    // Counts rounded up to whole pairs: the series run as two interleaved chains in q² (a
-    // single Horner chain of up to 30 steps would wait on each multiply-add).
-    let mut tiers: Vec<(f64, usize)> = Vec::new();
-    for q_max in CONIC_Q_TIERS.iter().rev().chain([&CONIC_Q_MAX]) {
-        let n = conic_series_terms(moments, *q_max).next_multiple_of(2);
-        if let Some(last) = tiers.last_mut().filter(|t| t.1 == n) {
-            last.0 = *q_max;
-        } else {
-            tiers.push((*q_max, n));
-        }
-    }
+    let tiers = conic_tiers(|q_max| conic_series_terms(moments, q_max));
     let most = tiers.last().map_or(1, |t| t.1);
     let pairs = series_pairs(moments);
     let np = idx(pairs.len());
@@ -280,12 +347,7 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
         })
         .collect();
     let rows_n = idx(most);
-    let mut select = TokenStream::new();
-    for &(q_max, n) in &tiers[..tiers.len() - 1] {
-        let (q, n) = (lit(q_max), idx(n));
-        select.extend(quote!(if d <= #q * (w + 1.0) { #n } else));
-    }
-    select.extend(quote!({ #rows_n }));
+    let select = tier_select(&tiers);
     // Powers A^a and B^b G, as coefficient arrays in u.
     let amax = moments.iter().map(|m| m.0).max().unwrap_or(0);
     let bmax = moments.iter().map(|m| m.1).max().unwrap_or(0);
@@ -339,6 +401,44 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
         .iter()
         .map(|(q, n)| format!("{n} terms for |q| ≤ {q}"))
         .collect();
+    let general = quote! {
+            /// `S_{2i,k}` coefficients, row `m` for `q^m`, one column per series.
+            const S: [[f64; #np]; #rows_n] = [#(#rows),*];
+            /// The product of polynomials in `u` (coefficients, lowest first) with a quadratic.
+            #[inline(always)]
+            fn times<const P: usize, const R: usize>(x: &[f64; P], y: &[f64; 3]) -> [f64; R] {
+                let mut out = [0.0; R];
+                for (i, x) in x.iter().enumerate() {
+                    for (l, y) in y.iter().enumerate() {
+                        out[i + l] += x * y;
+                    }
+                }
+                out
+            }
+            let r = 1.0 / (1.0 + w);
+            let (q, h) = ((w - 1.0) * r, 0.5 * r);
+            // A(u), B(u): the numerators over 1 − q u².
+            let numerator = |c: usize| {
+                let (v0, v1, v2) = (p[0][c], w * p[1][c], p[2][c]);
+                [(v0 + 2.0 * v1 + v2) * h, 2.0 * (v2 - v0) * h, (v0 - 2.0 * v1 + v2) * h]
+            };
+            let (a, b) = (numerator(0), numerator(1));
+            let g = [b[1], 2.0 * (b[2] + q * b[0]), q * b[1]];
+            #powers
+            let terms = #select;
+            // Even and odd rows summed as two chains in q², then s = s₀ + q s₁.
+            let q2 = q * q;
+            let mut chains = [[0.0f64; #np]; 2];
+            for rows in S[..terms].chunks_exact(2).rev() {
+                for (chain, row) in chains.iter_mut().zip(rows) {
+                    for (s, c) in chain.iter_mut().zip(row) {
+                        *s = *s * q2 + c;
+                    }
+                }
+            }
+            let s: [f64; #np] = core::array::from_fn(|i| chains[0][i] + q * chains[1][i]);
+            #sums
+    };
     let qmax = lit(CONIC_Q_MAX);
     let doc = format!(
         " {} Rational quadratic in standard form (end weights 1, middle weight `w > 0`): split at \
@@ -349,6 +449,10 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
         moment_doc(moments),
         counts.join(", ")
     );
+    let (series, doc) = match moments {
+        [(1, 0)] => area_form(nodes_n),
+        _ => (general, doc),
+    };
     quote! {
         #[doc = #doc]
         pub fn #name(p: &[[f64; 2]; 3], w: f64) -> [f64; #nm] {
@@ -390,42 +494,7 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
                 }
                 return;
             }
-            /// `S_{2i,k}` coefficients, row `m` for `q^m`, one column per series.
-            const S: [[f64; #np]; #rows_n] = [#(#rows),*];
-            /// The product of polynomials in `u` (coefficients, lowest first) with a quadratic.
-            #[inline(always)]
-            fn times<const P: usize, const R: usize>(x: &[f64; P], y: &[f64; 3]) -> [f64; R] {
-                let mut out = [0.0; R];
-                for (i, x) in x.iter().enumerate() {
-                    for (l, y) in y.iter().enumerate() {
-                        out[i + l] += x * y;
-                    }
-                }
-                out
-            }
-            let r = 1.0 / (1.0 + w);
-            let (q, h) = ((w - 1.0) * r, 0.5 * r);
-            // A(u), B(u): the numerators over 1 − q u².
-            let numerator = |c: usize| {
-                let (v0, v1, v2) = (p[0][c], w * p[1][c], p[2][c]);
-                [(v0 + 2.0 * v1 + v2) * h, 2.0 * (v2 - v0) * h, (v0 - 2.0 * v1 + v2) * h]
-            };
-            let (a, b) = (numerator(0), numerator(1));
-            let g = [b[1], 2.0 * (b[2] + q * b[0]), q * b[1]];
-            #powers
-            let terms = #select;
-            // Even and odd rows summed as two chains in q², then s = s₀ + q s₁.
-            let q2 = q * q;
-            let mut chains = [[0.0f64; #np]; 2];
-            for rows in S[..terms].chunks_exact(2).rev() {
-                for (chain, row) in chains.iter_mut().zip(rows) {
-                    for (s, c) in chain.iter_mut().zip(row) {
-                        *s = *s * q2 + c;
-                    }
-                }
-            }
-            let s: [f64; #np] = core::array::from_fn(|i| chains[0][i] + q * chains[1][i]);
-            #sums
+            #series
         }
     }
 }
@@ -506,29 +575,29 @@ fn propagate_fn(plan: &Plan) -> TokenStream {
     let v = plan.variant;
     let name = format_ident!("{}_propagate", v.name());
     let np = idx(plan.pieces);
-    let (y0, y1) = (format_ident!("y0"), format_ident!("y1"));
-    let hs: Vec<TokenStream> = plan
-        .propagated
-        .polys
-        .iter()
-        .enumerate()
-        .map(|(k, p)| {
-            let id = format_ident!("h{}", k);
-            let a = horner(p, &y1);
-            let b = horner(p, &y0);
-            quote!(let #id = #a - (#b);)
-        })
-        .collect();
+    let (hs, _) = crate::midpoint::propagation_statements(&plan.propagated.polys);
     let outs = stage2_assignments(plan, &plan.propagated.stage2, |i| {
         let id = format_ident!("h{}", i);
         quote!(#id)
     });
     let (ty, doc) = out_type(v, "propagated contribution to the cells on the left (§2.1)");
+    let midpoint = plan
+        .propagated
+        .polys
+        .iter()
+        .any(|p| p.degree_in(0) <= MIDPOINT_MAX_DEGREE);
+    let doc = match midpoint {
+        true => format!(
+            "{doc} Each `H(y1) − H(y0)` of degree ≤ {MIDPOINT_MAX_DEGREE} as `d · P(ym, hh)` about \
+             the midpoint `ym`, with `d = y1 − y0`, `hh = (d/2)²` (see `filter_compiler::midpoint`)."
+        ),
+        false => doc,
+    };
     quote! {
         #[doc = #doc]
         #[inline]
         pub fn #name(y0: f64, y1: f64, out: &mut [#ty; #np]) {
-            #(#hs)*
+            #hs
             #outs
         }
     }

@@ -1,9 +1,12 @@
 //! Generated-kernel inspection: formatted source, operation counts, exact coefficients as JSON.
 
-use crate::codegen::{CurveKind, generate_for_curve, pretty};
+use crate::codegen::{
+    CurveKind, bezier_rule_flops, generate_for_curve, line_in_closed_form, pretty,
+};
 use crate::derive::{Plan, Variant, plan};
 use crate::filter::{Filter, integral_piece};
-use crate::quadrature::{CONIC_Q_MAX, bezier_nodes, conic_series_terms};
+use crate::midpoint::{line_moments, propagation_statements};
+use crate::quadrature::{CONIC_Q_MAX, conic_area_terms, conic_series_terms};
 use num_traits::Zero;
 use serde_json::{Value, json};
 
@@ -12,8 +15,9 @@ use serde_json::{Value, json};
 pub struct KernelStats {
     /// `solid` or `linear`.
     pub variant: &'static str,
-    /// Quadrature nodes of the moment rule (Béziers), or the most terms of the moments'
-    /// series in `q` (conics, for `|q|` up to the split bound).
+    /// Quadrature nodes of the moment rule (Béziers; 0 for lines in closed form, see
+    /// [`crate::midpoint`]), or the most terms of the moments' series in `q` (conics, for `|q|`
+    /// up to the split bound).
     pub nodes: usize,
     /// Moments per segment.
     pub moments: usize,
@@ -49,13 +53,14 @@ pub fn stats(plan: &Plan, curve: CurveKind) -> KernelStats {
     let m = &plan.in_cell.moments;
     let amax = m.iter().map(|p| p.0).max().unwrap_or(0) as usize;
     let bmax = m.iter().map(|p| p.1).max().unwrap_or(0) as usize;
-    let powers = amax.saturating_sub(1) + bmax;
-    let accumulate = 2 * m.len();
     let (nodes, moment_flops) = match curve {
-        CurveKind::Bezier(n) => {
-            let nodes = bezier_nodes(n, m);
-            let per_node = 2 * (2 * (n + 1) - 1) + (2 * n - 1) + powers + accumulate;
-            (nodes, nodes * per_node)
+        CurveKind::Bezier(1) if line_in_closed_form(m) => (0, line_moments(m).1),
+        CurveKind::Bezier(n) => bezier_rule_flops(n, m),
+        CurveKind::Conic if m[..] == [(1, 0)] => {
+            // See `codegen::area_form`: q (3), a multiply-add per term, g (4), the chord and
+            // the triangle (11), the sum (3).
+            let terms = conic_area_terms(CONIC_Q_MAX).next_multiple_of(2);
+            (terms, 21 + 2 * terms)
         }
         CurveKind::Conic => {
             // See `codegen::conic_moments_fn`: q, the numerators A, B and G (25), the powers
@@ -85,13 +90,8 @@ pub fn stats(plan: &Plan, curve: CurveKind) -> KernelStats {
             )
         }
     };
-    let propagate_flops = plan
-        .propagated
-        .polys
-        .iter()
-        .map(|p| 4 * p.degree_in(0) as usize + 1)
-        .sum::<usize>()
-        + stage_flops(&plan.propagated.stage2);
+    let propagate_flops =
+        propagation_statements(&plan.propagated.polys).1 + stage_flops(&plan.propagated.stage2);
     KernelStats {
         variant: plan.variant.name(),
         nodes,

@@ -9,7 +9,8 @@
 //! [`poly`] (exact algebra) → [`parse`] (polynomial strings) → [`family`] / [`fit`] (filter
 //! definitions) → [`filter`] (the piecewise model, Eq. 3) → [`spec`] (filters.toml) →
 //! [`derive`] (Eqs. 2, 4, 5: antiderivatives, in-cell and propagated terms, gradients) →
-//! [`quadrature`] (exact Gauss–Legendre rules) → [`codegen`] (Rust source) → [`inspect`].
+//! [`quadrature`] (exact Gauss–Legendre rules) and [`midpoint`] (closed forms for lines and
+//! propagation) → [`codegen`] (Rust source) → [`inspect`].
 //!
 //! See [`derive`] for how a kernel is organised and why.
 
@@ -19,6 +20,7 @@ pub mod family;
 pub mod filter;
 pub mod fit;
 pub mod inspect;
+pub mod midpoint;
 pub mod parse;
 pub mod poly;
 pub mod quadrature;

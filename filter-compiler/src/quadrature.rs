@@ -187,9 +187,86 @@ pub fn conic_series_terms(moments: &[(u32, u32)], q_max: f64) -> usize {
     })
 }
 
+/// Coefficient `k` of the series `g(q) / (1 − q²) = Σ_k 2(k+1)² / ((2k+1)(2k+3)) q^k`, exactly,
+/// rounded once to `f64`.
+///
+/// `g(q)` is the area between a standard-form conic arc and its chord over the area of its
+/// control triangle (a ratio that affine maps keep, so one arc settles it). For the arc from
+/// `(−1, 0)` over `(0, 1)` with weight `w` to `(1, 0)` (triangle area 1), in `u = 2t − 1`:
+/// `x = 2u / ((1+w) E)`, `y = w (1 − u²) / ((1+w) E)`, `E = 1 − q u²`, so `x' = 2(1 + q u²) /
+/// ((1+w) E²)` and, with `w/(1+w)² = (1 − q²)/4`, the area is `∫ y x' du = (1 − q²)/2
+/// ∫_{−1}^{1} (1 − u²)(1 + q u²) E^{−3} du`; expanding `E^{−3} = Σ C(m+2, 2) q^m u^{2m}` and
+/// integrating term by term (`∫ (1 − u²) u^{2k} = 4/((2k+1)(2k+3))`) gives the coefficients.
+/// At `q = 0` (a parabola) `g = 2/3`, Archimedes' quadrature of the parabola.
+pub fn conic_area_coefficient(k: u32) -> f64 {
+    let k = k as i64;
+    crate::poly::to_f64(&crate::poly::q(
+        2 * (k + 1) * (k + 1),
+        (2 * k + 1) * (2 * k + 3),
+    ))
+}
+
+/// Terms of [`conic_area_coefficient`]'s series for `|q| ≤ q_max` (at most [`CONIC_Q_MAX`]):
+/// the least `N` with the tail bound `(1 + q_max) c_N q_max^N ≤ CONIC_TOLERANCE` (the
+/// coefficients fall towards 1/2, so the tail times `1 − q²` is at most `c_N q^N (1 − q²) /
+/// (1 − q)`). The error of `g` is then below `CONIC_TOLERANCE`, that of the moment below
+/// `CONIC_TOLERANCE` times the control triangle's area.
+pub fn conic_area_terms(q_max: f64) -> usize {
+    assert!(
+        q_max > 0.0 && q_max <= CONIC_Q_MAX,
+        "q_max in (0, {CONIC_Q_MAX}]"
+    );
+    (1..)
+        .find(|&n| {
+            (1.0 + q_max) * conic_area_coefficient(n) * q_max.powi(n as i32) <= CONIC_TOLERANCE
+        })
+        .unwrap_or(1) as usize
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn conic_area_series_is_the_arc_area_and_meets_its_bound() {
+        // The area between the arc (−1, 0) → (0, 1) → (1, 0) of weight w and its chord, by a
+        // 40-point Gauss–Legendre rule on ∫ y x' dt in t (the integrand is smooth for these
+        // weights), against the series.
+        let (t, wq) = gauss_legendre(40);
+        for w in [0.5, 0.7, 0.9, 1.0, 1.2, 1.5] {
+            let q = (w - 1.0) / (w + 1.0);
+            let area: f64 = t
+                .iter()
+                .zip(&wq)
+                .map(|(&t, &wt)| {
+                    let d = (1.0 - t) * (1.0 - t) + 2.0 * w * t * (1.0 - t) + t * t;
+                    let dd = -2.0 * (1.0 - t) + 2.0 * w * (1.0 - 2.0 * t) + 2.0 * t;
+                    let (nx, dnx) = (2.0 * t - 1.0, 2.0);
+                    let y = 2.0 * w * t * (1.0 - t) / d;
+                    wt * y * (dnx * d - nx * dd) / (d * d)
+                })
+                .sum();
+            let n = conic_area_terms(CONIC_Q_MAX);
+            let g: f64 = (1.0 - q * q)
+                * (0..n as u32)
+                    .map(|k| conic_area_coefficient(k) * q.powi(k as i32))
+                    .sum::<f64>();
+            if q.abs() <= CONIC_Q_MAX {
+                assert!(
+                    (g - area).abs() < 1e-15,
+                    "w = {w}: series {g}, quadrature {area}"
+                );
+            }
+        }
+        assert_eq!(conic_area_coefficient(0), 2.0 / 3.0);
+        // Fewer terms for smaller |q|, and the bound holds at each tier.
+        let mut last = usize::MAX;
+        for q in [CONIC_Q_MAX].iter().chain(&CONIC_Q_TIERS) {
+            let n = conic_area_terms(*q);
+            assert!(n <= last && n > 1);
+            last = n;
+        }
+    }
 
     #[test]
     fn rules_are_exact_to_degree_2n_minus_1() {

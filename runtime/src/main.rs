@@ -373,9 +373,10 @@ fn run(cli: Cli) -> Result<(), String> {
             );
             // Conics: the longest of their series (shorter ones serve pieces nearer a
             // parabola).
-            let rule = |n: usize| match kind.name() == "conic" {
-                true => format!("series of at most {n} terms"),
-                false => format!("{n}-point rule"),
+            let rule = |n: usize| match (kind.name() == "conic", n) {
+                (true, _) => format!("series of at most {n} terms"),
+                (false, 0) => "closed form".to_string(),
+                (false, _) => format!("{n}-point rule"),
             };
             for s in &stats {
                 let _ = writeln!(

@@ -1,0 +1,409 @@
+//! Line segments and propagation in midpoint form: closed forms that replace the quadrature
+//! rule where they cost fewer operations.
+//!
+//! A line segment `p(t) = p0 + t (p1 − p0)` is, about its midpoint `m = (p0 + p1)/2` with
+//! half-extent `h = (p1 − p0)/2`, `p = m + h s` for `s ∈ [−1, 1]`, and `dy = h_y ds`. So the
+//! moments of Eq. 4 (see [`crate::derive`]) are
+//!
+//! `M_ab = ∫ x^a y^b dy = Δy · ½∫_{−1}^{1} (m_x + h_x s)^a (m_y + h_y s)^b ds
+//!       = Δy Σ_{i + j even} C(a,i) C(b,j) / (i + j + 1) · m_x^{a−i} m_y^{b−j} h_x^i h_y^j`
+//!
+//! because `½∫_{−1}^{1} s^k ds` is `1/(k+1)` for even `k` and 0 for odd `k`: the odd half of the
+//! binomial expansion vanishes. For the small moment sets (box, tent) that is fewer operations
+//! than the Gauss–Legendre rule ([`line_moments`] counts them; the code generator takes the
+//! cheaper of the two exact routes).
+//!
+//! Likewise every propagated term (§2.1) `H(y1) − H(y0)` of a polynomial `H = Σ c_k y^k` is
+//! `Δy · P(m_y, h_y²)` with `P = Σ_k c_k Σ_{j odd} C(k,j) m_y^{k−j} h_y^{j−1}` ([`propagation`]):
+//! one multiply by `Δy` and a polynomial of half the degree in `h_y`, instead of two Horner
+//! evaluations and a subtraction that cancels when `y0 ≈ y1`.
+
+use crate::poly::{Poly, Q, q, qi, to_f64};
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::{format_ident, quote};
+use std::collections::BTreeMap;
+
+/// The variables of [`line_moment`]'s polynomials, in order: the midpoint and half-extent.
+pub const LINE_VARS: [&str; 4] = ["xm", "ym", "hx", "hy"];
+
+fn binomial(n: u32, k: u32) -> Q {
+    (0..k).fold(qi(1), |c, i| c * qi((n - i) as i64) / qi((i + 1) as i64))
+}
+
+/// `M_ab / Δy` of a line segment, a polynomial in [`LINE_VARS`] (exact).
+pub fn line_moment(a: u32, b: u32) -> Poly {
+    let mut p = Poly::zero(4);
+    for i in 0..=a {
+        for j in (i % 2..=b).step_by(2) {
+            let c = binomial(a, i) * binomial(b, j) / qi((i + j + 1) as i64);
+            p.add_term(vec![a - i, b - j, i, j], c);
+        }
+    }
+    p
+}
+
+/// `(H(m + h) − H(m − h)) / (2h)` of a univariate `H`, as a polynomial in `(m, h²)` (exact):
+/// `H(y1) − H(y0) = (y1 − y0) · P((y0 + y1)/2, ((y1 − y0)/2)²)`.
+pub fn propagation(h: &Poly) -> Poly {
+    let c = h.univariate_coeffs(0).expect("univariate");
+    let mut p = Poly::zero(2);
+    for (k, ck) in c.iter().enumerate() {
+        let k = k as u32;
+        for j in (1..=k).step_by(2) {
+            p.add_term(vec![k - j, (j - 1) / 2], ck * binomial(k, j));
+        }
+    }
+    p
+}
+
+/// An emitted expression and its count of floating-point operations.
+#[derive(Clone, Debug)]
+pub struct Expr {
+    /// The tokens.
+    pub tokens: TokenStream,
+    /// Operations to evaluate it.
+    pub flops: usize,
+    constant: Option<f64>,
+    simple: bool,
+}
+
+impl Expr {
+    fn constant(v: f64) -> Expr {
+        Expr {
+            tokens: crate::codegen::lit(v),
+            flops: 0,
+            constant: Some(v),
+            simple: true,
+        }
+    }
+
+    fn name(id: &Ident) -> Expr {
+        Expr {
+            tokens: quote!(#id),
+            flops: 0,
+            constant: None,
+            simple: true,
+        }
+    }
+
+    fn compound(tokens: TokenStream, flops: usize) -> Expr {
+        Expr {
+            tokens,
+            flops,
+            constant: None,
+            simple: false,
+        }
+    }
+
+    /// Parenthesised unless a literal (`y * -0.5` is Rust) or a name.
+    fn operand(&self) -> TokenStream {
+        let t = &self.tokens;
+        if self.simple {
+            quote!(#t)
+        } else {
+            quote!((#t))
+        }
+    }
+
+    /// `factor * self`, with a unit `self` folded (`factor` a name).
+    fn times(&self, factor: &Ident) -> Expr {
+        match self.constant {
+            Some(1.0) => Expr::name(factor),
+            _ => {
+                let a = self.operand();
+                Expr::compound(quote!(#factor * #a), self.flops + 1)
+            }
+        }
+    }
+}
+
+/// `Σ_i var^i c_i` by Horner's rule, zero and unit coefficients folded.
+fn horner(coeffs: &[Expr], var: &Ident) -> Expr {
+    let mut acc: Option<Expr> = None;
+    for c in coeffs.iter().rev() {
+        let zero = c.constant == Some(0.0);
+        acc = Some(match acc {
+            None => c.clone(),
+            Some(a) if a.constant == Some(0.0) => c.clone(),
+            Some(a) => {
+                let (neg, prod) = match a.constant {
+                    Some(-1.0) => (true, Expr::name(var)),
+                    _ => (false, a.times(var)),
+                };
+                let p = &prod.tokens;
+                let flops = prod.flops + c.flops + 1;
+                match (zero, neg) {
+                    (true, false) => prod,
+                    (true, true) => Expr::compound(quote!(-#p), flops),
+                    (false, false) => {
+                        let t = &c.tokens;
+                        Expr::compound(quote!(#t + #p), flops)
+                    }
+                    (false, true) => {
+                        let t = &c.tokens;
+                        Expr::compound(quote!(#t - #p), flops)
+                    }
+                }
+            }
+        });
+    }
+    acc.unwrap_or_else(|| Expr::constant(0.0))
+}
+
+/// Polynomials `H` of at most this degree are propagated in midpoint form; above it, as the
+/// difference of the end values. Those two Horner chains are alike, so the compiler runs them
+/// in the two lanes of one SIMD register, and the midpoint form's one chain in `ym` (with its
+/// coefficients in `hh`) then costs more instructions, not fewer (measured: Mitchell on
+/// Fig. 5 +7 % in the midpoint form, tent −12 %).
+pub const MIDPOINT_MAX_DEGREE: u32 = 2;
+
+/// The propagated map's statements: `let h{k} = H_k(y1) − H_k(y0);` for each `H_k` of `polys`
+/// (with `y0`, `y1` in scope), in midpoint form `d · P_k(ym, hh)` up to
+/// [`MIDPOINT_MAX_DEGREE`]; and their operations.
+pub fn propagation_statements(polys: &[Poly]) -> (TokenStream, usize) {
+    let (ym, hh, d) = (format_ident!("ym"), format_ident!("hh"), format_ident!("d"));
+    let (y0, y1) = (format_ident!("y0"), format_ident!("y1"));
+    let (mut uses_d, mut uses_ym, mut uses_hh) = (false, false, false);
+    let mut flops = 0;
+    let mut body = TokenStream::new();
+    for (k, h) in polys.iter().enumerate() {
+        let id = format_ident!("h{}", k);
+        if h.degree_in(0) > MIDPOINT_MAX_DEGREE {
+            let c: Vec<Expr> = h
+                .univariate_coeffs(0)
+                .expect("univariate")
+                .iter()
+                .map(|c| Expr::constant(to_f64(c)))
+                .collect();
+            let (a, b) = (horner(&c, &y1), horner(&c, &y0));
+            flops += a.flops + b.flops + 1;
+            let (a, b) = (a.tokens, b.operand());
+            body.extend(quote!(let #id = #a - #b;));
+            continue;
+        }
+        let p = propagation(h);
+        uses_ym |= p.degree_in(0) > 0;
+        uses_hh |= p.degree_in(1) > 0;
+        // Coefficients of ym^i, each a polynomial in hh.
+        let rows: Vec<Expr> = (0..=p.degree_in(0))
+            .map(|i| {
+                let c: Vec<Expr> = (0..=p.degree_in(1))
+                    .map(|l| Expr::constant(to_f64(&p.coeff(&[i, l]))))
+                    .collect();
+                horner(&c, &hh)
+            })
+            .collect();
+        let e = horner(&rows, &ym);
+        let value = match e.constant {
+            Some(0.0) => Expr::constant(0.0),
+            _ => {
+                uses_d = true;
+                e.times(&d)
+            }
+        };
+        flops += value.flops;
+        let t = value.tokens;
+        body.extend(quote!(let #id = #t;));
+    }
+    let mut head = TokenStream::new();
+    if uses_d || uses_hh {
+        head.extend(quote!(let d = y1 - y0;));
+        flops += 1;
+    }
+    if uses_ym {
+        head.extend(quote!(let ym = 0.5 * (y0 + y1);));
+        flops += 2;
+    }
+    if uses_hh {
+        head.extend(quote!(let hy = 0.5 * d; let hh = hy * hy;));
+        flops += 2;
+    }
+    head.extend(body);
+    (head, flops)
+}
+
+/// The name of a product of [`LINE_VARS`] powers, such as `xm2_hy`.
+fn monomial_name(e: &[u32]) -> Ident {
+    let parts: Vec<String> = LINE_VARS
+        .iter()
+        .zip(e)
+        .filter(|(_, k)| **k > 0)
+        .map(|(v, &k)| match k {
+            1 => v.to_string(),
+            _ => format!("{v}{k}"),
+        })
+        .collect();
+    format_ident!("{}", parts.join("_"))
+}
+
+/// The body of a line segment's moment function (`p: &[[f64; 2]; 2]` in scope), ending in the
+/// array of the moments in closed form (see the module documentation), and its operations.
+pub fn line_moments(moments: &[(u32, u32)]) -> (TokenStream, usize) {
+    let polys: Vec<Poly> = moments.iter().map(|&(a, b)| line_moment(a, b)).collect();
+    // Every product of powers used, each built from a smaller one times one variable.
+    let mut made: BTreeMap<Vec<u32>, ()> = BTreeMap::new();
+    let mut steps: Vec<(Vec<u32>, Vec<u32>, usize)> = Vec::new();
+    fn make(
+        e: &[u32],
+        made: &mut BTreeMap<Vec<u32>, ()>,
+        steps: &mut Vec<(Vec<u32>, Vec<u32>, usize)>,
+    ) {
+        if e.iter().sum::<u32>() <= 1 || made.contains_key(e) {
+            return;
+        }
+        let lower = |k: usize| {
+            let mut p = e.to_vec();
+            p[k] -= 1;
+            p
+        };
+        let have = |p: &Vec<u32>| p.iter().sum::<u32>() <= 1 || made.contains_key(p);
+        // The last variable taken off first, so that names read in order (`hx_hy = hx * hy`).
+        let k = (0..4)
+            .rev()
+            .filter(|&k| e[k] > 0)
+            .find(|&k| have(&lower(k)))
+            .unwrap_or_else(|| (0..4).max_by_key(|&k| e[k]).expect("non-constant"));
+        let pred = lower(k);
+        make(&pred, made, steps);
+        made.insert(e.to_vec(), ());
+        steps.push((e.to_vec(), pred, k));
+    }
+    let mut used = [false; 4];
+    let mut sums = Vec::new();
+    let mut flops = 0;
+    let dy = format_ident!("dy");
+    for p in &polys {
+        let mut terms: Vec<(&[u32], &Q)> = p.terms().collect();
+        terms.sort_by_key(|(e, _)| (e[2] + e[3], e.to_vec()));
+        let mut sum = TokenStream::new();
+        for (n, (e, c)) in terms.iter().enumerate() {
+            for (u, k) in used.iter_mut().zip(e.iter()) {
+                *u |= *k > 0;
+            }
+            make(e, &mut made, &mut steps);
+            let v = to_f64(c);
+            let (neg, a) = (v < 0.0, v.abs());
+            let body = if a == 1.0 {
+                let m = monomial_name(e);
+                quote!(#m)
+            } else {
+                flops += 1;
+                let (l, m) = (Literal::f64_unsuffixed(a), monomial_name(e));
+                quote!(#l * #m)
+            };
+            sum.extend(match (n == 0, neg) {
+                (true, false) => body,
+                (true, true) => quote!(-#body),
+                (false, false) => quote!(+ #body),
+                (false, true) => quote!(- #body),
+            });
+        }
+        flops += terms.len().saturating_sub(1) + 1;
+        sums.push(if terms.len() == 1 && to_f64(terms[0].1) == 1.0 {
+            quote!(#dy * #sum)
+        } else {
+            quote!(#dy * (#sum))
+        });
+    }
+    let mut body = quote!(let dy = p[1][1] - p[0][1];);
+    flops += 1;
+    let setup = [
+        quote!(let xm = 0.5 * (p[0][0] + p[1][0]);),
+        quote!(let ym = 0.5 * (p[0][1] + p[1][1]);),
+        quote!(let hx = 0.5 * (p[1][0] - p[0][0]);),
+        quote!(let hy = 0.5 * dy;),
+    ];
+    for (k, s) in setup.into_iter().enumerate() {
+        if used[k] {
+            body.extend(s);
+            flops += if k == 3 { 1 } else { 2 };
+        }
+    }
+    for (e, pred, k) in &steps {
+        let (id, var) = (monomial_name(e), format_ident!("{}", LINE_VARS[*k]));
+        let pred = monomial_name(pred);
+        body.extend(quote!(let #id = #pred * #var;));
+        flops += 1;
+    }
+    body.extend(quote!([#(#sums),*]));
+    (body, flops)
+}
+
+/// Evaluates `M_ab` of the line `p0 → p1` exactly through [`line_moment`] (for tests).
+pub fn line_moment_exact(a: u32, b: u32, p0: [Q; 2], p1: [Q; 2]) -> Q {
+    let half = q(1, 2);
+    let at = [
+        (&p0[0] + &p1[0]) * &half,
+        (&p0[1] + &p1[1]) * &half,
+        (&p1[0] - &p0[0]) * &half,
+        (&p1[1] - &p0[1]) * &half,
+    ];
+    (&p1[1] - &p0[1]) * line_moment(a, b).eval(&at)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `∫ x^a y^b dy` along the line by exact integration in `t`: the polynomial
+    /// `x(t)^a y(t)^b y'(t)` integrated over `[0, 1]` term by term.
+    fn direct(a: u32, b: u32, p0: [Q; 2], p1: [Q; 2]) -> Q {
+        let t = Poly::var(1, 0);
+        let lerp = |u: &Q, v: &Q| &Poly::constant(1, u.clone()) + &t.scale(&(v - u));
+        let (x, y) = (lerp(&p0[0], &p1[0]), lerp(&p0[1], &p1[1]));
+        let f = (&x.pow(a) * &y.pow(b))
+            .scale(&(&p1[1] - &p0[1]))
+            .integrate(0);
+        f.eval(&[qi(1)]) - f.eval(&[qi(0)])
+    }
+
+    #[test]
+    fn line_moments_equal_the_direct_integral_exactly() {
+        let pts = [
+            ([q(1, 3), q(-2, 7)], [q(5, 4), q(3, 5)]),
+            ([q(0, 1), q(1, 1)], [q(1, 1), q(0, 1)]),
+            ([q(-7, 2), q(9, 8)], [q(2, 9), q(-11, 3)]),
+        ];
+        for (p0, p1) in pts {
+            for a in 0..=6 {
+                for b in 0..=6 {
+                    assert_eq!(
+                        line_moment_exact(a, b, p0.clone(), p1.clone()),
+                        direct(a, b, p0.clone(), p1.clone()),
+                        "M_{a}{b}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn propagation_is_the_difference_of_the_end_values() {
+        // H = 3/5 y − 2 y² + 7/3 y⁵ + y⁶ at y0 = −2/7, y1 = 4/3.
+        let h = Poly::from_coeffs(
+            1,
+            0,
+            &[qi(0), q(3, 5), qi(-2), qi(0), qi(0), q(7, 3), qi(1)],
+        );
+        let (y0, y1) = (q(-2, 7), q(4, 3));
+        let half = q(1, 2);
+        let (m, hy) = ((&y0 + &y1) * &half, (&y1 - &y0) * &half);
+        let got = (&y1 - &y0) * propagation(&h).eval(&[m, &hy * &hy]);
+        let want = h.eval(std::slice::from_ref(&y1)) - h.eval(std::slice::from_ref(&y0));
+        assert_eq!(got, want);
+        assert!(propagation(&Poly::zero(1)).is_zero());
+    }
+
+    #[test]
+    fn the_tent_line_kernel_is_small() {
+        // The tent's constant-colour moments: x y^0, x y^1, x² y^0, x² y^1.
+        let (body, flops) = line_moments(&[(1, 0), (1, 1), (2, 0), (2, 1)]);
+        assert!(flops < 34, "{flops} flops, the 2-point rule's 34");
+        let src = body.to_string();
+        assert!(src.contains("let hx_hy = hx * hy"), "{src}");
+        // The box: Δy times the midpoint's x, as the midpoint rule.
+        let (body, flops) = line_moments(&[(1, 0)]);
+        assert_eq!(flops, 4);
+        assert!(body.to_string().ends_with("[dy * xm]"), "{body}");
+    }
+}
