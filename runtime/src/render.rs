@@ -495,7 +495,10 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     shape.cut_into(cutter, kernels, window, |cell, piece, w| {
                         coverage.add_curve(kernels, cell, piece, w)
                     });
-                    let c: Vec<f64> = colour.iter().map(|c| c[0]).collect();
+                    let mut c = [0.0; 4];
+                    for (c, k) in c.iter_mut().zip(colour.iter()) {
+                        *c = k[0];
+                    }
                     coverage.drain_spans(left_open, |y, lo, run| {
                         let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
                         match channels {
