@@ -32,7 +32,10 @@
 //! by the Gauss–Legendre rule with `⌈n(a+b+1)/2⌉` points, which is an *exact identity* for these
 //! polynomial integrands (see [`crate::quadrature`]): a few flops per node and moment, with the
 //! Bernstein basis at the nodes folded into constants. Only the combination coefficients
-//! `c_ab` — exact rationals derived here — depend on the filter.
+//! `c_ab` — exact rationals derived here — depend on the filter. For line segments and small
+//! moment sets (box, tent) the moments' closed form about the segment's midpoint costs fewer
+//! operations still, and the code generator takes it instead (see [`crate::midpoint`]); the
+//! propagated differences `H(y1) − H(y0)` of low degree likewise.
 //!
 //! For separable filters (`h = k(x)k(y)`) the combination is factored: `F0 = K_i(x) k_j(y)`,
 //! so per piece row `j` the row sums `R_j[a] = Σ_b k_j[b] M_ab` are formed once, and each piece

@@ -462,24 +462,25 @@ fn conic_part(p: &[Point; 3], w: f64, a: f64, b: f64) -> ([Point; 3], f64) {
 }
 
 /// The homogeneous control points `(w x, w y, w)` of the part on `[a, b]` of the conic `p`,
-/// `w` (see [`conic_part`]).
+/// `w` (see [`conic_part`]): the blossoms `B(a, a)`, `B(a, b)`, `B(b, b)` of the homogeneous
+/// quadratic, `B(s, t) = (1−s)(1−t) H₀ + ((1−s) t + s (1−t)) H₁ + s t H₂` (a part's control
+/// points are the blossom at its ends; no division, and for [`Curve::part_into`], which needs
+/// only the middle point and the ends' weights, the rest folds away).
 #[inline(always)]
 fn conic_part_homogeneous(p: &[Point; 3], w: f64, a: f64, b: f64) -> [[f64; 3]; 3] {
-    let h: [[f64; 3]; 3] = [
-        [p[0][0], p[0][1], 1.0],
-        [w * p[1][0], w * p[1][1], w],
-        [p[2][0], p[2][1], 1.0],
-    ];
-    let split = |h: [[f64; 3]; 3], t: f64| -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
-        let lerp = |u: [f64; 3], v: [f64; 3]| -> [f64; 3] {
-            core::array::from_fn(|k| u[k] + t * (v[k] - u[k]))
-        };
-        let (x, y) = (lerp(h[0], h[1]), lerp(h[1], h[2]));
-        let m = lerp(x, y);
-        ([h[0], x, m], [m, y, h[2]])
+    let blossom = |s: f64, t: f64| -> [f64; 3] {
+        let (c0, c1, c2) = (
+            (1.0 - s) * (1.0 - t),
+            w * ((1.0 - s) * t + s * (1.0 - t)),
+            s * t,
+        );
+        [
+            c0 * p[0][0] + c1 * p[1][0] + c2 * p[2][0],
+            c0 * p[0][1] + c1 * p[1][1] + c2 * p[2][1],
+            c0 + c1 + c2,
+        ]
     };
-    let left = if b < 1.0 { split(h, b).0 } else { h };
-    if a > 0.0 { split(left, a / b).1 } else { left }
+    [blossom(a, a), blossom(a, b), blossom(b, b)]
 }
 
 /// The point of a homogeneous control point `(w x, w y, w)`.

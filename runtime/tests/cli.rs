@@ -17,6 +17,12 @@ fn render(scene: &Path, out: &Path, more: impl FnOnce(&mut Command) -> &mut Comm
 
 fn temp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("polyraster-cli-{}", std::process::id()));
+    // A directory left by an earlier run whose process had the same id may hold its files:
+    // the tests' "no output written" checks need it empty, so it is emptied once per run.
+    static FRESH: std::sync::Once = std::sync::Once::new();
+    FRESH.call_once(|| {
+        let _ = std::fs::remove_dir_all(&dir);
+    });
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }
