@@ -58,7 +58,7 @@ pub fn propagation(h: &Poly) -> Poly {
 
 /// An emitted expression and its count of floating-point operations.
 #[derive(Clone, Debug)]
-pub struct Expr {
+struct Expr {
     /// The tokens.
     pub tokens: TokenStream,
     /// Operations to evaluate it.
