@@ -165,10 +165,22 @@ pub fn bezier_rule_flops(n: usize, moments: &[(u32, u32)]) -> (usize, usize) {
 }
 
 /// Whether a line's moments are computed in closed form ([`crate::midpoint::line_moments`])
-/// rather than by the Gauss–Legendre rule: when that costs fewer operations.
+/// rather than by the Gauss–Legendre rule: when that costs at most [`CLOSED_FORM_SHARE`] of
+/// the rule's operations.
 pub fn line_in_closed_form(moments: &[(u32, u32)]) -> bool {
-    crate::midpoint::line_moments(moments).1 < bezier_rule_flops(1, moments).1
+    let (closed, rule) = (
+        crate::midpoint::line_moments(moments).1,
+        bezier_rule_flops(1, moments).1,
+    );
+    closed as f64 <= CLOSED_FORM_SHARE * rule as f64
 }
+
+/// The closed form's operations must be this share of the rule's, or fewer: the rule's
+/// nodes are independent chains of the same few operations, the closed form's products of
+/// powers one chain, so at equal counts the rule runs faster (measured on Fig. 5: the
+/// quadratic B-spline, 80 flops against 87, 3 % slower in closed form; the tent, 27 against
+/// 34, 14 % faster with the propagation's change).
+pub const CLOSED_FORM_SHARE: f64 = 0.8;
 
 fn bezier_moments_fn(variant: Variant, n: usize, moments: &[(u32, u32)]) -> TokenStream {
     let name = format_ident!("{}_moments_bezier{}", variant.name(), n);
