@@ -22,7 +22,7 @@ use crate::filter::{Filter, Structure};
 use crate::midpoint::MIDPOINT_MAX_DEGREE;
 use crate::poly::{Q, to_f64};
 use crate::quadrature::{
-    CONIC_Q_MAX, CONIC_Q_TIERS, bernstein, bezier_nodes, conic_area_coefficient, conic_area_terms,
+    CONIC_Q_MAX, CONIC_Q_TIERS, bernstein, bezier_nodes, conic_area_coefficient, conic_area_tiers,
     conic_nodes, conic_series_coefficient, conic_series_terms, gauss_legendre,
 };
 use proc_macro2::{Ident, Literal, Span, TokenStream};
@@ -292,7 +292,7 @@ fn tier_select(tiers: &[(f64, usize)]) -> TokenStream {
 /// instead of the general form's three. Returns the series part of the kernel and its
 /// documentation; `nodes` is the Gauss–Legendre fallback's rule.
 fn area_form(nodes: usize) -> (TokenStream, String) {
-    let tiers = conic_tiers(conic_area_terms);
+    let tiers = conic_area_tiers();
     let most = tiers.last().map_or(1, |t| t.1);
     let coeffs: Vec<f64> = (0..most as u32).map(conic_area_coefficient).collect();
     let (g, n) = (f64_array(&coeffs), idx(most));

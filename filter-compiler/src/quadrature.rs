@@ -223,6 +223,34 @@ pub fn conic_area_terms(q_max: f64) -> usize {
         .unwrap_or(1) as usize
 }
 
+/// The tiers of [`conic_area_coefficient`]'s series: for each even count `N` of terms up to
+/// [`conic_area_terms`]`(CONIC_Q_MAX)` (rounded up to even: the kernels sum it as two chains in
+/// `q²`), the largest bound on `|q|` that `N` terms serve (by bisection on the tail bound),
+/// smallest first; the last reaches [`CONIC_Q_MAX`]. Unlike the general series' tiers (fixed
+/// bounds, [`CONIC_Q_TIERS`]), one per count: the series is short, and a mid-sized circle's
+/// pieces (`|q| ≈ 1e-3`) take 6 terms where a fixed bound of `2⁻¹³` would give them 8.
+pub fn conic_area_tiers() -> Vec<(f64, usize)> {
+    let most = conic_area_terms(CONIC_Q_MAX).next_multiple_of(2);
+    let within = |q: f64, n: usize| {
+        (1.0 + q) * conic_area_coefficient(n as u32) * q.powi(n as i32) <= CONIC_TOLERANCE
+    };
+    let mut tiers: Vec<(f64, usize)> = (4..most)
+        .step_by(2)
+        .map(|n| {
+            let (mut lo, mut hi) = (0.0, CONIC_Q_MAX);
+            for _ in 0..100 {
+                let mid = 0.5 * (lo + hi);
+                if within(mid, n) { lo = mid } else { hi = mid }
+            }
+            (lo, n)
+        })
+        .collect();
+    // A count whose bound is within 5 % of the largest one is not worth its test.
+    tiers.retain(|t| t.0 < 0.95 * CONIC_Q_MAX);
+    tiers.push((CONIC_Q_MAX, most));
+    tiers
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -259,12 +287,14 @@ mod tests {
             }
         }
         assert_eq!(conic_area_coefficient(0), 2.0 / 3.0);
-        // Fewer terms for smaller |q|, and the bound holds at each tier.
-        let mut last = usize::MAX;
-        for q in [CONIC_Q_MAX].iter().chain(&CONIC_Q_TIERS) {
-            let n = conic_area_terms(*q);
-            assert!(n <= last && n > 1);
-            last = n;
+        // The tiers: increasing bounds and counts, each count enough for its bound.
+        let tiers = conic_area_tiers();
+        assert_eq!(tiers.last(), Some(&(CONIC_Q_MAX, 26)));
+        for w in tiers.windows(2) {
+            assert!(w[0].0 < w[1].0 && w[0].1 < w[1].1, "{tiers:?}");
+        }
+        for &(q, n) in &tiers {
+            assert!(q > 0.0 && conic_area_terms(q) <= n, "{q}: {n} terms");
         }
     }
 
