@@ -256,14 +256,15 @@ pub fn series_pairs(moments: &[(u32, u32)]) -> Vec<(u32, u32)> {
         .collect()
 }
 
-/// Tiers of the conic series: `(bound on |q|, terms)` from the smallest bound up to
-/// [`CONIC_Q_MAX`], the counts from `terms(bound)` rounded up to whole pairs (the series run as
-/// two interleaved chains in `q²`: a single Horner chain of up to 30 steps would wait on each
+/// Tiers of the conic series of `moments`: `(bound on |q|, terms)` from the smallest bound of
+/// [`CONIC_Q_TIERS`] up to [`CONIC_Q_MAX`], the counts from
+/// [`crate::quadrature::conic_series_terms`] rounded up to whole pairs (the series run as two
+/// interleaved chains in `q²`: a single Horner chain of up to 30 steps would wait on each
 /// multiply-add); bounds that give the same count share the larger bound's tier.
-fn conic_tiers(terms: impl Fn(f64) -> usize) -> Vec<(f64, usize)> {
+fn conic_tiers(moments: &[(u32, u32)]) -> Vec<(f64, usize)> {
     let mut tiers: Vec<(f64, usize)> = Vec::new();
     for q_max in CONIC_Q_TIERS.iter().rev().chain([&CONIC_Q_MAX]) {
-        let n = terms(*q_max).next_multiple_of(2);
+        let n = conic_series_terms(moments, *q_max).next_multiple_of(2);
         if let Some(last) = tiers.last_mut().filter(|t| t.1 == n) {
             last.0 = *q_max;
         } else {
@@ -273,8 +274,9 @@ fn conic_tiers(terms: impl Fn(f64) -> usize) -> Vec<(f64, usize)> {
     tiers
 }
 
-/// The series count of [`conic_tiers`] for the `q` in scope: `if d <= q₁ (w + 1) { n₁ } else
-/// … { n_max }` (`d = |w − 1|`, so the test is `|q| ≤ q₁` without a division).
+/// The series count of a list of tiers ([`conic_tiers`], [`conic_area_tiers`]) for the `q` in
+/// scope: `if d <= q₁ (w + 1) { n₁ } else … { n_max }` (`d = |w − 1|`, so the test is
+/// `|q| ≤ q₁` without a division).
 fn tier_select(tiers: &[(f64, usize)]) -> TokenStream {
     let mut select = TokenStream::new();
     for &(q_max, n) in &tiers[..tiers.len() - 1] {
@@ -345,7 +347,7 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
     let name = format_ident!("{}_moments_conic", variant.name());
     let inner = format_ident!("{}_moments_conic_into", variant.name());
     let nm = idx(moments.len());
-    let tiers = conic_tiers(|q_max| conic_series_terms(moments, q_max));
+    let tiers = conic_tiers(moments);
     let most = tiers.last().map_or(1, |t| t.1);
     let pairs = series_pairs(moments);
     let np = idx(pairs.len());
