@@ -272,7 +272,23 @@ impl Accumulator {
     /// piece the accumulator is constant; `left_open` says whether to hand that run too. A shape
     /// whose closed contours all lie within the window leaves only rounding noise there (the
     /// deposits of every path through a cell row telescope, §2.1): pass `false` to skip it.
-    pub fn drain_spans(&mut self, left_open: bool, mut row: impl FnMut(usize, usize, Span)) {
+    pub fn drain_spans(&mut self, left_open: bool, row: impl FnMut(usize, usize, Span)) {
+        self.drain::<false>(left_open, row)
+    }
+
+    /// [`Accumulator::drain_spans`] with `left_open` that hands every pixel of every row, the
+    /// zeros too (as [`Span::Constant`] runs), so that the target needs no clearing first.
+    pub fn drain_dense(&mut self, row: impl FnMut(usize, usize, Span)) {
+        self.drain::<true>(true, row)
+    }
+
+    /// [`Accumulator::drain_spans`] (`DENSE`: [`Accumulator::drain_dense`]).
+    #[inline(always)]
+    fn drain<const DENSE: bool>(
+        &mut self,
+        left_open: bool,
+        mut row: impl FnMut(usize, usize, Span),
+    ) {
         let mut values = std::mem::take(&mut self.row_values);
         let (width, words) = (self.width, words(self.width));
         values.resize(width.max(values.len()), 0.0);
@@ -293,7 +309,7 @@ impl Accumulator {
                             row(y, next, Span::Values(&values[next..end]));
                         }
                         let right = next.min(width);
-                        if acc != 0.0 && c + 1 < right {
+                        if (DENSE || acc != 0.0) && c + 1 < right {
                             row(y, c + 1, Span::Constant(right - c - 1, acc));
                         }
                         end = c + 1;
@@ -309,7 +325,10 @@ impl Accumulator {
             if next < end {
                 row(y, next, Span::Values(&values[next..end]));
             }
-            if left_open && acc != 0.0 && next > 0 && next <= width {
+            if DENSE && next > width && width > 0 {
+                // No piece in the row.
+                row(y, 0, Span::Constant(width, 0.0));
+            } else if left_open && (DENSE || acc != 0.0) && next > 0 && next <= width {
                 row(y, 0, Span::Constant(next, acc));
             }
         }

@@ -241,12 +241,13 @@ fn piece_span<K: FilterKernels + ?Sized>(kernels: &K) -> ((i64, i64), (i64, i64)
 }
 
 /// Runs `band(row0, rows, out)` over bands of rows of `out` in parallel (each `rows × row_len`
-/// values, cleared to zero first, so that a band's rows are first touched by the thread that
+/// values, cleared to zero first when `clear`, so that a band's rows are first touched by the thread that
 /// fills them). Every pixel sees the same additions in the same order whatever the banding, so
 /// the output is bitwise identical for every thread count.
 fn banded(
     out: &mut [f64],
     row_len: usize,
+    clear: bool,
     band: impl Fn(&mut Scratch, usize, usize, &mut [f64]) + Sync,
 ) {
     if let Some(height) = out.len().checked_div(row_len) {
@@ -254,7 +255,9 @@ fn banded(
         out.par_chunks_mut(band_rows * row_len)
             .enumerate()
             .for_each(|(b, rows)| {
-                rows.fill(0.0);
+                if clear {
+                    rows.fill(0.0);
+                }
                 SCRATCH.with_borrow_mut(|scratch| {
                     band(scratch, b * band_rows, rows.len() / row_len, rows)
                 })
@@ -381,7 +384,9 @@ fn accumulate_scene(
             .iter()
             .all(|c| c.iter().all(|c| c[1..].iter().all(|&v| v == 0.0))),
     };
-    banded(out, width * channels, |scratch, r0, rows, out| {
+    // A coverage sum writes every value of its band itself (`Accumulator::drain_dense`).
+    let clear = !(matches!(compose, Compose::Sum) && channels == 1 && job.constant);
+    banded(out, width * channels, clear, |scratch, r0, rows, out| {
         // Through the trait: the band's work is compiled once per filter, its kernels called
         // statically.
         kernels.render_band(&job, scratch, r0, rows, out);
@@ -403,7 +408,8 @@ pub struct BandJob<'a> {
     constant: bool,
 }
 
-/// Renders the rows `r0 .. r0 + rows` of a job into `out` (zeroed): each band cuts the segments
+/// Renders the rows `r0 .. r0 + rows` of a job into `out` (zeroed, except for a coverage sum
+/// of constant alphas, which writes every value itself): each band cuts the segments
 /// that reach it within its own cells (§2.2), in `sum` mode into one accumulator, in `over`
 /// mode one shape at a time into an accumulator covering only the pixels the shape can change,
 /// composited source-over (`channels − 1` is the alpha channel). Generic over the kernels so
@@ -446,10 +452,13 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     coverage.add_curve(kernels, cell, piece, w * a)
                 });
             }
-            coverage.drain_spans(true, |y, x0, run| {
+            // Every value of the band (it was not cleared).
+            coverage.drain_dense(|y, x0, run| {
                 let dst = &mut out[y * width + x0..];
                 match run {
                     Span::Values(v) => dst[..v.len()].copy_from_slice(v),
+                    // Zeros (most of an empty row) by `memset`.
+                    Span::Constant(n, v) if v.to_bits() == 0 => dst[..n].fill(0.0),
                     Span::Constant(n, v) => dst[..n].fill(v),
                 }
             });
