@@ -182,6 +182,10 @@ pub fn line_in_closed_form(moments: &[(u32, u32)]) -> bool {
 /// 34, 14 % faster with the propagation's change).
 pub const CLOSED_FORM_SHARE: f64 = 0.8;
 
+/// The box filter's conic area series: the tiers of up to this many terms are evaluated as
+/// one straight-line chain of this many terms ([`area_form`]).
+const UNROLLED_TERMS: usize = 8;
+
 fn bezier_moments_fn(variant: Variant, n: usize, moments: &[(u32, u32)]) -> TokenStream {
     let name = format_ident!("{}_moments_bezier{}", variant.name(), n);
     let nm = idx(moments.len());
@@ -298,18 +302,43 @@ fn area_form(nodes: usize) -> (TokenStream, String) {
     let most = tiers.last().map_or(1, |t| t.1);
     let coeffs: Vec<f64> = (0..most as u32).map(conic_area_coefficient).collect();
     let (g, n) = (f64_array(&coeffs), idx(most));
-    let select = tier_select(&tiers);
+    // The pieces of a curve cut to cells mostly have tiny |q| (a circle's piece spanning θ
+    // has |q| ≈ θ²/16): the tiers of up to UNROLLED_TERMS terms share one straight-line
+    // evaluation (a few terms more than the tier needs cost less than the branches between
+    // tiers and a loop), the others select their count.
+    let (short, long): (Vec<(f64, usize)>, Vec<(f64, usize)>) =
+        tiers.iter().partition(|t| t.1 <= UNROLLED_TERMS);
+    let unrolled = short.last().map_or(0, |t| t.1);
+    let chain = |first: usize| {
+        let mut e = {
+            let first = idx(first);
+            quote!(G[#first])
+        };
+        for k in (first % 2..first).step_by(2).rev() {
+            let k = idx(k);
+            e = quote!(G[#k] + q2 * (#e));
+        }
+        e
+    };
+    let (even, odd) = (chain(unrolled - 2), chain(unrolled - 1));
+    let q_short = lit(short.last().map_or(0.0, |t| t.0));
+    let select = tier_select(&long);
     let series = quote! {
         /// `g(q) / (1 − q²)`'s coefficients `2(k+1)² / ((2k+1)(2k+3))`, `k = 0, 1, …`.
         const G: [f64; #n] = #g;
         let q = (w - 1.0) / (1.0 + w);
-        let terms = #select;
         // Even and odd terms as two chains in q², then g = (1 − q²)(g₀ + q g₁).
         let q2 = q * q;
-        let mut chains = [0.0f64; 2];
-        for c in G[..terms].chunks_exact(2).rev() {
-            chains = [chains[0] * q2 + c[0], chains[1] * q2 + c[1]];
-        }
+        let chains = if d <= #q_short * (w + 1.0) {
+            [#even, #odd]
+        } else {
+            let terms = #select;
+            let mut chains = [0.0f64; 2];
+            for c in G[..terms].chunks_exact(2).rev() {
+                chains = [chains[0] * q2 + c[0], chains[1] * q2 + c[1]];
+            }
+            chains
+        };
         let g = (1.0 - q2) * (chains[0] + q * chains[1]);
         let (e, f) = ([p[1][0] - p[0][0], p[1][1] - p[0][1]], [p[2][0] - p[0][0], p[2][1] - p[0][1]]);
         let chord = 0.5 * (p[0][0] + p[2][0]) * f[1];
