@@ -306,8 +306,8 @@ fn area_form(nodes: usize) -> (TokenStream, String) {
     // has |q| ≈ θ²/16): the tiers of up to UNROLLED_TERMS terms share one straight-line
     // evaluation (a few terms more than the tier needs cost less than the branches between
     // tiers and a loop), the others select their count.
-    let (short, long): (Vec<(f64, usize)>, Vec<(f64, usize)>) =
-        tiers.iter().partition(|t| t.1 <= UNROLLED_TERMS);
+    let split = tiers.partition_point(|t| t.1 <= UNROLLED_TERMS);
+    let (short, long) = tiers.split_at(split);
     let unrolled = short.last().map_or(0, |t| t.1);
     let chain = |first: usize| {
         let mut e = {
@@ -322,7 +322,7 @@ fn area_form(nodes: usize) -> (TokenStream, String) {
     };
     let (even, odd) = (chain(unrolled - 2), chain(unrolled - 1));
     let q_short = lit(short.last().map_or(0.0, |t| t.0));
-    let select = tier_select(&long);
+    let select = tier_select(long);
     let series = quote! {
         /// `g(q) / (1 − q²)`'s coefficients `2(k+1)² / ((2k+1)(2k+3))`, `k = 0, 1, …`.
         const G: [f64; #n] = #g;
