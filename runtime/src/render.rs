@@ -209,6 +209,27 @@ impl Prepared {
         (x0 < x1 && y0 < y1).then_some(((x0 as usize, x1 as usize), (y0 as usize, y1 as usize)))
     }
 
+    /// Whether [`Prepared::pixels`] is `Some`, by comparisons alone (`⌊v⌋ ≥ n ⟺ v ≥ n` for an
+    /// integer `n`): most shapes of a scene miss most bands, and four floors per shape and
+    /// band cost more than the test.
+    #[inline]
+    fn reaches(
+        &self,
+        offset: f64,
+        (i, j): ((i64, i64), (i64, i64)),
+        width: usize,
+        band: (usize, usize),
+    ) -> bool {
+        let [x0, y0, x1, y1] = self.hull.map(|v| v - offset);
+        // Cells `⌊x0⌋ − i.1 < width`, `⌊x1⌋ − i.0 ≥ 0`, and likewise for the rows.
+        x0 <= x1
+            && width > 0
+            && x0 < (width as i64 + i.1) as f64
+            && x1 >= i.0 as f64
+            && y0 < (band.1 as i64 + j.1) as f64
+            && y1 >= (band.0 as i64 + j.0) as f64
+    }
+
     /// Cuts every contour within the cells that affect `pixels` and hands the pieces, with
     /// their contour's weight, to `add`.
     fn cut_into<K: FilterKernels + ?Sized>(
@@ -444,7 +465,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
             // weighted by its shape's alpha, drained once (sparsely) into the band.
             coverage.reset(0, width, r0, rows);
             for (shape, colour) in shapes.iter().zip(colours) {
-                if shape.pixels(offset, span, width, (r0, r0 + rows)).is_none() {
+                if !shape.reaches(offset, span, width, (r0, r0 + rows)) {
                     continue;
                 }
                 let (a, window) = (colour[0][0], ((0, width), (r0 as i64, rows)));
@@ -466,7 +487,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         Compose::Sum => {
             acc.reset(0, width, r0, rows, channels);
             for (shape, colour) in shapes.iter().zip(colours) {
-                if shape.pixels(offset, span, width, (r0, r0 + rows)).is_none() {
+                if !shape.reaches(offset, span, width, (r0, r0 + rows)) {
                     continue;
                 }
                 acc.set_colour(colour);
@@ -491,6 +512,9 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         Compose::Over => {
             // Constant colours: one coverage channel, then colour × coverage.
             for (shape, colour) in shapes.iter().zip(colours) {
+                if !shape.reaches(offset, span, width, (r0, r0 + rows)) {
+                    continue;
+                }
                 let Some(((x0, x1), (y0, y1))) = shape.pixels(offset, span, width, (r0, r0 + rows))
                 else {
                     continue;
@@ -952,6 +976,36 @@ mod tests {
 
     /// Rendering into a target that holds another render (other size, other values) gives
     /// bitwise the fresh render: every value is overwritten, background included.
+    #[test]
+    fn the_band_test_agrees_with_the_pixels_it_would_give() {
+        // Hulls on and off cell boundaries (quarter steps) against every small band, filter
+        // span and width: `reaches` is exactly `pixels(..).is_some()`.
+        let coords: Vec<f64> = (-12..=44).map(|k| k as f64 * 0.25).collect();
+        let spans = [((0, 0), (0, 0)), ((-1, 1), (-2, 1)), ((-3, 0), (0, 2))];
+        for (k, &x0) in coords.iter().enumerate().step_by(3) {
+            for &x1 in &coords[k..] {
+                for &offset in &[0.0, -0.5] {
+                    let shape = Prepared {
+                        contours: Vec::new(),
+                        hull: [x0, x0 * 0.5 - 1.0, x1, x1 * 0.5 + 0.75],
+                    };
+                    for span in spans {
+                        for width in [0, 1, 4, 8] {
+                            for band in [(0, 1), (0, 4), (2, 3), (3, 8), (5, 9)] {
+                                assert_eq!(
+                                    shape.reaches(offset, span, width, band),
+                                    shape.pixels(offset, span, width, band).is_some(),
+                                    "{:?} {offset} {span:?} {width} {band:?}",
+                                    shape.hull
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn rendering_into_a_used_target_is_a_fresh_render() {
         let a = crate::paper::fig6_star();
