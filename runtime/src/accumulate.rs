@@ -336,6 +336,47 @@ impl Accumulator {
         self.zeroed = true;
     }
 
+    /// Every pixel value into `out` (the target's rows one after another, `width` values each),
+    /// the zeros too, so that `out` need not be cleared first: the sweep of
+    /// [`Accumulator::drain_spans`] (left of a row's pieces open) writing straight into `out`.
+    /// Leaves the target zeroed as that does.
+    pub fn drain_into(&mut self, out: &mut [f64]) {
+        let (width, words) = (self.width, words(self.width));
+        if width == 0 {
+            return; // No pixels (and `reset` clears what pieces left).
+        }
+        // A run of equal values; zeros (most of an empty row) by `memset`.
+        let fill = |run: &mut [f64], v: f64| {
+            if v.to_bits() == 0 {
+                run.fill(0.0)
+            } else {
+                run.fill(v)
+            }
+        };
+        for (y, row) in out.chunks_exact_mut(width).take(self.height).enumerate() {
+            let marks = &mut self.marks[y * words..][..words];
+            let cells = &mut self.cells[y * (width + 1)..][..width + 1];
+            // Columns right to left; `next` is the leftmost column written so far.
+            let (mut acc, mut next) = (0.0, width);
+            for word in (0..words).rev() {
+                let mut bits = std::mem::take(&mut marks[word]);
+                while bits != 0 {
+                    let c = word * 64 + 63 - bits.leading_zeros() as usize;
+                    bits &= !(1 << (c % 64));
+                    let [in_cell, deposit] = std::mem::take(&mut cells[c]);
+                    if c < width {
+                        fill(&mut row[c + 1..next], acc);
+                        row[c] = in_cell + acc;
+                        next = c;
+                    }
+                    acc += deposit;
+                }
+            }
+            fill(&mut row[..next], acc);
+        }
+        self.zeroed = true;
+    }
+
     /// The pixel values, row-major, after the right-to-left accumulator sweep.
     pub fn finish(&self) -> Vec<f64> {
         let mut out = Vec::new();

@@ -405,7 +405,7 @@ fn accumulate_scene(
             .iter()
             .all(|c| c.iter().all(|c| c[1..].iter().all(|&v| v == 0.0))),
     };
-    // A coverage sum writes every value of its band itself (`Accumulator::drain_dense`).
+    // A coverage sum writes every value of its band itself (`Accumulator::drain_into`).
     let clear = !(matches!(compose, Compose::Sum) && channels == 1 && job.constant);
     banded(out, width * channels, clear, |scratch, r0, rows, out| {
         // Through the trait: the band's work is compiled once per filter, its kernels called
@@ -474,15 +474,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 });
             }
             // Every value of the band (it was not cleared).
-            coverage.drain_dense(|y, x0, run| {
-                let dst = &mut out[y * width + x0..];
-                match run {
-                    Span::Values(v) => dst[..v.len()].copy_from_slice(v),
-                    // Zeros (most of an empty row) by `memset`.
-                    Span::Constant(n, v) if v.to_bits() == 0 => dst[..n].fill(0.0),
-                    Span::Constant(n, v) => dst[..n].fill(v),
-                }
-            });
+            coverage.drain_into(out);
         }
         Compose::Sum => {
             acc.reset(0, width, r0, rows, channels);
