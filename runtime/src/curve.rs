@@ -305,6 +305,61 @@ impl Curve {
         }
     }
 
+    /// [`Curve::part_into`] for consecutive parts of a Bézier of 5 to 8 control points, with
+    /// one de Casteljau split per part instead of two: `rest` holds the curve's part on
+    /// `[rest.t, 1]`, and where that starts at `a` the part on `[a, b]` is its left part at
+    /// `(b − a)/(1 − a)` and the new rest its right part (otherwise the rest is first found
+    /// from the whole curve). Other curves as [`Curve::part_into`].
+    pub fn next_part_into(
+        &self,
+        rest: &mut Rest,
+        ab: (f64, f64),
+        ends: (Point, Point),
+        origin: Point,
+        out: &mut Curve,
+    ) {
+        match (self.weight, self.len) {
+            (None, 5) => self.next_part_n::<5>(rest, ab, ends, origin, out),
+            (None, 6) => self.next_part_n::<6>(rest, ab, ends, origin, out),
+            (None, 7) => self.next_part_n::<7>(rest, ab, ends, origin, out),
+            (None, 8) => self.next_part_n::<8>(rest, ab, ends, origin, out),
+            _ => self.part_into(ab, ends, origin, out),
+        }
+    }
+
+    /// [`Curve::next_part_into`] for `N` control points, unrolled.
+    #[inline(always)]
+    fn next_part_n<const N: usize>(
+        &self,
+        rest: &mut Rest,
+        (a, b): (f64, f64),
+        ends: (Point, Point),
+        origin: Point,
+        out: &mut Curve,
+    ) {
+        let mut work: [Point; N] = if rest.t == a {
+            std::array::from_fn(|k| rest.pts[k])
+        } else {
+            bezier_part(self.fixed::<N>(), N, a, 1.0)
+        };
+        // De Casteljau at s: the first point of each level is the left part's, the last the
+        // right part's.
+        let s = (b - a) / (1.0 - a);
+        let mut part = work;
+        for level in 0..N {
+            part[level] = work[0];
+            rest.pts[N - 1 - level] = work[N - 1 - level];
+            for k in 0..N - 1 - level {
+                work[k][0] += s * (work[k + 1][0] - work[k][0]);
+                work[k][1] += s * (work[k + 1][1] - work[k][1]);
+            }
+        }
+        rest.t = b;
+        out.len = N;
+        out.weight = None;
+        out.pts[..N].copy_from_slice(&local(part, N, ends, origin));
+    }
+
     /// [`Curve::part_into`] for a Bézier of `N` control points, unrolled.
     fn local_part_into<const N: usize>(
         &self,
@@ -336,6 +391,22 @@ impl Curve {
             Some(w) => Segment::Conic([self.pts[0], self.pts[1], self.pts[2]], w),
         }
     }
+}
+
+/// The part `[t, 1]` of a Bézier of up to 8 control points, carried from one part to the next
+/// by [`Curve::next_part_into`].
+#[derive(Clone, Copy, Debug)]
+pub struct Rest {
+    t: f64,
+    pts: [Point; 8],
+}
+
+impl Rest {
+    /// No rest yet.
+    pub const NONE: Rest = Rest {
+        t: f64::NAN,
+        pts: [[0.0; 2]; 8],
+    };
 }
 
 /// A quadratic or cubic Bézier in power form, `p(t) = k₀ + k₁ t + k₂ t² + k₃ t³`, for cutting:
@@ -544,6 +615,42 @@ fn bezier_part<const N: usize>(p: [Point; N], n: usize, a: f64, b: f64) -> [Poin
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn consecutive_parts_trace_the_curve() {
+        // Degrees 4 to 7 cut into 400 consecutive parts (and once with gaps, where the rest is
+        // found again): every part, evaluated at its own parameters, lies on the whole curve
+        // at the mapped ones (de Casteljau on the whole curve, an independent route).
+        for n in 5..=8 {
+            let pts: Vec<Point> = (0..n)
+                .map(|k| {
+                    let k = k as f64;
+                    [300.0 * k + 40.0 * (1.7 * k).sin(), 250.0 * (0.9 * k).cos()]
+                })
+                .collect();
+            let seg = Segment::Bezier(pts);
+            let curve = Curve::of(&seg);
+            for step in [1, 3] {
+                let ts: Vec<f64> = (0..=400).map(|k| (k as f64 / 400.0).powf(1.3)).collect();
+                let (mut rest, mut part) = (Rest::NONE, Curve::line([0.0; 2], [0.0; 2]));
+                let mut worst: f64 = 0.0;
+                for k in (0..400).step_by(step) {
+                    let (a, b) = (ts[k], ts[k + 1]);
+                    let ends = (seg.eval(a), seg.eval(b));
+                    curve.next_part_into(&mut rest, (a, b), ends, [10.0, -5.0], &mut part);
+                    let part = part.to_segment();
+                    for s in [0.25, 0.5, 0.75] {
+                        let (p, q) = (part.eval(s), seg.eval(a + (b - a) * s));
+                        worst =
+                            worst.max((p[0] + 10.0 - q[0]).abs().max((p[1] - 5.0 - q[1]).abs()));
+                    }
+                }
+                // Coordinates up to ~2100 (ulp 4.5e-13): the 400 splits of the rest drift by a
+                // few ulps at most (3 measured).
+                assert!(worst < 3e-12, "{n} points, every {step}: {worst:e}");
+            }
+        }
+    }
 
     #[test]
     fn splitting_preserves_the_curve() {

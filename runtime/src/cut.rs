@@ -9,7 +9,7 @@
 //! point at each cut is evaluated once and snapped to the line, and both neighbouring pieces
 //! end exactly there, so that propagated terms telescope exactly.
 
-use crate::curve::{Curve, Point, PowerForm, Segment};
+use crate::curve::{Curve, Point, PowerForm, Rest, Segment};
 
 /// A piece of a segment inside one cell, in that cell's local coordinates (`[0,1]²`).
 #[derive(Clone, Debug, PartialEq)]
@@ -930,6 +930,8 @@ impl Cutter {
         self.xcuts = xs;
         self.params.push((1.0, seg.end(), at(1.0).1, [SAME; 2]));
         let mut piece = Curve::line([0.0; 2], [0.0; 2]);
+        // Degrees 4 to 7: the curve right of the last part built.
+        let mut rest = Rest::NONE;
         // The cell of the piece, stepped at each cut point by the crossing's direction; found
         // from the piece's middle only where that does not say (the first piece, turning
         // points on a line, re-entering the window's rows: outside them vertical lines are
@@ -987,7 +989,7 @@ impl Cutter {
                     pf.part_into((la, da), (lb, db), b - a, &mut piece);
                 }
                 Some(_) => piece.translate(x0, y0),
-                None => seg.part_into((a, b), (pa, pb), [x0, y0], &mut piece),
+                None => seg.next_part_into(&mut rest, (a, b), (pa, pb), [x0, y0], &mut piece),
             }
             emit(cell, &piece);
         }
