@@ -272,23 +272,7 @@ impl Accumulator {
     /// piece the accumulator is constant; `left_open` says whether to hand that run too. A shape
     /// whose closed contours all lie within the window leaves only rounding noise there (the
     /// deposits of every path through a cell row telescope, §2.1): pass `false` to skip it.
-    pub fn drain_spans(&mut self, left_open: bool, row: impl FnMut(usize, usize, Span)) {
-        self.drain::<false>(left_open, row)
-    }
-
-    /// [`Accumulator::drain_spans`] with `left_open` that hands every pixel of every row, the
-    /// zeros too (as [`Span::Constant`] runs), so that the target needs no clearing first.
-    pub fn drain_dense(&mut self, row: impl FnMut(usize, usize, Span)) {
-        self.drain::<true>(true, row)
-    }
-
-    /// [`Accumulator::drain_spans`] (`DENSE`: [`Accumulator::drain_dense`]).
-    #[inline(always)]
-    fn drain<const DENSE: bool>(
-        &mut self,
-        left_open: bool,
-        mut row: impl FnMut(usize, usize, Span),
-    ) {
+    pub fn drain_spans(&mut self, left_open: bool, mut row: impl FnMut(usize, usize, Span)) {
         let mut values = std::mem::take(&mut self.row_values);
         let (width, words) = (self.width, words(self.width));
         values.resize(width.max(values.len()), 0.0);
@@ -309,7 +293,7 @@ impl Accumulator {
                             row(y, next, Span::Values(&values[next..end]));
                         }
                         let right = next.min(width);
-                        if (DENSE || acc != 0.0) && c + 1 < right {
+                        if acc != 0.0 && c + 1 < right {
                             row(y, c + 1, Span::Constant(right - c - 1, acc));
                         }
                         end = c + 1;
@@ -325,14 +309,43 @@ impl Accumulator {
             if next < end {
                 row(y, next, Span::Values(&values[next..end]));
             }
-            if DENSE && next > width && width > 0 {
-                // No piece in the row.
-                row(y, 0, Span::Constant(width, 0.0));
-            } else if left_open && (DENSE || acc != 0.0) && next > 0 && next <= width {
+            if left_open && acc != 0.0 && next > 0 && next <= width {
                 row(y, 0, Span::Constant(next, acc));
             }
         }
         self.row_values = values;
+        self.zeroed = true;
+    }
+
+    /// [`Accumulator::drain_spans`] handing each touched column as a [`Span::Values`] of its
+    /// own, straight from the sweep with no row buffer in between (for compositing in place).
+    pub fn drain_pixels(&mut self, left_open: bool, mut row: impl FnMut(usize, usize, Span)) {
+        let (width, words) = (self.width, words(self.width));
+        for y in 0..self.height {
+            let marks = &mut self.marks[y * words..][..words];
+            let cells = &mut self.cells[y * (width + 1)..][..width + 1];
+            // Columns right to left; `next` is the leftmost column handed so far.
+            let (mut acc, mut next) = (0.0, width);
+            for word in (0..words).rev() {
+                let mut bits = std::mem::take(&mut marks[word]);
+                while bits != 0 {
+                    let c = word * 64 + 63 - bits.leading_zeros() as usize;
+                    bits &= !(1 << (c % 64));
+                    let [in_cell, deposit] = std::mem::take(&mut cells[c]);
+                    if c < width {
+                        if acc != 0.0 && c + 1 < next {
+                            row(y, c + 1, Span::Constant(next - c - 1, acc));
+                        }
+                        row(y, c, Span::Values(std::slice::from_ref(&(in_cell + acc))));
+                        next = c;
+                    }
+                    acc += deposit;
+                }
+            }
+            if left_open && acc != 0.0 && next > 0 {
+                row(y, 0, Span::Constant(next, acc));
+            }
+        }
         self.zeroed = true;
     }
 
@@ -940,9 +953,9 @@ mod tests {
         ])
     }
 
-    /// The sparse drain hands exactly the dense sweep's values ([`Accumulator::finish`]),
-    /// bitwise: touched columns one by one, the rest as constant runs, zeros left out; and it
-    /// leaves the target zeroed for the next shape.
+    /// The sparse drains hand exactly the dense sweep's values ([`Accumulator::finish`]),
+    /// bitwise: touched columns one by one, the rest as constant runs, zeros left out (or, for
+    /// `drain_into`, every value written); and they leave the target zeroed for the next shape.
     #[test]
     fn drained_spans_are_the_dense_sweep() {
         let star: Vec<Segment> = (0..7)
@@ -956,7 +969,12 @@ mod tests {
             .collect();
         let curve = [arch(), Segment::Bezier(vec![[150.2, 30.7], [-5.0, 2.5]])];
         let mut acc = Accumulator::window(3, 130, 1, 38);
-        for (shape, left_open) in [(&star[..], false), (&curve[..], true), (&star[..], true)] {
+        let shapes = [(&star[..], false), (&curve[..], true), (&star[..], true)];
+        // Each drain: `drain_spans`, `drain_pixels` (one span per touched pixel) and
+        // `drain_into` (every value, into a target of NaNs: left of the pieces open).
+        for ((shape, left_open), drain) in
+            shapes.into_iter().flat_map(|s| (0..3).map(move |d| (s, d)))
+        {
             acc.reset(3, 130, 1, 38);
             for k in [
                 crate::filters::BOX,
@@ -967,9 +985,9 @@ mod tests {
                 }
             }
             let dense = acc.finish();
-            let mut sparse = vec![0.0; dense.len()];
+            let mut sparse = vec![if drain == 2 { f64::NAN } else { 0.0 }; dense.len()];
             let mut runs = 0;
-            acc.drain_spans(left_open, |y, x0, run| {
+            let mut write = |y: usize, x0: usize, run: Span| {
                 runs += 1;
                 let row = &mut sparse[y * 130..(y + 1) * 130];
                 match run {
@@ -979,12 +997,23 @@ mod tests {
                         row[x0..x0 + n].fill(v)
                     }
                 }
-            });
+            };
+            match drain {
+                0 => acc.drain_spans(left_open, &mut write),
+                1 => acc.drain_pixels(left_open, &mut write),
+                _ => {
+                    acc.drain_into(&mut sparse);
+                    runs = 39;
+                }
+            }
             assert!(runs > 38);
             for (k, (d, s)) in dense.iter().zip(&sparse).enumerate() {
                 // Left of a closed contour's first piece the dense sweep sums rounding noise.
-                let noise = !left_open && d.abs() < 1e-12;
-                assert!(d.to_bits() == s.to_bits() || noise, "pixel {k}: {d} vs {s}");
+                let noise = !left_open && drain < 2 && d.abs() < 1e-12;
+                assert!(
+                    d.to_bits() == s.to_bits() || noise,
+                    "{drain}: pixel {k}: {d} vs {s}"
+                );
             }
             assert!(acc.cells.iter().all(|&c| c == [0.0; 2]));
             assert!(acc.marks.iter().all(|&m| m == 0));

@@ -524,7 +524,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     for (c, k) in c.iter_mut().zip(colour.iter()) {
                         *c = k[0];
                     }
-                    coverage.drain_spans(left_open, |y, lo, run| {
+                    coverage.drain_pixels(left_open, |y, lo, run| {
                         let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
                         match channels {
                             1 => composite_span::<1>(&mut out[at..], run, &c),
