@@ -128,19 +128,21 @@ pub fn contour_weights(shape: &Shape) -> Vec<f64> {
 }
 
 /// Rows per band of the parallel accumulation (§2.2: scanlines are independent once the
-/// curves are cut), for an image `height` rows tall: 16 to 64, about 32 bands, and two equal
-/// bands for images up to 128 rows. Every band cuts again each segment that reaches it, so
-/// taller bands cut less; more bands balance two threads better (measured: 32-row bands are
-/// 5 % faster on the 1024² tiger and 10–15 % slower with two threads on 512² scenes than
-/// 16-row ones; on the paper's scenes at scale 1, one thread, 32-row bands are 6–14 % faster
-/// than 16-row ones, one band 0–10 % faster again, but then a second thread has nothing to
-/// do). The banding must not depend on the thread count: a band's cuts start their root
-/// chains at its own first grid line, so other bands would give other last bits.
+/// curves are cut), for an image `height` rows tall: 16 to 64, about 16 bands, and two equal
+/// bands for images up to 128 rows. Every band cuts again each segment that reaches it (and
+/// starts its root chains afresh), so taller bands cut less; more bands balance threads
+/// better. Measured on this project's 2-core machine (box, coverage, scale 8): 16 bands
+/// against 32 took 10 % less time on one thread for Fig. 7, 6 % for the high-degree scene,
+/// 3 % for the gradient icon and the 1024² tiger, and on two threads less too (Fig. 5 −9 %,
+/// the tiger −5 %) but for Fig. 6 bottom (+4 %); two threads stay 1.77–2.03× faster than one.
+/// At scale 1, one thread, one band is 0–10 % faster than two, but then a second thread has
+/// nothing to do. The banding must not depend on the thread count: a band's cuts start their
+/// root chains at its own first grid line, so other bands would give other last bits.
 fn band_rows(height: usize) -> usize {
     if height <= 128 {
         height.div_ceil(2).max(1)
     } else {
-        (height / 32).clamp(16, 64)
+        (height / 16).clamp(16, 64)
     }
 }
 
