@@ -239,8 +239,8 @@ fn quadratic_root((a, b, c): (f64, f64, f64), (t0, t1): (f64, f64), (f0, f1): (f
 /// basis's coefficients grow like binomials and the Bernstein form is kept).
 const POWER_MAX: usize = 8;
 
-/// The power form `Σ kⱼ tʲ` of each coordinate of a Bézier of degree 4 to 7, for Horner
-/// evaluation of its crossings and cut points (`O(n)` rather than de Casteljau's `O(n²)`):
+/// The power form `Σ kⱼ tʲ` of each coordinate of a Bézier of degree 4 to 7, for evaluating
+/// its crossings (by [`estrin_d3`]) and cut points (by Horner's rule) (`O(n)` rather than de Casteljau's `O(n²)`):
 /// `kⱼ = C(n, j) Δʲb₀`, the forward differences of the control points.
 #[derive(Clone, Copy)]
 struct HighPower {
@@ -295,30 +295,48 @@ fn horner<const N: usize>(k: &[f64; POWER_MAX], t: f64) -> f64 {
     f
 }
 
-/// [`Derivs`] at `t` of `Σ kⱼ tʲ` over the first `N` coefficients (Horner's scheme carried
-/// to the derivatives: `p''/2` and `p'''/6` accumulate as `p'` does).
+/// [`Derivs`] at `t` of `Σ kⱼ tʲ` over the first `N ≤ 8` coefficients `k`, its derivatives'
+/// coefficients given (`derivs`), each by Estrin's scheme: `(k₀ + k₁t) + t²(k₂ + k₃t) + t⁴(…)`,
+/// three levels of independent multiply-adds where Horner's rule chains `N − 1` (a root
+/// search waits on each evaluation: degree 7 evaluates in about half the time).
 #[inline(always)]
-fn horner_d3<const N: usize>(k: &[f64; POWER_MAX], t: f64) -> Derivs {
-    let (mut f, mut d, mut dd, mut ddd) = (k[N - 1], 0.0, 0.0, 0.0);
-    for j in (0..N - 1).rev() {
-        ddd = ddd * t + dd;
-        dd = dd * t + d;
-        d = d * t + f;
-        f = f * t + k[j];
-    }
-    (f, d, 2.0 * dd, 6.0 * ddd)
+fn estrin_d3<const N: usize>(
+    k: &[f64; POWER_MAX],
+    derivs: &[[f64; POWER_MAX]; 3],
+    t: f64,
+) -> Derivs {
+    let (t2, t4) = (t * t, t * t * (t * t));
+    // The first `len` coefficients of `c` (`len` a constant once inlined: the zeros fold).
+    let estrin = |c: &[f64; POWER_MAX], len: usize| {
+        let pair = |i: usize| match (i < len, i + 1 < len) {
+            (true, true) => c[i] + c[i + 1] * t,
+            (true, false) => c[i],
+            _ => 0.0,
+        };
+        let (q0, q1) = (pair(0) + pair(2) * t2, pair(4) + pair(6) * t2);
+        if len > 4 { q0 + q1 * t4 } else { q0 }
+    };
+    (
+        estrin(k, N),
+        estrin(&derivs[0], N - 1),
+        estrin(&derivs[1], N - 2),
+        estrin(&derivs[2], N - 3),
+    )
 }
 
 /// Coordinate `axis` of a segment, prepared once for its crossings with many lines
 /// `axis = c`: the crossing condition's Bernstein coefficients before `c` is subtracted
 /// (`X − c D` for conics, whose middle coefficient carries the weight), and for cubics and
-/// degrees 4 to 7 the power form, for Horner steps.
+/// degrees 4 to 7 the power form (and its derivatives', for [`estrin_d3`]).
 struct AxisPoly {
     b: [f64; MAX_COEFFS],
     n: usize,
     weight: Option<f64>,
     /// Cubics: `((k3 t + k2) t + k1) t + k0`; degrees 4 to 7: [`HighPower`]'s coefficients.
     power: [f64; POWER_MAX],
+    /// Degrees 4 to 7: the coefficients of the first three derivatives of `power`, for
+    /// [`estrin_d3`].
+    derivs: [[f64; POWER_MAX]; 3],
 }
 
 impl AxisPoly {
@@ -329,17 +347,33 @@ impl AxisPoly {
             *b = q[axis];
         }
         let mut k = [0.0; POWER_MAX];
+        let mut derivs = [[0.0; POWER_MAX]; 3];
         if let Some(pf) = power {
             k[..4].copy_from_slice(&pf.axis(axis));
         } else if let Some(high) = high {
             k = high.k[axis];
+            let mut prev = k;
+            for d in &mut derivs {
+                for j in 0..POWER_MAX - 1 {
+                    d[j] = (j + 1) as f64 * prev[j + 1];
+                }
+                prev = *d;
+            }
         }
         AxisPoly {
             b,
             n: p.len(),
             weight: seg.weight(),
             power: k,
+            derivs,
         }
+    }
+
+    /// [`Derivs`] at `t` of a coordinate of degree 4 to 7 (`N` coefficients), by
+    /// [`estrin_d3`].
+    #[inline(always)]
+    fn high<const N: usize>(&self, t: f64) -> Derivs {
+        estrin_d3::<N>(&self.power, &self.derivs, t)
     }
 
     /// [`Derivs`] at `t` of a cubic's coordinate minus `c`.
@@ -410,34 +444,10 @@ fn root_in(
             chebyshev_unguarded(eval, (t0, t1), start)
                 .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
         }
-        (5, _) => root_high(
-            |t| horner_d3::<5>(&poly.power, t),
-            c,
-            (t0, t1),
-            (f0, f1),
-            at_t0,
-        ),
-        (6, _) => root_high(
-            |t| horner_d3::<6>(&poly.power, t),
-            c,
-            (t0, t1),
-            (f0, f1),
-            at_t0,
-        ),
-        (7, _) => root_high(
-            |t| horner_d3::<7>(&poly.power, t),
-            c,
-            (t0, t1),
-            (f0, f1),
-            at_t0,
-        ),
-        (8, _) => root_high(
-            |t| horner_d3::<8>(&poly.power, t),
-            c,
-            (t0, t1),
-            (f0, f1),
-            at_t0,
-        ),
+        (5, _) => root_high(|t| poly.high::<5>(t), c, (t0, t1), (f0, f1), at_t0),
+        (6, _) => root_high(|t| poly.high::<6>(t), c, (t0, t1), (f0, f1), at_t0),
+        (7, _) => root_high(|t| poly.high::<7>(t), c, (t0, t1), (f0, f1), at_t0),
+        (8, _) => root_high(|t| poly.high::<8>(t), c, (t0, t1), (f0, f1), at_t0),
         // The value is affine in `c` (the Bernstein basis sums to 1): evaluated on the
         // coordinate's own coefficients, `c` subtracted after.
         (n, _) => root_high(
@@ -1342,7 +1352,7 @@ mod tests {
         assert_eq!(out.len(), 3);
     }
 
-    /// `bernstein_eval_d3`, and for degrees 4 to 7 Horner on [`HighPower`]'s coefficients,
+    /// `bernstein_eval_d3`, and for degrees 4 to 7 Estrin on [`HighPower`]'s coefficients,
     /// against the explicit Bernstein sums of the polynomial and of its first three
     /// differences (`p' = m Σ Δc_i B_i^{m−1}`, `p'' = m(m−1) Σ Δ²c_i B_i^{m−2}`, `p''' =
     /// m(m−1)(m−2) Σ Δ³c_i B_i^{m−3}`).
@@ -1366,8 +1376,10 @@ mod tests {
         ] {
             let m = (c.len() - 1) as f64;
             let pts: Vec<Point> = c.iter().map(|&v| [v, -2.0 * v]).collect();
-            let high = HighPower::of(&Curve::of(&Segment::Bezier(pts)));
+            let curve = Curve::of(&Segment::Bezier(pts));
+            let high = HighPower::of(&curve);
             assert_eq!(high.is_some(), (5..=8).contains(&c.len()));
+            let poly = AxisPoly::new(&curve, 0, (None, high.as_ref()));
             for t in [0.0, 0.1, 0.37, 0.5, 0.9, 1.0] {
                 let want = (
                     sum(&c, t),
@@ -1377,12 +1389,11 @@ mod tests {
                 );
                 let mut got = vec![bernstein_eval_d3(&c, t)];
                 if let Some(high) = high {
-                    let k = high.k[0];
                     got.push(match c.len() {
-                        5 => horner_d3::<5>(&k, t),
-                        6 => horner_d3::<6>(&k, t),
-                        7 => horner_d3::<7>(&k, t),
-                        _ => horner_d3::<8>(&k, t),
+                        5 => poly.high::<5>(t),
+                        6 => poly.high::<6>(t),
+                        7 => poly.high::<7>(t),
+                        _ => poly.high::<8>(t),
                     });
                     let p = high.point(t);
                     assert!((p[0] - want.0).abs() < 1e-13 && (p[1] + 2.0 * want.0).abs() < 1e-13);
