@@ -319,7 +319,35 @@ impl Accumulator {
 
     /// [`Accumulator::drain_spans`] handing each touched column as a [`Span::Values`] of its
     /// own, straight from the sweep with no row buffer in between (for compositing in place).
-    pub fn drain_pixels(&mut self, left_open: bool, mut row: impl FnMut(usize, usize, Span)) {
+    pub fn drain_pixels(&mut self, left_open: bool, row: impl FnMut(usize, usize, Span)) {
+        self.sweep::<false>(left_open, row)
+    }
+
+    /// Every pixel value into `out` (the target's rows one after another, `width` values each),
+    /// the zeros too, so that `out` need not be cleared first: the sweep of
+    /// [`Accumulator::drain_pixels`] (left of a row's pieces open) writing straight into
+    /// `out`. Leaves the target zeroed as that does.
+    pub fn drain_into(&mut self, out: &mut [f64]) {
+        let width = self.width;
+        self.sweep::<true>(true, |y, x0, run| {
+            let row = &mut out[y * width + x0..];
+            match run {
+                Span::Values(v) => row[..v.len()].copy_from_slice(v),
+                // Zeros (most of an empty row) by `memset`.
+                Span::Constant(n, v) if v.to_bits() == 0 => row[..n].fill(0.0),
+                Span::Constant(n, v) => row[..n].fill(v),
+            }
+        })
+    }
+
+    /// The sweep of [`Accumulator::drain_pixels`]; `DENSE`: zero runs handed too, and a row
+    /// without pieces as one zero run.
+    #[inline(always)]
+    fn sweep<const DENSE: bool>(
+        &mut self,
+        left_open: bool,
+        mut row: impl FnMut(usize, usize, Span),
+    ) {
         let (width, words) = (self.width, words(self.width));
         for y in 0..self.height {
             let marks = &mut self.marks[y * words..][..words];
@@ -333,7 +361,7 @@ impl Accumulator {
                     bits &= !(1 << (c % 64));
                     let [in_cell, deposit] = std::mem::take(&mut cells[c]);
                     if c < width {
-                        if acc != 0.0 && c + 1 < next {
+                        if (DENSE || acc != 0.0) && c + 1 < next {
                             row(y, c + 1, Span::Constant(next - c - 1, acc));
                         }
                         row(y, c, Span::Values(std::slice::from_ref(&(in_cell + acc))));
@@ -342,50 +370,9 @@ impl Accumulator {
                     acc += deposit;
                 }
             }
-            if left_open && acc != 0.0 && next > 0 {
+            if left_open && (DENSE || acc != 0.0) && next > 0 {
                 row(y, 0, Span::Constant(next, acc));
             }
-        }
-        self.zeroed = true;
-    }
-
-    /// Every pixel value into `out` (the target's rows one after another, `width` values each),
-    /// the zeros too, so that `out` need not be cleared first: the sweep of
-    /// [`Accumulator::drain_spans`] (left of a row's pieces open) writing straight into `out`.
-    /// Leaves the target zeroed as that does.
-    pub fn drain_into(&mut self, out: &mut [f64]) {
-        let (width, words) = (self.width, words(self.width));
-        if width == 0 {
-            return; // No pixels (and `reset` clears what pieces left).
-        }
-        // A run of equal values; zeros (most of an empty row) by `memset`.
-        let fill = |run: &mut [f64], v: f64| {
-            if v.to_bits() == 0 {
-                run.fill(0.0)
-            } else {
-                run.fill(v)
-            }
-        };
-        for (y, row) in out.chunks_exact_mut(width).take(self.height).enumerate() {
-            let marks = &mut self.marks[y * words..][..words];
-            let cells = &mut self.cells[y * (width + 1)..][..width + 1];
-            // Columns right to left; `next` is the leftmost column written so far.
-            let (mut acc, mut next) = (0.0, width);
-            for word in (0..words).rev() {
-                let mut bits = std::mem::take(&mut marks[word]);
-                while bits != 0 {
-                    let c = word * 64 + 63 - bits.leading_zeros() as usize;
-                    bits &= !(1 << (c % 64));
-                    let [in_cell, deposit] = std::mem::take(&mut cells[c]);
-                    if c < width {
-                        fill(&mut row[c + 1..next], acc);
-                        row[c] = in_cell + acc;
-                        next = c;
-                    }
-                    acc += deposit;
-                }
-            }
-            fill(&mut row[..next], acc);
         }
         self.zeroed = true;
     }
