@@ -264,9 +264,9 @@ fn piece_span<K: FilterKernels + ?Sized>(kernels: &K) -> ((i64, i64), (i64, i64)
 }
 
 /// Runs `band(row0, rows, out)` over bands of rows of `out` in parallel (each `rows × row_len`
-/// values, cleared to zero first when `clear`, so that a band's rows are first touched by the thread that
-/// fills them). Every pixel sees the same additions in the same order whatever the banding, so
-/// the output is bitwise identical for every thread count.
+/// values, cleared to zero first when `clear`, so that a band's rows are first touched by the
+/// thread that fills them). Every pixel sees the same additions in the same order whatever the
+/// banding, so the output is bitwise identical for every thread count.
 fn banded(
     out: &mut [f64],
     row_len: usize,
@@ -408,7 +408,7 @@ fn accumulate_scene(
             .all(|c| c.iter().all(|c| c[1..].iter().all(|&v| v == 0.0))),
     };
     // A coverage sum writes every value of its band itself (`Accumulator::drain_into`).
-    let clear = !(matches!(compose, Compose::Sum) && channels == 1 && job.constant);
+    let clear = !job.coverage_sum();
     banded(out, width * channels, clear, |scratch, r0, rows, out| {
         // Through the trait: the band's work is compiled once per filter, its kernels called
         // statically.
@@ -429,6 +429,14 @@ pub struct BandJob<'a> {
     offset: f64,
     /// Whether every colour is constant.
     constant: bool,
+}
+
+impl BandJob<'_> {
+    /// Whether the job is a coverage mask summing constant alphas: one accumulator for all
+    /// shapes, drained into every value of the band (which is then not cleared first).
+    fn coverage_sum(&self) -> bool {
+        matches!(self.compose, Compose::Sum) && self.channels == 1 && self.constant
+    }
 }
 
 /// Renders the rows `r0 .. r0 + rows` of a job into `out` (zeroed, except for a coverage sum
@@ -454,7 +462,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         channels,
         span,
         offset,
-        constant,
+        constant: _,
     } = job;
     let Scratch {
         cutter,
@@ -462,9 +470,9 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         colour: acc,
     } = scratch;
     match compose {
-        Compose::Sum if channels == 1 && constant => {
+        Compose::Sum if job.coverage_sum() => {
             // A coverage mask of constant alphas: one target for every shape, each piece
-            // weighted by its shape's alpha, drained once (sparsely) into the band.
+            // weighted by its shape's alpha, drained once into every value of the band.
             coverage.reset(0, width, r0, rows);
             for (shape, colour) in shapes.iter().zip(colours) {
                 if !shape.reaches(offset, span, width, (r0, r0 + rows)) {
