@@ -290,10 +290,6 @@ impl Curve {
         out.len = self.len;
         out.weight = None;
         match (self.weight, self.len) {
-            (None, 5) => self.local_part_into::<5>(ab, ends, origin, out),
-            (None, 6) => self.local_part_into::<6>(ab, ends, origin, out),
-            (None, 7) => self.local_part_into::<7>(ab, ends, origin, out),
-            (None, 8) => self.local_part_into::<8>(ab, ends, origin, out),
             (None, n) => out.pts = local(bezier_part(self.pts, n, ab.0, ab.1), n, ends, origin),
             (Some(w), _) => {
                 // The ends are replaced: only the middle point and the weight are needed.
@@ -357,18 +353,6 @@ impl Curve {
         rest.t = b;
         out.len = N;
         out.weight = None;
-        out.pts[..N].copy_from_slice(&local(part, N, ends, origin));
-    }
-
-    /// [`Curve::part_into`] for a Bézier of `N` control points, unrolled.
-    fn local_part_into<const N: usize>(
-        &self,
-        (a, b): (f64, f64),
-        ends: (Point, Point),
-        origin: Point,
-        out: &mut Curve,
-    ) {
-        let part = bezier_part(self.fixed::<N>(), N, a, b);
         out.pts[..N].copy_from_slice(&local(part, N, ends, origin));
     }
 
