@@ -4,6 +4,9 @@
 //! vello_common, all in one run; prints a markdown table (median times and ratios to tiny-skia
 //! and vello_common) and writes it with plots under `--out`.
 //!
+//! polyraster's coverage masks are stored as f32 (each value summed in f64 and rounded once;
+//! `render::render_mask_prepared_into::<f32>`), the box mask also as f64, on its own row.
+//!
 //! Timing: paths are built once outside the timing (for polyraster: the scene prepared once by
 //! `render::PreparedScene` — crossing contours resolved, which none of these scenes need, the
 //! segments converted to the cutter's curves and the fill-rule weights settled — whose time is
@@ -315,7 +318,9 @@ fn main() {
             })
         });
         rows.push(row("polyraster (preparation)", "-", true, 1, prep_ms));
-        let (mut mask, mut image) = (Vec::new(), polyraster::render::Image::default());
+        // Coverage masks stored as f32 (every value summed in f64 and rounded once): four bytes
+        // a pixel against the peers' one; the f64 mask's time is measured below for box.
+        let (mut mask, mut image) = (Vec::<f32>::new(), polyraster::render::Image::default());
         for k in &filters {
             for threads in [1, 2] {
                 let pool = pool(threads);
@@ -336,6 +341,21 @@ fn main() {
                 }
             }
             eprintln!("  {:<18} done", k.info().name);
+        }
+        // The box mask stored as the f64 values themselves.
+        if filters.iter().any(|k| k.info().name == "box") {
+            let mut mask64 = Vec::<f64>::new();
+            let ms = pool(1).install(|| {
+                time(args.samples, || {
+                    polyraster::render::render_mask_prepared_into(
+                        &prepared,
+                        polyraster::filters::BOX,
+                        &mut mask64,
+                    );
+                    std::hint::black_box(&mask64);
+                })
+            });
+            rows.push(row("polyraster (f64 mask)", "box", true, 1, ms));
         }
         // The interpreted (run-time) path, for Fig. 5.
         if case.name == "fig5_fan" {
@@ -362,7 +382,7 @@ fn main() {
             .install(|| polyraster::render::resolve_scene(&fig5))
             .expect("resolves");
         let prepared = pool(1).install(|| polyraster::render::PreparedScene::resolved(&s));
-        let mut target = Vec::new();
+        let mut target: Vec<f32> = Vec::new();
         let ms = pool(1).install(|| {
             time(args.samples.min(5), || {
                 polyraster::render::render_mask_prepared_into(

@@ -69,7 +69,10 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
          resolved, curves and fill-rule weights settled; its time is listed in the rows \
          `polyraster (preparation)` under Every measurement). Peers are single-threaded and \
          draw 8-bit coverage; \
-         polyraster computes f64 exactly with the named filter. `× ts` and `× vello` are \
+         polyraster computes every value exactly in f64 with the named filter and stores \
+         coverage masks as f32 (each value rounded once: 4 bytes a pixel against the peers' \
+         1), RGBA as f64; the box mask stored as the f64 values themselves is timed too \
+         (`f64 mask`). `× ts` and `× vello` are \
          polyraster's time over tiny-skia's and vello_common's (same scene, scale and mode; \
          below 1 is faster).\n"
     );
@@ -83,11 +86,11 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
     let _ = writeln!(s, "## Box filter, coverage only, one thread\n");
     let _ = writeln!(
         s,
-        "| scene | scale | polyraster ms | tiny-skia ms | zeno ms | vello_common ms | × tiny-skia | × zeno | × vello |"
+        "| scene | scale | polyraster ms | tiny-skia ms | zeno ms | vello_common ms | × tiny-skia | × zeno | × vello | f64 mask ms | f64 × tiny-skia |"
     );
     let _ = writeln!(
         s,
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
     );
     for (scene, scale) in &cases {
         let (Some(p), Some(t), Some(z), Some(v)) = (
@@ -98,9 +101,16 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
         ) else {
             continue;
         };
+        let wide = rows.iter().find(|r| {
+            r.scene == *scene && r.scale == *scale && r.renderer == "polyraster (f64 mask)"
+        });
+        let (wide_ms, wide_ts) = match wide {
+            Some(w) => (format!("{:.3}", w.ms), format!("{:.2}", w.ms / t.ms)),
+            None => ("–".into(), "–".into()),
+        };
         let _ = writeln!(
             s,
-            "| {scene} | {scale} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} |",
+            "| {scene} | {scale} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} | {wide_ms} | {wide_ts} |",
             p.ms,
             t.ms,
             z.ms,

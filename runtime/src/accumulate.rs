@@ -10,6 +10,7 @@
 use crate::curve::{Curve, Segment};
 use crate::cut::{Cutter, Window};
 use crate::kernel::{FilterInfo, FilterKernels};
+use crate::output::Sample;
 use std::mem::take;
 
 /// Filters of up to this many pieces have their per-piece contributions computed into a fixed
@@ -327,15 +328,28 @@ impl Accumulator {
     /// the zeros too, so that `out` need not be cleared first: the sweep of
     /// [`Accumulator::drain_pixels`] (left of a row's pieces open) writing straight into
     /// `out`. Leaves the target zeroed as that does.
-    pub fn drain_into(&mut self, out: &mut [f64]) {
+    ///
+    /// The values are stored as `T` ([`Sample::from_f64`] of each sum).
+    pub fn drain_into<T: Sample>(&mut self, out: &mut [T]) {
         let width = self.width;
         self.sweep::<true>(true, |y, x0, run| {
             let row = &mut out[y * width + x0..];
             match run {
-                Span::Values(v) => row[..v.len()].copy_from_slice(v),
+                // The sweep hands one value at a time.
+                Span::Values(&[v]) => row[0] = T::from_f64(v),
+                Span::Values(v) => {
+                    for (o, &v) in row.iter_mut().zip(v) {
+                        *o = T::from_f64(v);
+                    }
+                }
                 // Zeros (most of an empty row) by `memset`.
-                Span::Constant(n, v) if v.to_bits() == 0 => row[..n].fill(0.0),
-                Span::Constant(n, v) => row[..n].fill(v),
+                Span::Constant(n, v) if v.to_bits() == 0 => row[..n].fill(T::default()),
+                Span::Constant(n, v) => {
+                    let v = T::from_f64(v);
+                    for o in &mut row[..n] {
+                        *o = v;
+                    }
+                }
             }
         })
     }

@@ -147,6 +147,30 @@ fn time_renders(
     Ok(())
 }
 
+/// Renders a prepared scene's coverage mask stored as `T` (timed first, into one target, when
+/// `repeat`) and writes it.
+fn mask_file<T: polyraster::output::Sample>(
+    prepared: &polyraster::render::PreparedScene,
+    kernels: &dyn polyraster::kernel::FilterKernels,
+    threads: usize,
+    repeat: Option<usize>,
+    output: &std::path::Path,
+) -> Result<(), String> {
+    use polyraster::render::render_mask_prepared_into;
+    let mut mask: Vec<T> = Vec::new();
+    if let Some(n) = repeat {
+        time_renders(threads, n, || {
+            render_mask_prepared_into(prepared, kernels, &mut mask);
+            std::hint::black_box(&mask);
+            Ok(())
+        })?;
+    }
+    polyraster::render::thread_pool(threads)?
+        .install(|| render_mask_prepared_into(prepared, kernels, &mut mask));
+    let (width, height) = prepared.size();
+    polyraster::output::write_mask(&mask, width, height, output)
+}
+
 /// Renders an SVG document (optionally timed, or as a coverage mask: its alpha channel) and
 /// writes it.
 fn render_svg(
@@ -264,30 +288,33 @@ fn run(cli: Cli) -> Result<(), String> {
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
             // The scene is prepared once (crossing contours resolved, curves and fill-rule
             // weights settled), like parsing, outside the timed renders.
-            use polyraster::render::{
-                PreparedScene, render_mask_prepared_into, render_prepared_into,
-            };
+            use polyraster::render::{PreparedScene, render_prepared_into};
             let pool = polyraster::render::thread_pool(threads)?;
             let prepared = pool
                 .install(|| PreparedScene::new(&parsed))
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
+            let place = |e: String| format!("{}: {e}", scene.display());
+            if coverage {
+                // OpenEXR takes 32-bit floats: rendered as such (the f64 mask's values rounded
+                // once, half its memory). PNG from the f64 mask: an 8-bit mask is rendered no
+                // faster (its conversion is scalar in the sweep; `output::Sample`).
+                let png = output
+                    .extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+                return match png {
+                    true => mask_file::<f64>(&prepared, kernels, threads, repeat, &output),
+                    false => mask_file::<f32>(&prepared, kernels, threads, repeat, &output),
+                };
+            }
             // Into one target, cleared by every render, as a program drawing frames would.
-            let (mut mask, mut img) = (Vec::new(), polyraster::render::Image::default());
+            let mut img = polyraster::render::Image::default();
             if let Some(n) = repeat {
                 time_renders(threads, n, || {
-                    if coverage {
-                        render_mask_prepared_into(&prepared, kernels, &mut mask);
-                    } else {
-                        render_prepared_into(&prepared, kernels, &mut img);
-                    }
-                    std::hint::black_box((&mask, &img));
+                    render_prepared_into(&prepared, kernels, &mut img);
+                    std::hint::black_box(&img);
                     Ok(())
                 })
-                .map_err(|e| format!("{}: {e}", scene.display()))?;
-            }
-            if coverage {
-                pool.install(|| render_mask_prepared_into(&prepared, kernels, &mut mask));
-                return polyraster::output::write_mask(&mask, parsed.width, parsed.height, &output);
+                .map_err(place)?;
             }
             pool.install(|| render_prepared_into(&prepared, kernels, &mut img));
             polyraster::output::write_image(&img, &output)?;

@@ -1,8 +1,149 @@
-//! Image output through the `image` crate, written atomically (temporary file, then rename),
-//! so that a failure never leaves a partial file.
+//! Output: how a mask's values are stored ([`Sample`]: `f64`, `f32`, `u16` or `u8`, converted
+//! once from the exact `f64` sums as they are written), and image files through the `image`
+//! crate, written atomically (temporary file, then rename), so that a failure never leaves a
+//! partial file.
 
 use crate::render::Image;
 use std::path::Path;
+
+/// The type a coverage mask stores per pixel ([`crate::render::render_mask_prepared_into`]).
+///
+/// Every value is computed in `f64` and converted once, when it is written: `f64` keeps it
+/// as computed, `f32` rounds it to nearest, `u16` and `u8` clamp it to [0, 1] (filters with
+/// negative lobes overshoot), scale it by 65535 or 255 and round half away from zero, the
+/// quantization the PNG writer applies. Whichever the type, the mask holds bitwise what
+/// converting the `f64` mask afterwards gives; a narrower one writes fewer bytes. Measured
+/// (box, one thread): `f32` masks render up to twice as fast as `f64` where the output's
+/// stores dominate (mostly empty scenes at high resolution) and level elsewhere; `u8` masks
+/// likewise on mostly empty scenes but up to 30 % slower on dense ones, whose every touched
+/// pixel is quantized in the accumulator's sweep (a scalar conversion on baseline x86-64).
+pub trait Sample: Copy + Default + Send + Sync + 'static {
+    /// The stored form of the value `v`.
+    fn from_f64(v: f64) -> Self;
+
+    /// The stored value as 8-bit grey (PNG): `u8::from_f64` of the value it stands for
+    /// (itself for `u8`).
+    fn to_u8(self) -> u8;
+
+    /// The stored value as a 32-bit float (OpenEXR).
+    fn to_f32(self) -> f32;
+
+    /// `out[k] = from_f64(values[k])` for every `k` (of the shorter).
+    #[inline(always)]
+    fn from_f64s(out: &mut [Self], values: &[f64]) {
+        for (o, &v) in out.iter_mut().zip(values) {
+            *o = Self::from_f64(v);
+        }
+    }
+
+    /// A band of `f64` samples as the `f64` values they are (rendered into directly); `None`
+    /// for other types, which are rendered into an `f64` band and converted.
+    #[doc(hidden)]
+    fn as_f64s(_band: &mut [Self]) -> Option<&mut [f64]> {
+        None
+    }
+}
+
+impl Sample for f64 {
+    #[inline(always)]
+    fn from_f64(v: f64) -> f64 {
+        v
+    }
+    #[inline(always)]
+    fn to_u8(self) -> u8 {
+        u8::from_f64(self)
+    }
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        self as f32
+    }
+    #[inline(always)]
+    fn as_f64s(band: &mut [f64]) -> Option<&mut [f64]> {
+        Some(band)
+    }
+}
+
+impl Sample for f32 {
+    #[inline(always)]
+    fn from_f64(v: f64) -> f32 {
+        v as f32
+    }
+    #[inline(always)]
+    fn to_u8(self) -> u8 {
+        u8::from_f64(f64::from(self))
+    }
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        self
+    }
+}
+
+/// Just below ½: `⌊s + H⌋` is `round(s)` with ties away from zero for `0 ≤ s < 2⁵²`, where
+/// `⌊s + ½⌋` is not (`s = ½ − 2⁻⁵⁴` sums to 1): a tie `k + ½` sums to `k + 1 − 2⁻⁵⁴`, which
+/// rounds to `k + 1`, and anything below a tie stays below `k + 1`.
+const H: f64 = 0.49999999999999994;
+
+/// `round(clamp(v, 0, 1) × max)` with ties away from zero, as `f64::round` gives it (a
+/// library call on baseline x86-64, which has no SSE 4.1), by truncation of `s + H`; NaN
+/// gives 0.
+#[inline(always)]
+fn quantize(v: f64, max: f64) -> u32 {
+    let s = if v > 0.0 { v } else { 0.0 };
+    let s = if s < 1.0 { s } else { 1.0 } * max;
+    (s + H) as u32
+}
+
+/// [`quantize`] to a byte in lane-wise operations the compiler vectorises (the
+/// float-to-integer `as` saturates, which keeps it scalar): `q = ⌊s + H⌋` is found as an
+/// integer-valued `f64` by rounding `s + H` to nearest with `M = 1.5 × 2⁵²` (`(x + M) − M`)
+/// and stepping down where that rounded up; `q ≤ 255` is exact in `f32`, whose bits in
+/// `q + 2²³` end in `q`.
+#[inline(always)]
+fn quantize_u8(v: f64) -> u8 {
+    const M: f64 = 6755399441055744.0;
+    let s = if v > 0.0 { v } else { 0.0 };
+    let x = if s < 1.0 { s } else { 1.0 } * 255.0 + H;
+    let r = (x + M) - M;
+    let q = (r - if r > x { 1.0 } else { 0.0 }) as f32;
+    (q + 8388608.0).to_bits() as u8
+}
+
+impl Sample for u16 {
+    #[inline(always)]
+    fn from_f64(v: f64) -> u16 {
+        quantize(v, 65535.0) as u16
+    }
+    #[inline(always)]
+    fn to_u8(self) -> u8 {
+        u8::from_f64(f64::from(self) / 65535.0)
+    }
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        (f64::from(self) / 65535.0) as f32
+    }
+}
+
+impl Sample for u8 {
+    #[inline(always)]
+    fn from_f64(v: f64) -> u8 {
+        quantize(v, 255.0) as u8
+    }
+    /// By [`quantize_u8`], which vectorises.
+    #[inline(always)]
+    fn from_f64s(out: &mut [u8], values: &[f64]) {
+        for (o, &v) in out.iter_mut().zip(values) {
+            *o = quantize_u8(v);
+        }
+    }
+    #[inline(always)]
+    fn to_u8(self) -> u8 {
+        self
+    }
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        (f64::from(self) / 255.0) as f32
+    }
+}
 
 /// Runs `save` on a temporary file beside `path`, then renames it over `path`; on failure the
 /// temporary file is removed and `path` is untouched.
@@ -92,9 +233,15 @@ pub fn write_image(img: &Image, path: &Path) -> Result<(), String> {
     }
 }
 
-/// Writes a single-channel coverage mask: PNG as 8-bit grey (clamped to [0, 1], ×255,
-/// rounded), OpenEXR as one 32-bit float channel `Y`, unclamped; atomically.
-pub fn write_mask(values: &[f64], width: usize, height: usize, path: &Path) -> Result<(), String> {
+/// Writes a single-channel coverage mask: PNG as 8-bit grey ([`Sample::to_u8`]: clamped to
+/// [0, 1], ×255, rounded), OpenEXR as one 32-bit float channel `Y` ([`Sample::to_f32`],
+/// unclamped); atomically.
+pub fn write_mask<T: Sample>(
+    values: &[T],
+    width: usize,
+    height: usize,
+    path: &Path,
+) -> Result<(), String> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -102,8 +249,7 @@ pub fn write_mask(values: &[f64], width: usize, height: usize, path: &Path) -> R
     match ext.as_deref() {
         Some("png") => {
             let img = image::GrayImage::from_fn(width as u32, height as u32, |x, y| {
-                let v = values[y as usize * width + x as usize];
-                image::Luma([(v.clamp(0.0, 1.0) * 255.0).round() as u8])
+                image::Luma([values[y as usize * width + x as usize].to_u8()])
             });
             save_atomic(path, |tmp| {
                 img.save_with_format(tmp, image::ImageFormat::Png)
@@ -113,7 +259,7 @@ pub fn write_mask(values: &[f64], width: usize, height: usize, path: &Path) -> R
             use exr::prelude::*;
             let channels = SpecificChannels::build()
                 .with_channel("Y")
-                .with_pixel_fn(|p: Vec2<usize>| (values[p.1 * width + p.0] as f32,));
+                .with_pixel_fn(|p: Vec2<usize>| (values[p.1 * width + p.0].to_f32(),));
             let img = Image::from_channels((width, height), channels);
             save_atomic(path, |tmp| {
                 img.write()
@@ -125,5 +271,70 @@ pub fn write_mask(values: &[f64], width: usize, height: usize, path: &Path) -> R
             "{}: the output must end in .png or .exr",
             path.display()
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The quantization is `round(clamp(v, 0, 1) × max)` by `f64::round`, bitwise: on ties,
+    /// their neighbours (one ulp either side, including 0.5 − ulp, where `⌊s + 0.5⌋` is
+    /// wrong), the ends, values outside [0, 1] and NaN.
+    #[test]
+    fn quantization_is_round_of_the_clamped_scaled_value() {
+        let reference = |v: f64, max: f64| -> u32 {
+            let s = if v.is_nan() {
+                0.0
+            } else {
+                v.clamp(0.0, 1.0) * max
+            };
+            s.round() as u32
+        };
+        let mut values = vec![
+            f64::NAN,
+            -1.0,
+            -0.0,
+            0.0,
+            1.0,
+            1.5,
+            f64::INFINITY,
+            -f64::MIN_POSITIVE,
+        ];
+        for max in [255.0, 65535.0] {
+            for k in 0..=max as u32 {
+                for s in [k as f64, k as f64 + 0.5] {
+                    let v = s / max;
+                    values.extend([v, v.next_up(), v.next_down()]);
+                }
+            }
+        }
+        values.push(0.5f64.next_down() / 255.0);
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            values.push((x >> 11) as f64 / (1u64 << 53) as f64 * 1.2 - 0.1);
+        }
+        // Eight at a time (and the remainder) as one by one.
+        let mut bytes = vec![0u8; values.len()];
+        u8::from_f64s(&mut bytes, &values);
+        for (b, &v) in bytes.iter().zip(&values) {
+            assert_eq!(*b, u8::from_f64(v), "u8 of {v:e} in a run");
+        }
+        for &v in &values {
+            assert_eq!(u8::from_f64(v) as u32, reference(v, 255.0), "u8 of {v:e}");
+            assert_eq!(
+                u16::from_f64(v) as u32,
+                reference(v, 65535.0),
+                "u16 of {v:e}"
+            );
+            assert_eq!(f32::from_f64(v).to_bits(), (v as f32).to_bits());
+            assert_eq!(f64::from_f64(v).to_bits(), v.to_bits());
+        }
+        // 0.49999999999999994 × 1: rounds down (`⌊s + ½⌋` would give 1).
+        assert_eq!(quantize(0.5f64.next_down(), 1.0), 0);
+        assert_eq!(quantize(0.5, 1.0), 1);
     }
 }

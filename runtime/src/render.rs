@@ -18,6 +18,7 @@ use crate::curve::{Curve, Point, Segment};
 use crate::cut::{Cutter, Turns, Window, crossings, floor_i64};
 use crate::filters::BOX;
 use crate::kernel::FilterKernels;
+use crate::output::Sample;
 use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
 use rayon::prelude::*;
 
@@ -263,24 +264,20 @@ fn piece_span<K: FilterKernels + ?Sized>(kernels: &K) -> ((i64, i64), (i64, i64)
     )
 }
 
-/// Runs `band(row0, rows, out)` over bands of rows of `out` in parallel (each `rows × row_len`
-/// values, cleared to zero first when `clear`, so that a band's rows are first touched by the
-/// thread that fills them). Every pixel sees the same additions in the same order whatever the
-/// banding, so the output is bitwise identical for every thread count.
-fn banded(
-    out: &mut [f64],
+/// Runs `band(scratch, row0, rows, out)` over bands of rows of `out` in parallel (each
+/// `rows × row_len` values) with the thread's [`Scratch`]. Every pixel sees the same additions
+/// in the same order whatever the banding, so the output is bitwise identical for every
+/// thread count.
+fn banded<T: Sample>(
+    out: &mut [T],
     row_len: usize,
-    clear: bool,
-    band: impl Fn(&mut Scratch, usize, usize, &mut [f64]) + Sync,
+    band: impl Fn(&mut Scratch, usize, usize, &mut [T]) + Sync,
 ) {
     if let Some(height) = out.len().checked_div(row_len) {
         let band_rows = band_rows(height);
         out.par_chunks_mut(band_rows * row_len)
             .enumerate()
             .for_each(|(b, rows)| {
-                if clear {
-                    rows.fill(0.0);
-                }
                 SCRATCH.with_borrow_mut(|scratch| {
                     band(scratch, b * band_rows, rows.len() / row_len, rows)
                 })
@@ -304,6 +301,8 @@ pub struct Scratch {
     cutter: Cutter,
     coverage: Accumulator,
     colour: ColourAccumulator,
+    /// The band's `f64` values when the output stores another [`Sample`] type.
+    band: Vec<f64>,
 }
 
 impl Default for Scratch {
@@ -312,6 +311,7 @@ impl Default for Scratch {
             cutter: Cutter::new(),
             coverage: Accumulator::window(0, 0, 0, 0),
             colour: ColourAccumulator::window(0, 0, 0, 0, 1),
+            band: Vec::new(),
         }
     }
 }
@@ -385,15 +385,18 @@ fn composite_run<const N: usize>(dst: &mut [f64], run: Run) {
 /// premultiplied channels.
 ///
 /// `out` holds `height × width × channels` values, all overwritten; each band ends with
-/// `finish(band)` on its rows (the background).
-fn accumulate_scene(
+/// `finish(band)` on its rows (the background) when there is one. Values are summed in `f64`:
+/// other [`Sample`] types are written once from them, a coverage sum's straight from its
+/// accumulator's sweep ([`Accumulator::drain_into`]) when nothing is to be finished, and
+/// otherwise from an `f64` band kept in the thread's scratch.
+fn accumulate_scene<T: Sample>(
     shapes: &[Prepared],
     colours: &[Vec<ColourPoly>],
     compose: Compose,
     kernels: &dyn FilterKernels,
     (width, channels): (usize, usize),
-    out: &mut [f64],
-    finish: impl Fn(&mut [f64]) + Sync,
+    out: &mut [T],
+    finish: Option<impl Fn(&mut [f64]) + Sync>,
 ) {
     let job = BandJob {
         shapes,
@@ -407,13 +410,38 @@ fn accumulate_scene(
             .iter()
             .all(|c| c.iter().all(|c| c[1..].iter().all(|&v| v == 0.0))),
     };
-    // A coverage sum writes every value of its band itself (`Accumulator::drain_into`).
-    let clear = !job.coverage_sum();
-    banded(out, width * channels, clear, |scratch, r0, rows, out| {
+    // A coverage sum writes every value of its band itself (`Accumulator::drain_into`): its
+    // band is not cleared.
+    let sum = job.coverage_sum();
+    banded(out, width * channels, |scratch, r0, rows, out| {
         // Through the trait: the band's work is compiled once per filter, its kernels called
-        // statically.
-        kernels.render_band(&job, scratch, r0, rows, out);
-        finish(out);
+        // statically. A coverage sum leaves its band in `scratch.coverage`.
+        let f64s = |scratch: &mut Scratch, values: &mut [f64]| {
+            if !sum {
+                values.fill(0.0);
+            }
+            kernels.render_band(&job, scratch, r0, rows, values);
+            if sum {
+                scratch.coverage.drain_into(values);
+            }
+            if let Some(finish) = &finish {
+                finish(values);
+            }
+        };
+        match T::as_f64s(out) {
+            Some(values) => f64s(scratch, values),
+            None if sum && finish.is_none() => {
+                kernels.render_band(&job, scratch, r0, rows, &mut []);
+                scratch.coverage.drain_into(out);
+            }
+            None => {
+                let mut values = std::mem::take(&mut scratch.band);
+                values.resize(out.len(), 0.0);
+                f64s(scratch, &mut values[..out.len()]);
+                T::from_f64s(out, &values);
+                scratch.band = values;
+            }
+        }
     })
 }
 
@@ -439,11 +467,12 @@ impl BandJob<'_> {
     }
 }
 
-/// Renders the rows `r0 .. r0 + rows` of a job into `out` (zeroed, except for a coverage sum
-/// of constant alphas, which writes every value itself): each band cuts the segments
-/// that reach it within its own cells (§2.2), in `sum` mode into one accumulator, in `over`
-/// mode one shape at a time into an accumulator covering only the pixels the shape can change,
-/// composited source-over (`channels − 1` is the alpha channel). Generic over the kernels so
+/// Renders the rows `r0 .. r0 + rows` of a job into `out` (zeroed), or for a coverage sum of
+/// constant alphas into `scratch`'s coverage accumulator, which the caller drains: each band
+/// cuts the segments that reach it within its own cells (§2.2), in `sum` mode into one
+/// accumulator, in `over` mode one shape at a time into an accumulator covering only the
+/// pixels the shape can change, composited source-over (`channels − 1` is the alpha
+/// channel). Generic over the kernels so
 /// that [`FilterKernels::render_band`] instantiates it for each filter.
 #[doc(hidden)]
 pub fn render_band<K: FilterKernels + ?Sized>(
@@ -468,6 +497,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         cutter,
         coverage,
         colour: acc,
+        band: _,
     } = scratch;
     match compose {
         Compose::Sum if job.coverage_sum() => {
@@ -483,8 +513,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     coverage.add_curve(kernels, cell, piece, w * a)
                 });
             }
-            // Every value of the band (it was not cleared).
-            coverage.drain_into(out);
+            // Drained by the caller into every value of the band (`accumulate_scene`).
         }
         Compose::Sum => {
             acc.reset(0, width, r0, rows, channels);
@@ -597,7 +626,7 @@ pub fn coverage(
         kernels,
         (width, 1),
         &mut out,
-        |_| {},
+        None::<fn(&mut [f64])>,
     );
     out
 }
@@ -621,7 +650,7 @@ pub fn colour_fill(
         kernels,
         (width, colour.len()),
         &mut out,
-        |_| {},
+        None::<fn(&mut [f64])>,
     );
     out
 }
@@ -770,13 +799,15 @@ impl PreparedScene {
 }
 
 /// [`render_mask`] of a prepared scene into `out` (resized to `width × height`, every value
-/// overwritten).
-pub fn render_mask_prepared_into(
+/// overwritten), stored as `T`: `f64` as computed, or converted once from it ([`Sample`]:
+/// `f32`, or 8- or 16-bit alpha quantized as for PNG), bitwise what converting the `f64` mask
+/// gives.
+pub fn render_mask_prepared_into<T: Sample>(
     scene: &PreparedScene,
     kernels: &dyn FilterKernels,
-    out: &mut Vec<f64>,
+    out: &mut Vec<T>,
 ) {
-    out.resize(scene.width * scene.height, 0.0);
+    out.resize(scene.width * scene.height, T::default());
     let bg = scene.background[3];
     accumulate_scene(
         &scene.shapes,
@@ -785,13 +816,11 @@ pub fn render_mask_prepared_into(
         kernels,
         (scene.width, 1),
         out,
-        |band| {
-            if bg != 0.0 {
-                for o in band {
-                    *o += (1.0 - *o) * bg;
-                }
+        (bg != 0.0).then_some(|band: &mut [f64]| {
+            for o in band {
+                *o += (1.0 - *o) * bg;
             }
-        },
+        }),
     );
 }
 
@@ -892,16 +921,14 @@ pub fn render_prepared_into(scene: &PreparedScene, kernels: &dyn FilterKernels, 
         kernels,
         (w, 4),
         image.pixels.as_flattened_mut(),
-        |band| {
-            if bg[3] != 0.0 {
-                for px in band.chunks_exact_mut(4) {
-                    let a = px[3];
-                    for k in 0..4 {
-                        px[k] += (1.0 - a) * bg[k];
-                    }
+        (bg[3] != 0.0).then_some(|band: &mut [f64]| {
+            for px in band.chunks_exact_mut(4) {
+                let a = px[3];
+                for k in 0..4 {
+                    px[k] += (1.0 - a) * bg[k];
                 }
             }
-        },
+        }),
     );
 }
 
@@ -1032,5 +1059,49 @@ mod tests {
             render_prepared_into(&prepared, k, &mut image);
             assert_eq!(image, render(&b, k).unwrap());
         }
+    }
+
+    /// A mask stored as `f32`, `u16` or `u8` holds exactly what converting the `f64` mask
+    /// gives (`Sample::from_f64` of each value), bitwise: for coverage sums (drained straight
+    /// into the narrower type) and `over` scenes, gradients (through an `f64` band), with and
+    /// without a background, a filter with negative lobes (values outside [0, 1] clamped),
+    /// rendered again into used targets of another size.
+    #[test]
+    fn narrower_masks_are_the_f64_mask_converted() {
+        fn check<T: Sample + PartialEq + std::fmt::Debug>(
+            prepared: &PreparedScene,
+            k: &dyn FilterKernels,
+            wide: &[f64],
+            mask: &mut Vec<T>,
+        ) {
+            render_mask_prepared_into(prepared, k, mask);
+            let expected: Vec<T> = wide.iter().map(|&v| T::from_f64(v)).collect();
+            assert!(mask == &expected, "{} differs", std::any::type_name::<T>());
+        }
+        let (mut m32, mut m16, mut m8) = (Vec::<f32>::new(), Vec::<u16>::new(), Vec::<u8>::new());
+        let mut scenes: Vec<Scene> = crate::paper::all()
+            .into_iter()
+            .map(|(_, s)| s.scaled(1.5))
+            .collect();
+        let mut lit = crate::paper::gradient_icon();
+        lit.background = [0.2, 0.4, 0.6, 0.5];
+        scenes.push(lit);
+        let mut fan = crate::paper::fig5_fan();
+        fan.background = [0.0; 4];
+        scenes.push(fan);
+        let mut outside = 0;
+        for scene in &scenes {
+            let prepared = PreparedScene::new(scene).unwrap();
+            for name in ["box", "mitchell"] {
+                let k = crate::filters::by_name(name).unwrap();
+                let wide = render_mask(scene, k).unwrap();
+                outside += wide.iter().filter(|v| !(0.0..=1.0).contains(*v)).count();
+                check(&prepared, k, &wide, &mut m32);
+                check(&prepared, k, &wide, &mut m16);
+                check(&prepared, k, &wide, &mut m8);
+            }
+        }
+        // The clamping was exercised.
+        assert!(outside > 0);
     }
 }
