@@ -133,6 +133,38 @@ fn time(samples: usize, mut f: impl FnMut()) -> f64 {
     per[per.len() / 2]
 }
 
+/// Median per-call times of several functions in milliseconds, measured in interleaved
+/// rounds (each sample of every function in turn), so that the machine's slow spells, which
+/// last longer than a round, fall on all of them alike and their ratios hold.
+fn time_interleaved(samples: usize, fs: &mut [&mut dyn FnMut()]) -> Vec<f64> {
+    let reps: Vec<usize> = fs
+        .iter_mut()
+        .map(|f| {
+            f();
+            let start = Instant::now();
+            f();
+            let once = start.elapsed().as_secs_f64();
+            ((0.005 / once.max(1e-9)).ceil() as usize).clamp(1, 10_000)
+        })
+        .collect();
+    let mut per = vec![Vec::with_capacity(samples); fs.len()];
+    for _ in 0..samples {
+        for ((f, &n), per) in fs.iter_mut().zip(&reps).zip(&mut per) {
+            let start = Instant::now();
+            for _ in 0..n {
+                f();
+            }
+            per.push(start.elapsed().as_secs_f64() * 1e3 / n as f64);
+        }
+    }
+    per.into_iter()
+        .map(|mut p| {
+            p.sort_by(f64::total_cmp);
+            p[p.len() / 2]
+        })
+        .collect()
+}
+
 fn segments(scene: &Scene) -> usize {
     scene
         .shapes
@@ -225,16 +257,59 @@ fn main() {
             s.height,
             segments(s)
         );
-        // Peers.
+        // Box coverage, one thread, against the peers' coverage: interleaved (each round times
+        // every renderer once), the headline ratios. Coverage masks stored as f32 (every value
+        // summed in f64 and rounded once): four bytes a pixel against the peers' one; the f64
+        // mask too. All on one worker thread (the peers are single-threaded).
         let ts = peers::TinySkia::new(s);
         let (mut mask, mut pixmap) = (ts.mask(), ts.pixmap());
-        rows.push(row(
-            "tiny-skia",
-            "-",
-            true,
-            1,
-            time(args.samples, || ts.coverage(&mut mask)),
-        ));
+        let z = peers::Zeno::new(s);
+        let (mut target, mut rgba, mut scratch) = (
+            vec![0u8; s.width * s.height],
+            vec![0u8; 4 * s.width * s.height],
+            Vec::new(),
+        );
+        let v = peers::Vello::new(s);
+        let mut generator = v.generator();
+        let mut storage = vello_common::strip_generator::StripStorage::default();
+        let with_box = filters.iter().any(|k| k.info().name == "box");
+        let (mut mask32, mut mask64) = (Vec::<f32>::new(), Vec::<f64>::new());
+        let mut vtarget = vec![0u8; s.width * s.height];
+        let headline = pool(1).install(|| {
+            let mut ts_cov = || ts.coverage(&mut mask);
+            let mut z_cov = || z.coverage(&mut target, &mut scratch);
+            let mut v_cov = || v.coverage(&mut vtarget, &mut generator, &mut storage);
+            let mut p32 = || {
+                polyraster::render::render_mask_prepared_into(
+                    &prepared,
+                    polyraster::filters::BOX,
+                    &mut mask32,
+                );
+                std::hint::black_box(&mask32);
+            };
+            let mut p64 = || {
+                polyraster::render::render_mask_prepared_into(
+                    &prepared,
+                    polyraster::filters::BOX,
+                    &mut mask64,
+                );
+                std::hint::black_box(&mask64);
+            };
+            let mut fs: Vec<&mut dyn FnMut()> = vec![&mut ts_cov, &mut z_cov, &mut v_cov];
+            if with_box {
+                fs.push(&mut p32);
+                fs.push(&mut p64);
+            }
+            time_interleaved(args.samples, &mut fs)
+        });
+        rows.push(row("tiny-skia", "-", true, 1, headline[0]));
+        rows.push(row("zeno", "-", true, 1, headline[1]));
+        rows.push(row("vello_common", "-", true, 1, headline[2]));
+        if with_box {
+            rows.push(row("polyraster", "box", true, 1, headline[3]));
+            rows.push(row("polyraster (f64 mask)", "box", true, 1, headline[4]));
+        }
+        // The peers' RGBA.
         rows.push(row(
             "tiny-skia",
             "-",
@@ -242,37 +317,12 @@ fn main() {
             1,
             time(args.samples, || ts.rgba(&mut pixmap)),
         ));
-        let z = peers::Zeno::new(s);
-        let (mut target, mut rgba, mut scratch) = (
-            vec![0u8; s.width * s.height],
-            vec![0u8; 4 * s.width * s.height],
-            Vec::new(),
-        );
-        rows.push(row(
-            "zeno",
-            "-",
-            true,
-            1,
-            time(args.samples, || z.coverage(&mut target, &mut scratch)),
-        ));
         rows.push(row(
             "zeno",
             "-",
             false,
             1,
             time(args.samples, || z.rgba(&mut rgba, &mut scratch)),
-        ));
-        let v = peers::Vello::new(s);
-        let mut generator = v.generator();
-        let mut storage = vello_common::strip_generator::StripStorage::default();
-        rows.push(row(
-            "vello_common",
-            "-",
-            true,
-            1,
-            time(args.samples, || {
-                v.coverage(&mut target, &mut generator, &mut storage)
-            }),
         ));
         rows.push(row(
             "vello_common",
@@ -318,13 +368,14 @@ fn main() {
             })
         });
         rows.push(row("polyraster (preparation)", "-", true, 1, prep_ms));
-        // Coverage masks stored as f32 (every value summed in f64 and rounded once): four bytes
-        // a pixel against the peers' one; the f64 mask's time is measured below for box.
         let (mut mask, mut image) = (Vec::<f32>::new(), polyraster::render::Image::default());
         for k in &filters {
             for threads in [1, 2] {
                 let pool = pool(threads);
                 for coverage in [true, false] {
+                    if k.info().name == "box" && coverage && threads == 1 {
+                        continue; // The headline measurement above.
+                    }
                     let ms = pool.install(|| {
                         time(args.samples, || {
                             if coverage {
@@ -341,21 +392,6 @@ fn main() {
                 }
             }
             eprintln!("  {:<18} done", k.info().name);
-        }
-        // The box mask stored as the f64 values themselves.
-        if filters.iter().any(|k| k.info().name == "box") {
-            let mut mask64 = Vec::<f64>::new();
-            let ms = pool(1).install(|| {
-                time(args.samples, || {
-                    polyraster::render::render_mask_prepared_into(
-                        &prepared,
-                        polyraster::filters::BOX,
-                        &mut mask64,
-                    );
-                    std::hint::black_box(&mask64);
-                })
-            });
-            rows.push(row("polyraster (f64 mask)", "box", true, 1, ms));
         }
         // The interpreted (run-time) path, for Fig. 5.
         if case.name == "fig5_fan" {
