@@ -213,6 +213,17 @@ fn run(cli: Cli) -> Result<(), String> {
             if !(scale.is_finite() && scale > 0.0) {
                 return Err(format!("--scale must be a positive number, not {scale}"));
             }
+            // Before any reading or rendering: the writers take these two formats only.
+            let format_known = output
+                .extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| e.eq_ignore_ascii_case("png") || e.eq_ignore_ascii_case("exr"));
+            if !format_known {
+                return Err(format!(
+                    "{}: the output must end in .png or .exr",
+                    output.display()
+                ));
+            }
             let is_svg = scene
                 .extension()
                 .and_then(|e| e.to_str())

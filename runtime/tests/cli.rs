@@ -96,6 +96,21 @@ fn bad_input_is_one_line_exit_1_and_no_file() {
     assert_eq!(r.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&r.stderr).contains("must end in .png or .exr"));
     assert!(!out.exists());
+    // Told before the scene is read (this one does not exist), for SVG input too.
+    for input in ["/no/such/scene.json", "/no/such/drawing.svg"] {
+        let r = bin()
+            .args(["render", input, "--coverage", "-o"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(r.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(
+            err.contains("ok.bmp: the output must end in .png or .exr"),
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
 }
 
 #[test]
