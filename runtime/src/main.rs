@@ -152,7 +152,7 @@ fn time_renders(
 fn mask_file<T: polyraster::output::Sample>(
     prepared: &polyraster::render::PreparedScene,
     kernels: &dyn polyraster::kernel::FilterKernels,
-    threads: usize,
+    (pool, threads): (&rayon::ThreadPool, usize),
     repeat: Option<usize>,
     output: &std::path::Path,
 ) -> Result<(), String> {
@@ -165,8 +165,7 @@ fn mask_file<T: polyraster::output::Sample>(
             Ok(())
         })?;
     }
-    polyraster::render::thread_pool(threads)?
-        .install(|| render_mask_prepared_into(prepared, kernels, &mut mask));
+    pool.install(|| render_mask_prepared_into(prepared, kernels, &mut mask));
     let (width, height) = prepared.size();
     polyraster::output::write_mask(&mask, width, height, output)
 }
@@ -313,8 +312,10 @@ fn run(cli: Cli) -> Result<(), String> {
                     .extension()
                     .is_some_and(|e| e.eq_ignore_ascii_case("png"));
                 return match png {
-                    true => mask_file::<f64>(&prepared, kernels, threads, repeat, &output),
-                    false => mask_file::<f32>(&prepared, kernels, threads, repeat, &output),
+                    true => mask_file::<f64>(&prepared, kernels, (&pool, threads), repeat, &output),
+                    false => {
+                        mask_file::<f32>(&prepared, kernels, (&pool, threads), repeat, &output)
+                    }
                 };
             }
             // Into one target, cleared by every render, as a program drawing frames would.

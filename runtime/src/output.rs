@@ -317,7 +317,7 @@ mod tests {
             x ^= x << 17;
             values.push((x >> 11) as f64 / (1u64 << 53) as f64 * 1.2 - 0.1);
         }
-        // Eight at a time (and the remainder) as one by one.
+        // The vectorised conversion of a run as one by one.
         let mut bytes = vec![0u8; values.len()];
         u8::from_f64s(&mut bytes, &values);
         for (b, &v) in bytes.iter().zip(&values) {
