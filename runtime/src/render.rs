@@ -1086,9 +1086,11 @@ mod tests {
         let mut lit = crate::paper::gradient_icon();
         lit.background = [0.2, 0.4, 0.6, 0.5];
         scenes.push(lit);
-        let mut fan = crate::paper::fig5_fan();
-        fan.background = [0.0; 4];
-        scenes.push(fan);
+        // Without their backgrounds: the coverage sums drain straight into the narrower types.
+        for (_, mut scene) in crate::paper::all() {
+            scene.background = [0.0; 4];
+            scenes.push(scene.scaled(2.5));
+        }
         let mut outside = 0;
         for scene in &scenes {
             let prepared = PreparedScene::new(scene).unwrap();
