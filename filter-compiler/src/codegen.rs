@@ -8,7 +8,7 @@
 //!   folded into constant tables, or for lines in closed form where that is cheaper (see
 //!   [`crate::midpoint`]); and `{variant}_moments_conic`: the same moments of a conic as
 //!   series in its shape parameter `q`, division-free, truncated below 1e-17 (see
-//!   [`conic_moments_fn`]);
+//!   `conic_moments_fn`);
 //! * `{variant}_combine`: the two linear stages from moments to per-piece in-cell
 //!   contributions (Eq. 4), coefficients folded to `f64`, zero terms dropped;
 //! * `{variant}_propagate`: `H(y1) − H(y0)` about the midpoint of `[y0, y1]` (see
@@ -252,7 +252,7 @@ fn bezier_moments_fn(variant: Variant, n: usize, moments: &[(u32, u32)]) -> Toke
 }
 
 /// The series pairs `(k, i)` of a moment list: for each `k = a + b + 2` among the moments, the
-/// even powers `u^{2i}`, `i < k`, of the numerators (see [`conic_moments_fn`]).
+/// even powers `u^{2i}`, `i < k`, of the numerators (see `conic_moments_fn`).
 pub fn series_pairs(moments: &[(u32, u32)]) -> Vec<(u32, u32)> {
     let ks: std::collections::BTreeSet<u32> = moments.iter().map(|(a, b)| a + b + 2).collect();
     ks.iter()

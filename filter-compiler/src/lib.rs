@@ -8,11 +8,11 @@
 //! The data flow follows the module list:
 //! [`poly`] (exact algebra) → [`parse`] (polynomial strings) → [`family`] / [`fit`] (filter
 //! definitions) → [`filter`] (the piecewise model, Eq. 3) → [`spec`] (filters.toml) →
-//! [`derive`] (Eqs. 2, 4, 5: antiderivatives, in-cell and propagated terms, gradients) →
+//! [`derive`](mod@derive) (Eqs. 2, 4, 5: antiderivatives, in-cell and propagated terms, gradients) →
 //! [`quadrature`] (exact Gauss–Legendre rules) and [`midpoint`] (closed forms for lines and
 //! propagation) → [`codegen`] (Rust source) → [`inspect`].
 //!
-//! See [`derive`] for how a kernel is organised and why.
+//! See [`derive`](mod@derive) for how a kernel is organised and why.
 
 pub mod codegen;
 pub mod derive;

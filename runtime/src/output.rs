@@ -128,7 +128,7 @@ impl Sample for u8 {
     fn from_f64(v: f64) -> u8 {
         quantize(v, 255.0) as u8
     }
-    /// By [`quantize_u8`], which vectorises.
+    /// Quantized in operations that vectorise (see `quantize_u8`).
     #[inline(always)]
     fn from_f64s(out: &mut [u8], values: &[f64]) {
         for (o, &v) in out.iter_mut().zip(values) {
