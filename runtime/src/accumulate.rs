@@ -333,21 +333,26 @@ impl Accumulator {
     pub fn drain_into<T: Sample>(&mut self, out: &mut [T]) {
         let width = self.width;
         self.sweep::<true>(true, |y, x0, run| {
-            let row = &mut out[y * width + x0..];
+            let at = y * width + x0;
             match run {
                 // The sweep hands one value at a time.
-                Span::Values(&[v]) => row[0] = T::from_f64(v),
+                Span::Values(&[v]) => out[at] = T::from_f64(v),
                 Span::Values(v) => {
-                    for (o, &v) in row.iter_mut().zip(v) {
+                    for (o, &v) in out[at..].iter_mut().zip(v) {
                         *o = T::from_f64(v);
                     }
                 }
-                // Zeros (most of an empty row) by `memset`.
-                Span::Constant(n, v) if v.to_bits() == 0 => row[..n].fill(T::default()),
                 Span::Constant(n, v) => {
-                    let v = T::from_f64(v);
-                    for o in &mut row[..n] {
-                        *o = v;
+                    let (v, end) = (T::from_f64(v), at + n);
+                    if n <= 8 && x0 + n >= 8 {
+                        // A short run as one fixed-size store of 8 values ending where it ends
+                        // (a call to `memset` for each would cost more than the run): the
+                        // pixels it also covers on its left are handed later in the sweep
+                        // (right to left, every pixel of the row) and overwritten.
+                        out[end - 8..end].copy_from_slice(&[v; 8]);
+                    } else {
+                        // Zeros (most of an empty row) and long runs by `memset` or a loop.
+                        out[at..end].fill(v);
                     }
                 }
             }

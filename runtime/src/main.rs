@@ -306,8 +306,8 @@ fn run(cli: Cli) -> Result<(), String> {
             let place = |e: String| format!("{}: {e}", scene.display());
             if coverage {
                 // OpenEXR takes 32-bit floats: rendered as such (the f64 mask's values rounded
-                // once, half its memory). PNG from the f64 mask: an 8-bit mask is rendered no
-                // faster (its conversion is scalar in the sweep; `output::Sample`).
+                // once, half its memory). PNG from the f64 mask: an 8-bit mask renders faster
+                // for coverage sums but slower for `over` scenes (`output::Sample`).
                 let png = output
                     .extension()
                     .is_some_and(|e| e.eq_ignore_ascii_case("png"));

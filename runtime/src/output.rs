@@ -14,9 +14,10 @@ use std::path::Path;
 /// quantization the PNG writer applies. Whichever the type, the mask holds bitwise what
 /// converting the `f64` mask afterwards gives; a narrower one writes fewer bytes. Measured
 /// (box, one thread): `f32` masks render up to twice as fast as `f64` where the output's
-/// stores dominate (mostly empty scenes at high resolution) and level elsewhere; `u8` masks
-/// likewise on mostly empty scenes but up to 30 % slower on dense ones, whose every touched
-/// pixel is quantized in the accumulator's sweep (a scalar conversion on baseline x86-64).
+/// stores dominate (mostly empty scenes at high resolution) and level elsewhere. `u8` masks
+/// of coverage sums (drained straight from the sweep) take 0.5–1.0× the `f64` time; those of
+/// `over` scenes (an `f64` band, quantized when done: two lanes at a time on baseline x86-64)
+/// up to 1.7×.
 pub trait Sample: Copy + Default + Send + Sync + 'static {
     /// The stored form of the value `v`.
     fn from_f64(v: f64) -> Self;
