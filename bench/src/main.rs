@@ -5,7 +5,8 @@
 //! and vello_common) and writes it with plots under `--out`.
 //!
 //! polyraster's coverage masks are stored as f32 (each value summed in f64 and rounded once;
-//! `render::render_mask_prepared_into::<f32>`), the box mask also as f64, on its own row.
+//! `render::render_mask_prepared_into::<f32>`), the box mask also as f64 and as u8 (the peers'
+//! storage), on rows of their own.
 //!
 //! Timing: paths are built once outside the timing (for polyraster: the scene prepared once by
 //! `render::PreparedScene` — crossing contours resolved, which none of these scenes need, the
@@ -273,7 +274,8 @@ fn main() {
         let mut generator = v.generator();
         let mut storage = vello_common::strip_generator::StripStorage::default();
         let with_box = filters.iter().any(|k| k.info().name == "box");
-        let (mut mask32, mut mask64) = (Vec::<f32>::new(), Vec::<f64>::new());
+        let (mut mask32, mut mask64, mut mask8) =
+            (Vec::<f32>::new(), Vec::<f64>::new(), Vec::<u8>::new());
         let mut vtarget = vec![0u8; s.width * s.height];
         let headline = pool(1).install(|| {
             let mut ts_cov = || ts.coverage(&mut mask);
@@ -295,10 +297,19 @@ fn main() {
                 );
                 std::hint::black_box(&mask64);
             };
+            let mut p8 = || {
+                polyraster::render::render_mask_prepared_into(
+                    &prepared,
+                    polyraster::filters::BOX,
+                    &mut mask8,
+                );
+                std::hint::black_box(&mask8);
+            };
             let mut fs: Vec<&mut dyn FnMut()> = vec![&mut ts_cov, &mut z_cov, &mut v_cov];
             if with_box {
                 fs.push(&mut p32);
                 fs.push(&mut p64);
+                fs.push(&mut p8);
             }
             time_interleaved(args.samples, &mut fs)
         });
@@ -308,6 +319,7 @@ fn main() {
         if with_box {
             rows.push(row("polyraster", "box", true, 1, headline[3]));
             rows.push(row("polyraster (f64 mask)", "box", true, 1, headline[4]));
+            rows.push(row("polyraster (u8 mask)", "box", true, 1, headline[5]));
         }
         // The peers' RGBA.
         rows.push(row(

@@ -71,8 +71,8 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
          draw 8-bit coverage; \
          polyraster computes every value exactly in f64 with the named filter and stores \
          coverage masks as f32 (each value rounded once: 4 bytes a pixel against the peers' \
-         1), RGBA as f64; the box mask stored as the f64 values themselves is timed too \
-         (`f64 mask`). `× ts` and `× vello` are \
+         1), RGBA as f64; the box mask stored as the f64 values themselves and as \
+         8-bit values like the peers' is timed too (`f64 mask`, `u8 mask`). `× ts` and `× vello` are \
          polyraster's time over tiny-skia's and vello_common's (same scene, scale and mode; \
          below 1 is faster).\n"
     );
@@ -86,11 +86,11 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
     let _ = writeln!(s, "## Box filter, coverage only, one thread\n");
     let _ = writeln!(
         s,
-        "| scene | scale | polyraster ms | tiny-skia ms | zeno ms | vello_common ms | × tiny-skia | × zeno | × vello | f64 mask ms | f64 × tiny-skia |"
+        "| scene | scale | polyraster ms | tiny-skia ms | zeno ms | vello_common ms | × tiny-skia | × zeno | × vello | f64 mask ms | f64 × tiny-skia | u8 mask ms | u8 × tiny-skia |"
     );
     let _ = writeln!(
         s,
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
     );
     for (scene, scale) in &cases {
         let (Some(p), Some(t), Some(z), Some(v)) = (
@@ -101,16 +101,21 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
         ) else {
             continue;
         };
-        let wide = rows.iter().find(|r| {
-            r.scene == *scene && r.scale == *scale && r.renderer == "polyraster (f64 mask)"
-        });
-        let (wide_ms, wide_ts) = match wide {
-            Some(w) => (format!("{:.3}", w.ms), format!("{:.2}", w.ms / t.ms)),
-            None => ("–".into(), "–".into()),
+        // The same mask stored otherwise: its time and ratio to tiny-skia's.
+        let other = |renderer: &str| match rows
+            .iter()
+            .find(|r| r.scene == *scene && r.scale == *scale && r.renderer == renderer)
+        {
+            Some(w) => format!("{:.3} | {:.2}", w.ms, w.ms / t.ms),
+            None => "– | –".into(),
         };
+        let (wide, narrow) = (
+            other("polyraster (f64 mask)"),
+            other("polyraster (u8 mask)"),
+        );
         let _ = writeln!(
             s,
-            "| {scene} | {scale} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} | {wide_ms} | {wide_ts} |",
+            "| {scene} | {scale} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} | {wide} | {narrow} |",
             p.ms,
             t.ms,
             z.ms,
