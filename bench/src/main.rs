@@ -166,6 +166,15 @@ fn time_interleaved(samples: usize, fs: &mut [&mut dyn FnMut()]) -> Vec<f64> {
         .collect()
 }
 
+/// polyraster's box coverage of a prepared scene into `mask`, stored as `T`.
+fn box_mask<T: polyraster::output::Sample>(
+    prepared: &polyraster::render::PreparedScene,
+    mask: &mut Vec<T>,
+) {
+    polyraster::render::render_mask_prepared_into(prepared, polyraster::filters::BOX, mask);
+    std::hint::black_box(&*mask);
+}
+
 fn segments(scene: &Scene) -> usize {
     scene
         .shapes
@@ -281,30 +290,9 @@ fn main() {
             let mut ts_cov = || ts.coverage(&mut mask);
             let mut z_cov = || z.coverage(&mut target, &mut scratch);
             let mut v_cov = || v.coverage(&mut vtarget, &mut generator, &mut storage);
-            let mut p32 = || {
-                polyraster::render::render_mask_prepared_into(
-                    &prepared,
-                    polyraster::filters::BOX,
-                    &mut mask32,
-                );
-                std::hint::black_box(&mask32);
-            };
-            let mut p64 = || {
-                polyraster::render::render_mask_prepared_into(
-                    &prepared,
-                    polyraster::filters::BOX,
-                    &mut mask64,
-                );
-                std::hint::black_box(&mask64);
-            };
-            let mut p8 = || {
-                polyraster::render::render_mask_prepared_into(
-                    &prepared,
-                    polyraster::filters::BOX,
-                    &mut mask8,
-                );
-                std::hint::black_box(&mask8);
-            };
+            let mut p32 = || box_mask(&prepared, &mut mask32);
+            let mut p64 = || box_mask(&prepared, &mut mask64);
+            let mut p8 = || box_mask(&prepared, &mut mask8);
             let mut fs: Vec<&mut dyn FnMut()> = vec![&mut ts_cov, &mut z_cov, &mut v_cov];
             if with_box {
                 fs.push(&mut p32);
