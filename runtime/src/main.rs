@@ -213,16 +213,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 return Err(format!("--scale must be a positive number, not {scale}"));
             }
             // Before any reading or rendering: the writers take these two formats only.
-            let format_known = output
-                .extension()
-                .and_then(|e| e.to_str())
-                .is_some_and(|e| e.eq_ignore_ascii_case("png") || e.eq_ignore_ascii_case("exr"));
-            if !format_known {
-                return Err(format!(
-                    "{}: the output must end in .png or .exr",
-                    output.display()
-                ));
-            }
+            let format = polyraster::output::format(&output)?;
             let is_svg = scene
                 .extension()
                 .and_then(|e| e.to_str())
@@ -308,14 +299,11 @@ fn run(cli: Cli) -> Result<(), String> {
                 // OpenEXR takes 32-bit floats: rendered as such (the f64 mask's values rounded
                 // once, half its memory). PNG from the f64 mask: an 8-bit mask renders faster
                 // for coverage sums but slower for `over` scenes (`output::Sample`).
-                let png = output
-                    .extension()
-                    .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-                return match png {
-                    true => mask_file::<f64>(&prepared, kernels, (&pool, threads), repeat, &output),
-                    false => {
-                        mask_file::<f32>(&prepared, kernels, (&pool, threads), repeat, &output)
-                    }
+                use polyraster::output::Format;
+                let on = (&pool, threads);
+                return match format {
+                    Format::Png => mask_file::<f64>(&prepared, kernels, on, repeat, &output),
+                    Format::Exr => mask_file::<f32>(&prepared, kernels, on, repeat, &output),
                 };
             }
             // Into one target, cleared by every render, as a program drawing frames would.

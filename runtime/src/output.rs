@@ -207,16 +207,34 @@ pub fn to_rgba8(img: &Image) -> image::RgbaImage {
     out
 }
 
+/// The image file formats written, chosen by the output's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// `.png`: 8-bit.
+    Png,
+    /// `.exr`: 32-bit float.
+    Exr,
+}
+
+/// The format of an output path by its extension (either case), or the error naming the path.
+pub fn format(path: &Path) -> Result<Format, String> {
+    let ext = path.extension().and_then(|e| e.to_str());
+    match ext.map(str::to_ascii_lowercase).as_deref() {
+        Some("png") => Ok(Format::Png),
+        Some("exr") => Ok(Format::Exr),
+        _ => Err(format!(
+            "{}: the output must end in .png or .exr",
+            path.display()
+        )),
+    }
+}
+
 /// Writes `img` to `path` as PNG (8-bit, straight alpha) or OpenEXR (32-bit float,
 /// premultiplied, unclamped), chosen by the extension; atomically.
 pub fn write_image(img: &Image, path: &Path) -> Result<(), String> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("png") => write_png_atomic(&to_rgba8(img), path),
-        Some("exr") => {
+    match format(path)? {
+        Format::Png => write_png_atomic(&to_rgba8(img), path),
+        Format::Exr => {
             let mut f = image::Rgba32FImage::new(img.width as u32, img.height as u32);
             for (k, px) in img.pixels.iter().enumerate() {
                 let (x, y) = ((k % img.width) as u32, (k / img.width) as u32);
@@ -227,10 +245,6 @@ pub fn write_image(img: &Image, path: &Path) -> Result<(), String> {
                 f.save_with_format(tmp, image::ImageFormat::OpenExr)
             })
         }
-        _ => Err(format!(
-            "{}: the output must end in .png or .exr",
-            path.display()
-        )),
     }
 }
 
@@ -243,12 +257,8 @@ pub fn write_mask<T: Sample>(
     height: usize,
     path: &Path,
 ) -> Result<(), String> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("png") => {
+    match format(path)? {
+        Format::Png => {
             let img = image::GrayImage::from_fn(width as u32, height as u32, |x, y| {
                 image::Luma([values[y as usize * width + x as usize].to_u8()])
             });
@@ -256,7 +266,7 @@ pub fn write_mask<T: Sample>(
                 img.save_with_format(tmp, image::ImageFormat::Png)
             })
         }
-        Some("exr") => {
+        Format::Exr => {
             use exr::prelude::*;
             let channels = SpecificChannels::build()
                 .with_channel("Y")
@@ -268,10 +278,6 @@ pub fn write_mask<T: Sample>(
                     .map_err(|e| image::ImageError::IoError(std::io::Error::other(e.to_string())))
             })
         }
-        _ => Err(format!(
-            "{}: the output must end in .png or .exr",
-            path.display()
-        )),
     }
 }
 
