@@ -437,7 +437,7 @@ fn accumulate_scene<T: Sample>(
             None => {
                 let mut values = std::mem::take(&mut scratch.band);
                 values.resize(out.len(), 0.0);
-                f64s(scratch, &mut values[..out.len()]);
+                f64s(scratch, &mut values);
                 T::from_f64s(out, &values);
                 scratch.band = values;
             }
