@@ -164,6 +164,12 @@ fn solve_bracketed(
 /// A polynomial's value and first three derivatives at a point, `(p, p', p'', p''')`.
 type Derivs = (f64, f64, f64, f64);
 
+/// The Taylor coefficients `(p, p′, p″/2, p‴/6)` from the [`Derivs`] `(p, p′, p″, p‴)`.
+#[inline(always)]
+fn taylor((p, d, dd, ddd): Derivs) -> Derivs {
+    (p, d, 0.5 * dd, ddd * (1.0 / 6.0))
+}
+
 /// [`Derivs`] at `t` of the polynomial with Bernstein coefficients `c` (degree `m = c.len() −
 /// 1 ≥ 3`): de Casteljau down to the four values `w₀ … w₃` of the last cubic, one more level to
 /// `a₀, a₁, a₂` and to `b₀, b₁`, then `p = b₀ + t (b₁ − b₀)`, `p' = m (b₁ − b₀)`, `p'' = m (m −
@@ -376,128 +382,34 @@ impl AxisPoly {
         estrin_d3::<N>(&self.power, &self.derivs, t)
     }
 
-    /// [`Derivs`] at `t` of a cubic's coordinate minus `c`.
+    /// A cubic's coordinate's Taylor coefficients at `t` (see [`taylor`]).
     #[inline(always)]
-    fn cubic(&self, c: f64, t: f64) -> Derivs {
+    fn cubic_taylor(&self, t: f64) -> Derivs {
         let k = &self.power;
-        let f = ((k[3] * t + k[2]) * t + k[1]) * t + (k[0] - c);
+        let v = ((k[3] * t + k[2]) * t + k[1]) * t + k[0];
         let d = (3.0 * k[3] * t + 2.0 * k[2]) * t + k[1];
-        (f, d, 6.0 * k[3] * t + 2.0 * k[2], 6.0 * k[3])
+        (v, d, 3.0 * k[3] * t + k[2], k[3])
     }
 }
 
-/// A monotone coordinate's derivatives at a point, `(v', v'', 1/v', v''')`, carried from one
-/// root to the next along a curve.
-type Slope = (f64, f64, f64, f64);
-
-/// A [`Slope`] not known.
-const NO_SLOPE: Slope = (f64::NAN, f64::NAN, f64::NAN, f64::NAN);
-
-/// The parameter in `[t0, t1]` where the coordinate `v` of `poly` equals `c`, `v` being
-/// monotone there with `f0 = v(t0) − c` and `f1 = v(t1) − c` of opposite signs: closed forms
-/// for lines, quadratics and conics (whose crossing condition `X − c D = 0` is a quadratic),
-/// Chebyshev's iteration ([`chebyshev_unguarded`], safeguarded by Newton with bisection) for
-/// higher degrees.
-///
-/// `at_t0` is the [`Slope`] at `t0` when known (NaN otherwise, then computed): the iteration
-/// starts from the root of the Taylor polynomial there by series reversion (for cubics, the
-/// whole cubic's), which for consecutive grid lines along a curve (one unit of `v`
-/// apart) is already close. Returns the root and the slope there (NaN for the closed forms).
-fn root_in(
-    poly: &AxisPoly,
-    c: f64,
-    (t0, t1): (f64, f64),
-    (f0, f1): (f64, f64),
-    at_t0: Slope,
-) -> (f64, Slope) {
+/// The parameter in `[t0, t1]` where the coordinate `v` of a line or a conic (`poly`) equals
+/// `c`, `v` being monotone there with `f0 = v(t0) − c` and `f1 = v(t1) − c` of opposite signs:
+/// closed forms (a conic's crossing condition `X − c D = 0` is a quadratic). Higher degrees go
+/// through [`Cutter::chain`].
+fn closed_root(poly: &AxisPoly, c: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
     let b = &poly.b;
-    match (poly.n, poly.weight) {
-        (2, _) => (((b[0] - c) / (b[0] - b[1])).clamp(t0, t1), NO_SLOPE),
-        (3, w) => {
-            let w = w.unwrap_or(1.0);
+    match poly.n {
+        2 => ((b[0] - c) / (b[0] - b[1])).clamp(t0, t1),
+        _ => {
+            debug_assert_eq!(poly.n, 3, "lines and conics only");
+            let w = poly.weight.unwrap_or(1.0);
             let b = [b[0] - c, w * (b[1] - c), b[2] - c];
-            let t = quadratic_root(
+            quadratic_root(
                 (b[0] - 2.0 * b[1] + b[2], 2.0 * (b[1] - b[0]), b[0]),
                 (t0, t1),
                 (f0, f1),
-            );
-            (t, NO_SLOPE)
+            )
         }
-        (4, _) => {
-            let (d0, dd0, r, _) = if at_t0.0.is_nan() {
-                let (_, d, dd, ddd) = poly.cubic(c, t0);
-                (d, dd, 1.0 / d, ddd)
-            } else {
-                at_t0
-            };
-            // About `t0` the cubic is exactly `f₀ + d s + ½d'' s² + k₃ s³`; its root by series
-            // reversion in `u = −f₀/d` (no square root), with `α = d''/(2d)`, `β = k₃/d`:
-            // `s = u − α u² + (2α² − β) u³ + 5α(β − α²) u⁴ + O(u⁵)`. From one grid line to the
-            // next `u` is small, and from there Chebyshev's step finishes 78 % of the tiger's
-            // roots with one evaluation (1.28 per root; Newton's step needed 1.64, and 2.25 from
-            // the second-order start alone). Where it leaves the bracket — from a turning point,
-            // where `d` vanishes — the quadratic Taylor polynomial's root, else the secant.
-            let (u, a, b) = (-f0 * r, 0.5 * dd0 * r, poly.power[3] * r);
-            let s = u * (1.0 - a * u + ((2.0 * a * a - b) + 5.0 * a * (b - a * a) * u) * u * u);
-            let start = series_start(s, (f0, d0, dd0), (t0, t1), f1);
-            let eval = |t| poly.cubic(c, t);
-            chebyshev_unguarded(eval, (t0, t1), start)
-                .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
-        }
-        (5, _) => root_high(|t| poly.high::<5>(t), c, (t0, t1), (f0, f1), at_t0),
-        (6, _) => root_high(|t| poly.high::<6>(t), c, (t0, t1), (f0, f1), at_t0),
-        (7, _) => root_high(|t| poly.high::<7>(t), c, (t0, t1), (f0, f1), at_t0),
-        (8, _) => root_high(|t| poly.high::<8>(t), c, (t0, t1), (f0, f1), at_t0),
-        // The value is affine in `c` (the Bernstein basis sums to 1): evaluated on the
-        // coordinate's own coefficients, `c` subtracted after.
-        (n, _) => root_high(
-            |t| bernstein_eval_d3(&b[..n], t),
-            c,
-            (t0, t1),
-            (f0, f1),
-            at_t0,
-        ),
-    }
-}
-
-/// [`root_in`] for degrees above 3, `vd(t)` giving the coordinate's [`Derivs`]: Chebyshev's
-/// iteration from the Taylor start, safeguarded.
-#[inline(always)]
-fn root_high(
-    vd: impl Fn(f64) -> Derivs,
-    c: f64,
-    (t0, t1): (f64, f64),
-    (f0, f1): (f64, f64),
-    at_t0: Slope,
-) -> (f64, Slope) {
-    let eval = |t| {
-        let (v, d, dd, ddd) = vd(t);
-        (v - c, d, dd, ddd)
-    };
-    let (d0, dd0, r, ddd0) = if at_t0.0.is_nan() {
-        let (_, d, dd, ddd) = eval(t0);
-        (d, dd, 1.0 / d, ddd)
-    } else {
-        at_t0
-    };
-    // The cubic Taylor polynomial's root by series reversion, `s ≈ u − α u² + (2α² − β) u³`
-    // (`u = −f₀/d`, `α = d''/(2d)`, `β = d'''/(6d)`: no division, no square root), where that
-    // stays in the bracket.
-    let (u, a, b) = (-f0 * r, 0.5 * dd0 * r, ddd0 * r * (1.0 / 6.0));
-    let s = u * (1.0 - a * u + (2.0 * a * a - b) * u * u);
-    let start = series_start(s, (f0, d0, dd0), (t0, t1), f1);
-    chebyshev_unguarded(eval, (t0, t1), start)
-        .unwrap_or_else(|| newton_bracketed(eval, (t0, t1), f0, start))
-}
-
-/// `t0 + s`, a series reversion's step from `t0`, where it lies in `(t0, t1)`; else
-/// [`taylor_start`] from `f0` and the derivatives `d`, `dd` there.
-#[inline(always)]
-fn series_start(s: f64, (f0, d, dd): (f64, f64, f64), (t0, t1): (f64, f64), f1: f64) -> f64 {
-    if t0 + s > t0 && t0 + s < t1 {
-        t0 + s
-    } else {
-        taylor_start(f0, d, dd, (t0, t1), f1)
     }
 }
 
@@ -526,26 +438,21 @@ fn inside_or_secant(t: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
     }
 }
 
-/// The common case of the root search, without [`newton_bracketed`]'s bookkeeping: up to four
-/// steps of Chebyshev's third-order iteration from `start` (which the series start puts close
-/// to the root), `fd(t)` giving the [`Derivs`] of the function at `t`, provided every point
-/// stays inside `(t0, t1)`; `None` otherwise, for the safeguarded iteration.
+/// The common case of the safeguarded search, without [`newton_bracketed`]'s bookkeeping: up
+/// to four steps of Chebyshev's third-order iteration from `start`, `fd(t)` giving the
+/// [`Derivs`] of the function at `t`, provided every point stays inside `(t0, t1)`; `None`
+/// otherwise, for the safeguarded iteration.
 ///
 /// The step is the root of the function's quadratic Taylor polynomial by series reversion,
-/// `h = u − α u²` (`u = −f/f'`, `α = f''/(2f')`): the root is `u − α u² + (2α² − β) u³ + O(u⁴)`
-/// (`β = f'''/(6f')`), so the step's error is of the third order. It is accepted once the
-/// bound `(2α² + |β|) |u|³` on that term (no cancellation) is below an ulp of the point; from
-/// the series start that is the first step for most roots (one evaluation and one division
-/// per root where Newton's second-order step needed a second evaluation to meet the same
-/// accuracy). Returns the root and the [`Slope`] at the last point evaluated (whose
-/// reciprocal, which the step multiplies by, starts the next root without a division of its
-/// own).
+/// `h = u − α u²` (`u = −f/f′`, `α = f″/(2f′)`): the root is `u − α u² + (2α² − β) u³ + O(u⁴)`
+/// (`β = f‴/(6f′)`), so the step's error is of the third order. It is accepted once the
+/// bound `(2α² + |β|) |u|³` on that term (no cancellation) is below an ulp of the point.
 #[inline(always)]
 fn chebyshev_unguarded(
     fd: impl Fn(f64) -> Derivs,
     (t0, t1): (f64, f64),
     start: f64,
-) -> Option<(f64, Slope)> {
+) -> Option<f64> {
     let mut t = start;
     for _ in 0..4 {
         let (f, d, dd, ddd) = fd(t);
@@ -557,7 +464,7 @@ fn chebyshev_unguarded(
         }
         let ulp = 2.0 * f64::EPSILON * next.abs().max(1e-300);
         if (2.0 * a * a + b.abs()) * (u * u * u).abs() <= ulp {
-            return Some((next, (d, dd, r, ddd)));
+            return Some(next);
         }
         t = next;
     }
@@ -565,30 +472,21 @@ fn chebyshev_unguarded(
 }
 
 /// The root in `[t0, t1]` of a function monotone there whose value at `t0` is `f0` (of the
-/// opposite sign to its value at `t1`), from its [`Derivs`] `fd(t) = (f, f', f'', f''')` (the
-/// third carried to the [`Slope`] only): Newton from `start`, bisecting whenever a step leaves the bracket, so that the
-/// bracket shrinks every step. It stops when a step no longer moves `t` or when the step's
-/// predicted error `|f''| s² / (2 |f'|)` (quadratic convergence) is below an ulp. Returns the
-/// root and the [`Slope`] at the last point evaluated (within the last step of the root).
+/// opposite sign to its value at `t1`), from its [`Derivs`] `fd(t) = (f, f′, f″, f‴)` (the
+/// third unused): Newton from `start`, bisecting whenever a step leaves the bracket, so that
+/// the bracket shrinks every step. It stops when a step no longer moves `t` or when the
+/// step's predicted error `|f″| s² / (2 |f′|)` (quadratic convergence) is below an ulp.
 #[inline(always)]
-fn newton_bracketed(
-    fd: impl Fn(f64) -> Derivs,
-    (t0, t1): (f64, f64),
-    f0: f64,
-    start: f64,
-) -> (f64, Slope) {
-    let slope = |(d, dd, ddd): (f64, f64, f64)| (d, dd, 1.0 / d, ddd);
+fn newton_bracketed(fd: impl Fn(f64) -> Derivs, (t0, t1): (f64, f64), f0: f64, start: f64) -> f64 {
     let (mut lo, mut hi, mut flo) = (t0, t1, f0);
     let mut t = start;
     if !(t > lo && t < hi) {
         t = 0.5 * (lo + hi);
     }
-    let mut last = (f64::NAN, f64::NAN, f64::NAN);
     for _ in 0..100 {
-        let (f, d, dd, ddd) = fd(t);
-        last = (d, dd, ddd);
+        let (f, d, dd, _) = fd(t);
         if f == 0.0 {
-            return (t, slope(last));
+            return t;
         }
         if (f < 0.0) == (flo < 0.0) {
             (lo, flo) = (t, f);
@@ -600,18 +498,18 @@ fn newton_bracketed(
         if newton > lo && newton < hi {
             let ulp = 2.0 * f64::EPSILON * newton.abs().max(1e-300);
             if step.abs() <= ulp || (dd * step * step).abs() <= ulp * 2.0 * d.abs() {
-                return (newton, slope(last));
+                return newton;
             }
             t = newton;
         } else {
             let mid = 0.5 * (lo + hi);
             if hi - lo <= 0.0 || mid == t {
-                return (mid, slope(last));
+                return mid;
             }
             t = mid;
         }
     }
-    (t, slope(last))
+    t
 }
 
 /// Parameters in `(0, 1)` where `seg` crosses the line `axis = c` (sign changes only).
@@ -779,6 +677,21 @@ pub struct Cutter {
 
 /// The power forms of a segment, where it has one: quadratics and cubics, degrees 4 to 7.
 type Powers<'a> = (Option<&'a PowerForm>, Option<&'a HighPower>);
+
+/// The lines a coordinate crosses where it is monotone, for [`Cutter::chain`]: on `axis`,
+/// the `lines.1` lines `offset + k` from `k = lines.0` up (`ascending`) or down, those inside
+/// `range` (the values' range, ends excluded), in the parameter interval `t` where the
+/// coordinate goes from `v.0` to `v.1`.
+#[derive(Clone, Copy)]
+struct Monotone {
+    axis: usize,
+    offset: f64,
+    lines: (i64, i64),
+    ascending: bool,
+    range: (f64, f64),
+    t: (f64, f64),
+    v: (f64, f64),
+}
 
 /// A crossing of a grid line: parameter, axis, line coordinate, cell index after it.
 type Crossing = (f64, usize, f64, i64);
@@ -1005,6 +918,95 @@ impl Cutter {
         }
     }
 
+    /// Appends the crossings of `run` ([`Monotone`]), in parameter order, for a coordinate of
+    /// degree 3 or more (`taylor(t)` its Taylor coefficients `(f, f′, f″/2, f‴/6)` at `t`;
+    /// `CUBIC`: a cubic, whose Taylor polynomial about any point is the cubic itself).
+    ///
+    /// Each line's root is near the last one's, one unit of the coordinate on. The chain from
+    /// line to line runs through the *starting points*: a line's start is the series
+    /// reversion, to the line's value, about the last start, whose evaluation (value,
+    /// derivatives, one division) also gives the last root by one more step. So a link is one
+    /// evaluation, one division and the series, while the root's step and its test hang off
+    /// the chain, overlapped by the processor with the next link (a chain through the roots
+    /// also waits on each step: the 1024² tiger 5 % slower).
+    ///
+    /// With `α = f″/(2f′)`, `β = f‴/(6f′)`, `u = −f/f′`, the series is `u − α u² + (2α² − β) u³
+    /// + 5α(β − α²) u⁴` (exact to the fourth order for cubics; the last term dropped above).
+    /// For cubics the root's step is the same series, accepted once the next term's bound
+    /// `(14α⁴ + 21α²|β| + 3β²) |u|⁵` is below an ulp of the root; above degree 3 it is
+    /// Chebyshev's step `u − α u²` with the bound `(2α² + |β|) |u|³` ([`chebyshev_unguarded`]).
+    /// A root that fails its test (about one in ten of the tiger's, just past a turning point,
+    /// where `α u` is large), or a start outside the bracket, goes the safeguarded way.
+    fn chain<const CUBIC: bool>(&mut self, taylor: impl Fn(f64) -> Derivs, run: Monotone) {
+        let Monotone {
+            axis,
+            offset,
+            lines: (first, count),
+            ascending,
+            range: (lo, hi),
+            t: (t0, t1),
+            v: (v0, v1),
+        } = run;
+        // The series after `s = 0`, from `u` and the point's `α`, `β`.
+        let series = |u: f64, a: f64, b: f64| {
+            let aa = a * a;
+            if CUBIC {
+                // Grouped for a shorter chain.
+                let (u2, p1, p2) = (u * u, 1.0 - a * u, (2.0 * aa - b) + 5.0 * a * (b - aa) * u);
+                u * (p1 + p2 * u2)
+            } else {
+                u * (1.0 - a * u + (2.0 * aa - b) * u * u)
+            }
+        };
+        // The last start, and the coordinate's derivatives there.
+        let (_, d, h, g) = taylor(t0);
+        let (mut s, mut at) = (t0, (v0, d, h, g));
+        // The last root and its line.
+        let (mut prev, mut cprev) = (t0, v0);
+        for n in 0..count {
+            let line = if ascending { first + n } else { first - n };
+            let c = offset + line as f64;
+            if !(c > lo && c < hi) {
+                continue;
+            }
+            let (v, d, h, g) = at;
+            let r = 1.0 / d;
+            let mut start = s + series((c - v) * r, h * r, g * r);
+            if !(start > prev && start < t1) {
+                // From a turning point (`f′ = 0`), or overshot: the quadratic Taylor
+                // polynomial's root about the last root, else the secant.
+                let (_, d, h, _) = taylor(prev);
+                start = taylor_start(cprev - c, d, 2.0 * h, (prev, t1), v1 - c);
+            }
+            at = taylor(start);
+            let (v, d, h, g) = at;
+            let r = 1.0 / d;
+            let (u, a, b) = ((c - v) * r, h * r, g * r);
+            let (t, bound) = if CUBIC {
+                let (aa, u2) = (a * a, u * u);
+                let bound = (14.0 * aa * aa + 21.0 * aa * b.abs() + 3.0 * b * b) * (u2 * u2 * u);
+                (start + series(u, a, b), bound.abs())
+            } else {
+                let bound = (2.0 * a * a + b.abs()) * (u * u * u).abs();
+                (start + u * (1.0 - a * u), bound)
+            };
+            let ulp = 2.0 * f64::EPSILON * t.abs().max(1e-300);
+            let t = if t > prev && t < t1 && bound <= ulp {
+                t
+            } else {
+                let eval = |t| {
+                    let (v, d, h, g) = taylor(t);
+                    (v - c, d, 2.0 * h, 6.0 * g)
+                };
+                chebyshev_unguarded(eval, (prev, t1), start)
+                    .unwrap_or_else(|| newton_bracketed(eval, (prev, t1), cprev - c, start))
+            };
+            s = start;
+            self.cuts.push((t, axis, c, line - (!ascending) as i64));
+            (prev, cprev) = (t, c);
+        }
+    }
+
     /// Appends the crossings of `seg` with the lines `offset + k` of `axis`, `k` in
     /// `range.0 ..= range.1 + 1` (the window's lines and borders), found only within the
     /// parameter intervals `within`. `span` is the control points' range on that axis; `given`
@@ -1052,18 +1054,36 @@ impl Cutter {
                 let (a, b) = (v0.min(v1), v0.max(v1));
                 let kf = floor_i64(a - offset).saturating_add(1).max(first);
                 let kl = ceil_i64(b - offset).saturating_sub(1).min(last);
-                // Lines in parameter order, each root bracketed by the previous one.
-                let (mut lo, mut vlo, mut at_lo) = (t0, v0, NO_SLOPE);
                 let ascending = v1 > v0;
-                let count = (kl - kf + 1).max(0);
-                for n in 0..count {
-                    let line = if ascending { kf + n } else { kl - n };
-                    let c = offset + line as f64;
-                    if c > a && c < b {
-                        let (t, d) = root_in(&poly, c, (lo, t1), (vlo - c, v1 - c), at_lo);
-                        self.cuts.push((t, axis, c, line - (!ascending) as i64));
-                        (lo, vlo, at_lo) = (t, c, d);
+                let run = Monotone {
+                    axis,
+                    offset,
+                    lines: (if ascending { kf } else { kl }, (kl - kf + 1).max(0)),
+                    ascending,
+                    range: (a, b),
+                    t: (t0, t1),
+                    v: (v0, v1),
+                };
+                match poly.n {
+                    // Lines and conics: closed forms, each root bracketed by the last.
+                    2 | 3 => {
+                        let (mut lo, mut vlo) = (t0, v0);
+                        for n in 0..run.lines.1 {
+                            let line = if ascending { kf + n } else { kl - n };
+                            let c = offset + line as f64;
+                            if c > a && c < b {
+                                let t = closed_root(&poly, c, (lo, t1), (vlo - c, v1 - c));
+                                self.cuts.push((t, axis, c, line - (!ascending) as i64));
+                                (lo, vlo) = (t, c);
+                            }
+                        }
                     }
+                    4 => self.chain::<true>(|t| poly.cubic_taylor(t), run),
+                    5 => self.chain::<false>(|t| taylor(poly.high::<5>(t)), run),
+                    6 => self.chain::<false>(|t| taylor(poly.high::<6>(t)), run),
+                    7 => self.chain::<false>(|t| taylor(poly.high::<7>(t)), run),
+                    8 => self.chain::<false>(|t| taylor(poly.high::<8>(t)), run),
+                    n => self.chain::<false>(|t| taylor(bernstein_eval_d3(&poly.b[..n], t)), run),
                 }
                 // A turning point exactly on a line, which no interval's open range contains, is
                 // cut: the coordinate may pass through it (a cusp, a stationary inflection), and
@@ -1306,6 +1326,98 @@ mod tests {
             let ge = [e[0] + w[0].cell.0 as f64, e[1] + w[0].cell.1 as f64];
             let gs = [s[0] + w[1].cell.0 as f64, s[1] + w[1].cell.1 as f64];
             assert_eq!(ge, gs);
+        }
+    }
+
+    /// Every cut point of cubics and of Béziers of degree 5 to 7 (the root chains of
+    /// [`Cutter::chain`]) against the crossings found independently: the curve's Bernstein sum
+    /// sampled densely and each sign change of `coordinate − line` bisected to the last bit.
+    /// Each piece's start lies on its grid line, at the other coordinate of one of those
+    /// crossings to within 1e-12, and there are as many pieces as crossings plus one.
+    #[test]
+    fn cut_points_are_the_crossings_to_the_last_bits() {
+        let value = |p: &[Point], axis: usize, t: f64| {
+            let m = p.len() - 1;
+            let choose = |i: usize| (0..i).fold(1.0, |c, k| c * (m - k) as f64 / (k + 1) as f64);
+            (0..=m)
+                .map(|i| choose(i) * t.powi(i as i32) * (1.0 - t).powi((m - i) as i32) * p[i][axis])
+                .sum::<f64>()
+        };
+        let curves: Vec<Vec<Point>> = vec![
+            vec![[0.3, 0.2], [9.7, 1.1], [-3.2, 8.4], [7.9, 6.6]],
+            vec![[1.5, 7.25], [12.0, -4.0], [0.25, 3.0], [6.5, 9.5]],
+            vec![
+                [0.1, 0.1],
+                [4.0, 11.0],
+                [8.0, -6.0],
+                [3.0, 9.0],
+                [12.5, 2.5],
+            ],
+            vec![
+                [2.0, 1.0],
+                [-5.0, 6.0],
+                [14.0, 7.0],
+                [0.0, -3.0],
+                [9.0, 12.0],
+                [5.5, 0.5],
+            ],
+            vec![
+                [0.0, 5.0],
+                [10.0, 0.0],
+                [-4.0, 12.0],
+                [9.0, 9.0],
+                [2.0, -6.0],
+                [13.0, 4.0],
+                [6.0, 10.5],
+            ],
+        ];
+        for pts in &curves {
+            for offset in [0.0, 0.5] {
+                let mut crossings: Vec<(usize, f64, f64)> = Vec::new();
+                for axis in 0..2 {
+                    let n = 20_000;
+                    for k in -20..40 {
+                        let c = offset + k as f64;
+                        let f = |t: f64| value(pts, axis, t) - c;
+                        for i in 0..n {
+                            let (mut a, mut b) = (i as f64 / n as f64, (i + 1) as f64 / n as f64);
+                            // Sign changes only; an end of the curve on a line is no cut.
+                            let ends = (i == 0 && f(a) == 0.0) || (i == n - 1 && f(b) == 0.0);
+                            if (f(a) < 0.0) == (f(b) < 0.0) || ends {
+                                continue;
+                            }
+                            for _ in 0..80 {
+                                let m = 0.5 * (a + b);
+                                if (f(m) < 0.0) == (f(a) < 0.0) {
+                                    a = m;
+                                } else {
+                                    b = m;
+                                }
+                            }
+                            crossings.push((axis, c, value(pts, 1 - axis, 0.5 * (a + b))));
+                        }
+                    }
+                }
+                let mut out = Vec::new();
+                cut(&Segment::Bezier(pts.clone()), offset, &mut out);
+                assert_eq!(out.len(), crossings.len() + 1, "{pts:?} offset {offset}");
+                for p in &out[1..] {
+                    let s = p.segment.start();
+                    let g = [
+                        s[0] + offset + p.cell.0 as f64,
+                        s[1] + offset + p.cell.1 as f64,
+                    ];
+                    let near = crossings
+                        .iter()
+                        .filter(|&&(axis, c, _)| g[axis] == c)
+                        .map(|&(axis, _, other)| (g[1 - axis] - other).abs())
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(
+                        near < 1e-12,
+                        "{pts:?} offset {offset}: {g:?} off by {near:e}"
+                    );
+                }
+            }
         }
     }
 
