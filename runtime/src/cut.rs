@@ -925,10 +925,13 @@ impl Cutter {
     /// Each line's root is near the last one's, one unit of the coordinate on. The chain from
     /// line to line runs through the *starting points*: a line's start is the series
     /// reversion, to the line's value, about the last start, whose evaluation (value,
-    /// derivatives, one division) also gives the last root by one more step. So a link is one
-    /// evaluation, one division and the series, while the root's step and its test hang off
-    /// the chain, overlapped by the processor with the next link (a chain through the roots
-    /// also waits on each step: the 1024² tiger 5 % slower).
+    /// derivatives, one division) also gives the last root by one more step. So most roots
+    /// cost one evaluation and one division, and the chain's links do not wait on the roots'
+    /// steps and tests. Against a chain through the roots (each root's start the series about
+    /// the last root, a Chebyshev step after each evaluation), the 1024² tiger renders 3–5 %
+    /// faster, the gradient icon and the high-degree scene at scale 1 4 %; for the tiger's
+    /// cubics the fourth-order step leaves 10 % of the roots to the safeguarded way where
+    /// Chebyshev's step left 22 % to a second evaluation.
     ///
     /// With `α = f″/(2f′)`, `β = f‴/(6f′)`, `u = −f/f′`, the series is `u − α u² + (2α² − β) u³
     /// + 5α(β − α²) u⁴` (exact to the fourth order for cubics; the last term dropped above).
