@@ -164,9 +164,12 @@ fn solve_bracketed(
 /// A polynomial's value and first three derivatives at a point, `(p, p', p'', p''')`.
 type Derivs = (f64, f64, f64, f64);
 
-/// The Taylor coefficients `(p, p′, p″/2, p‴/6)` from the [`Derivs`] `(p, p′, p″, p‴)`.
+/// A polynomial's first four Taylor coefficients at a point, `(p, p′, p″/2, p‴/6)`.
+type Taylor = (f64, f64, f64, f64);
+
+/// The [`Taylor`] coefficients from the [`Derivs`] `(p, p′, p″, p‴)`.
 #[inline(always)]
-fn taylor((p, d, dd, ddd): Derivs) -> Derivs {
+fn taylor((p, d, dd, ddd): Derivs) -> Taylor {
     (p, d, 0.5 * dd, ddd * (1.0 / 6.0))
 }
 
@@ -382,9 +385,9 @@ impl AxisPoly {
         estrin_d3::<N>(&self.power, &self.derivs, t)
     }
 
-    /// A cubic's coordinate's Taylor coefficients at `t` (see [`taylor`]).
+    /// A cubic's coordinate's [`Taylor`] coefficients at `t`.
     #[inline(always)]
-    fn cubic_taylor(&self, t: f64) -> Derivs {
+    fn cubic_taylor(&self, t: f64) -> Taylor {
         let k = &self.power;
         let v = ((k[3] * t + k[2]) * t + k[1]) * t + k[0];
         let d = (3.0 * k[3] * t + 2.0 * k[2]) * t + k[1];
@@ -919,7 +922,7 @@ impl Cutter {
     }
 
     /// Appends the crossings of `run` ([`Monotone`]), in parameter order, for a coordinate of
-    /// degree 3 or more (`taylor(t)` its Taylor coefficients `(f, f′, f″/2, f‴/6)` at `t`;
+    /// degree 3 or more (`taylor(t)` its [`Taylor`] coefficients `(f, f′, f″/2, f‴/6)` at `t`;
     /// `CUBIC`: a cubic, whose Taylor polynomial about any point is the cubic itself).
     ///
     /// Each line's root is near the last one's, one unit of the coordinate on. The chain from
@@ -940,7 +943,7 @@ impl Cutter {
     /// Chebyshev's step `u − α u²` with the bound `(2α² + |β|) |u|³` ([`chebyshev_unguarded`]).
     /// A root that fails its test (about one in ten of the tiger's, just past a turning point,
     /// where `α u` is large), or a start outside the bracket, goes the safeguarded way.
-    fn chain<const CUBIC: bool>(&mut self, taylor: impl Fn(f64) -> Derivs, run: Monotone) {
+    fn chain<const CUBIC: bool>(&mut self, taylor: impl Fn(f64) -> Taylor, run: Monotone) {
         let Monotone {
             axis,
             offset,
