@@ -681,7 +681,7 @@ pub struct Cutter {
 /// The power forms of a segment, where it has one: quadratics and cubics, degrees 4 to 7.
 type Powers<'a> = (Option<&'a PowerForm>, Option<&'a HighPower>);
 
-/// The lines a coordinate crosses where it is monotone, for [`Cutter::chain`]: on `axis`,
+/// The lines a coordinate crosses where it is monotone, for [`Cutter::crossings`]: on `axis`,
 /// the `lines.1` lines `offset + k` from `k = lines.0` up (`ascending`) or down, those inside
 /// `range` (the values' range, ends excluded), in the parameter interval `t` where the
 /// coordinate goes from `v.0` to `v.1`.
@@ -694,6 +694,30 @@ struct Monotone {
     range: (f64, f64),
     t: (f64, f64),
     v: (f64, f64),
+}
+
+impl Monotone {
+    /// The lines crossed, in parameter order: each line's index and coordinate.
+    fn crossed(&self) -> impl Iterator<Item = (i64, f64)> + use<> {
+        let Monotone {
+            offset,
+            lines: (first, count),
+            ascending,
+            range: (lo, hi),
+            ..
+        } = *self;
+        (0..count)
+            .map(move |n| {
+                let line = if ascending { first + n } else { first - n };
+                (line, offset + line as f64)
+            })
+            .filter(move |&(_, c)| c > lo && c < hi)
+    }
+
+    /// The crossing of `line` (coordinate `c`) at `t`, with the cell index after it.
+    fn crossing(&self, t: f64, (line, c): (i64, f64)) -> Crossing {
+        (t, self.axis, c, line - (!self.ascending) as i64)
+    }
 }
 
 /// A crossing of a grid line: parameter, axis, line coordinate, cell index after it.
@@ -944,15 +968,7 @@ impl Cutter {
     /// A root that fails its test (about one in ten of the tiger's, just past a turning point,
     /// where `α u` is large), or a start outside the bracket, goes the safeguarded way.
     fn chain<const CUBIC: bool>(&mut self, taylor: impl Fn(f64) -> Taylor, run: Monotone) {
-        let Monotone {
-            axis,
-            offset,
-            lines: (first, count),
-            ascending,
-            range: (lo, hi),
-            t: (t0, t1),
-            v: (v0, v1),
-        } = run;
+        let ((t0, t1), (v0, v1)) = (run.t, run.v);
         // The series after `s = 0`, from `u` and the point's `α`, `β`.
         let series = |u: f64, a: f64, b: f64| {
             let aa = a * a;
@@ -969,12 +985,7 @@ impl Cutter {
         let (mut s, mut at) = (t0, (v0, d, h, g));
         // The last root and its line.
         let (mut prev, mut cprev) = (t0, v0);
-        for n in 0..count {
-            let line = if ascending { first + n } else { first - n };
-            let c = offset + line as f64;
-            if !(c > lo && c < hi) {
-                continue;
-            }
+        for (line, c) in run.crossed() {
             let (v, d, h, g) = at;
             let r = 1.0 / d;
             let mut start = s + series((c - v) * r, h * r, g * r);
@@ -1008,7 +1019,7 @@ impl Cutter {
                     .unwrap_or_else(|| newton_bracketed(eval, (prev, t1), cprev - c, start))
             };
             s = start;
-            self.cuts.push((t, axis, c, line - (!ascending) as i64));
+            self.cuts.push(run.crossing(t, (line, c)));
             (prev, cprev) = (t, c);
         }
     }
@@ -1074,14 +1085,10 @@ impl Cutter {
                     // Lines and conics: closed forms, each root bracketed by the last.
                     2 | 3 => {
                         let (mut lo, mut vlo) = (t0, v0);
-                        for n in 0..run.lines.1 {
-                            let line = if ascending { kf + n } else { kl - n };
-                            let c = offset + line as f64;
-                            if c > a && c < b {
-                                let t = closed_root(&poly, c, (lo, t1), (vlo - c, v1 - c));
-                                self.cuts.push((t, axis, c, line - (!ascending) as i64));
-                                (lo, vlo) = (t, c);
-                            }
+                        for (line, c) in run.crossed() {
+                            let t = closed_root(&poly, c, (lo, t1), (vlo - c, v1 - c));
+                            self.cuts.push(run.crossing(t, (line, c)));
+                            (lo, vlo) = (t, c);
                         }
                     }
                     4 => self.chain::<true>(|t| poly.cubic_taylor(t), run),
