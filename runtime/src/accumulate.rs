@@ -318,59 +318,72 @@ impl Accumulator {
         self.zeroed = true;
     }
 
-    /// [`Accumulator::drain_spans`] handing each touched column as a [`Span::Values`] of its
-    /// own, straight from the sweep with no row buffer in between (for compositing in place).
-    pub fn drain_pixels(&mut self, left_open: bool, row: impl FnMut(usize, usize, Span)) {
-        self.sweep::<false>(left_open, row)
+    /// The pixel values onto `out` (`N` channels per pixel; the target's row `y` starts at
+    /// pixel `y × stride` of `out`), straight from the sweep with no row buffer in between (for
+    /// compositing in place): each touched column by `value(pixel, v)`, the runs between and
+    /// left of them where the accumulator is constant by `constant(run, v)` (never for a zero;
+    /// left of a row's first piece only when `left_open`, as for
+    /// [`Accumulator::drain_spans`]). Leaves the target zeroed as that does.
+    pub fn drain_onto<const N: usize>(
+        &mut self,
+        left_open: bool,
+        (out, stride): (&mut [[f64; N]], usize),
+        mut value: impl FnMut(&mut [f64; N], f64),
+        mut constant: impl FnMut(&mut [[f64; N]], f64),
+    ) {
+        self.sweep::<false, _>(
+            left_open,
+            (out, stride),
+            |row, c, v| value(&mut row[c], v),
+            |row, (lo, hi), v| constant(&mut row[lo..hi], v),
+        )
     }
 
     /// Every pixel value into `out` (the target's rows one after another, `width` values each),
     /// the zeros too, so that `out` need not be cleared first: the sweep of
-    /// [`Accumulator::drain_pixels`] (left of a row's pieces open) writing straight into
+    /// [`Accumulator::drain_onto`] (left of a row's pieces open) writing straight into
     /// `out`. Leaves the target zeroed as that does.
     ///
     /// The values are stored as `T` ([`Sample::from_f64`] of each sum).
     pub fn drain_into<T: Sample>(&mut self, out: &mut [T]) {
         let width = self.width;
-        self.sweep::<true>(true, |y, x0, run| {
-            let at = y * width + x0;
-            match run {
-                // The sweep hands one value at a time.
-                Span::Values(&[v]) => out[at] = T::from_f64(v),
-                Span::Values(v) => {
-                    for (o, &v) in out[at..].iter_mut().zip(v) {
-                        *o = T::from_f64(v);
-                    }
+        self.sweep::<true, _>(
+            true,
+            (out, width),
+            |row, c, v| row[c] = T::from_f64(v),
+            |row, (lo, hi), v| {
+                let v = T::from_f64(v);
+                if hi - lo <= 8 && hi >= 8 {
+                    // A short run as one fixed-size store of 8 values ending where it ends
+                    // (a call to `memset` for each would cost more than the run): the
+                    // pixels it also covers on its left are handed later in the sweep
+                    // (right to left, every pixel of the row) and overwritten.
+                    row[hi - 8..hi].copy_from_slice(&[v; 8]);
+                } else {
+                    // Zeros (most of an empty row) and long runs by `memset` or a loop.
+                    row[lo..hi].fill(v);
                 }
-                Span::Constant(n, v) => {
-                    let (v, end) = (T::from_f64(v), at + n);
-                    if n <= 8 && x0 + n >= 8 {
-                        // A short run as one fixed-size store of 8 values ending where it ends
-                        // (a call to `memset` for each would cost more than the run): the
-                        // pixels it also covers on its left are handed later in the sweep
-                        // (right to left, every pixel of the row) and overwritten.
-                        out[end - 8..end].copy_from_slice(&[v; 8]);
-                    } else {
-                        // Zeros (most of an empty row) and long runs by `memset` or a loop.
-                        out[at..end].fill(v);
-                    }
-                }
-            }
-        })
+            },
+        )
     }
 
-    /// The sweep of [`Accumulator::drain_pixels`]; `DENSE`: zero runs handed too, and a row
-    /// without pieces as one zero run.
+    /// The sweep of [`Accumulator::drain_onto`] onto the rows of `out` (row `y` from element
+    /// `y × stride`, `width` elements): `value(row, c, v)` for each touched column `c`,
+    /// `constant(row, (lo, hi), v)` for the constant runs; `DENSE`: zero runs handed too, and
+    /// a row without pieces as one zero run.
     #[inline(always)]
-    fn sweep<const DENSE: bool>(
+    fn sweep<const DENSE: bool, X>(
         &mut self,
         left_open: bool,
-        mut row: impl FnMut(usize, usize, Span),
+        (out, stride): (&mut [X], usize),
+        mut value: impl FnMut(&mut [X], usize, f64),
+        mut constant: impl FnMut(&mut [X], (usize, usize), f64),
     ) {
         let (width, words) = (self.width, words(self.width));
         for y in 0..self.height {
             let marks = &mut self.marks[y * words..][..words];
             let cells = &mut self.cells[y * (width + 1)..][..width + 1];
+            let row = &mut out[y * stride..][..width];
             // Columns right to left; `next` is the leftmost column handed so far.
             let (mut acc, mut next) = (0.0, width);
             for word in (0..words).rev() {
@@ -381,16 +394,16 @@ impl Accumulator {
                     let [in_cell, deposit] = std::mem::take(&mut cells[c]);
                     if c < width {
                         if (DENSE || acc != 0.0) && c + 1 < next {
-                            row(y, c + 1, Span::Constant(next - c - 1, acc));
+                            constant(row, (c + 1, next), acc);
                         }
-                        row(y, c, Span::Values(std::slice::from_ref(&(in_cell + acc))));
+                        value(row, c, in_cell + acc);
                         next = c;
                     }
                     acc += deposit;
                 }
             }
             if left_open && (DENSE || acc != 0.0) && next > 0 {
-                row(y, 0, Span::Constant(next, acc));
+                constant(row, (0, next), acc);
             }
         }
         self.zeroed = true;
@@ -976,7 +989,7 @@ mod tests {
         let curve = [arch(), Segment::Bezier(vec![[150.2, 30.7], [-5.0, 2.5]])];
         let mut acc = Accumulator::window(3, 130, 1, 38);
         let shapes = [(&star[..], false), (&curve[..], true), (&star[..], true)];
-        // Each drain: `drain_spans`, `drain_pixels` (one span per touched pixel) and
+        // Each drain: `drain_spans`, `drain_onto` (one call per touched pixel) and
         // `drain_into` (every value, into a target of NaNs: left of the pieces open).
         for ((shape, left_open), drain) in
             shapes.into_iter().flat_map(|s| (0..3).map(move |d| (s, d)))
@@ -1006,7 +1019,21 @@ mod tests {
             };
             match drain {
                 0 => acc.drain_spans(left_open, &mut write),
-                1 => acc.drain_pixels(left_open, &mut write),
+                1 => {
+                    let (pixels, _) = sparse.as_chunks_mut::<1>();
+                    acc.drain_onto(
+                        left_open,
+                        (pixels, 130),
+                        |p, v| {
+                            runs += 1;
+                            p[0] = v
+                        },
+                        |run, v| {
+                            assert_ne!(v, 0.0);
+                            run.fill([v])
+                        },
+                    );
+                }
                 _ => {
                     acc.drain_into(&mut sparse);
                     runs = 39;

@@ -13,7 +13,7 @@
 //! module needs: see `prepare_scene`; [`render_resolved`] skips it for shapes already resolved). The lower-level [`coverage`] and [`colour_fill`] take
 //! the shape as given: callers with crossing contours resolve them first.
 
-use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, Run, Span, in_cell_solid};
+use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, Run, in_cell_solid};
 use crate::curve::{Curve, Point, Segment};
 use crate::cut::{Cutter, Turns, Window, crossings, floor_i64};
 use crate::filters::BOX;
@@ -317,36 +317,49 @@ impl Default for Scratch {
 }
 
 /// Source-over of a constant premultiplied colour `c` (`N` channels, alpha last) with the
-/// coverage run `run` onto `dst` (from its start).
+/// coverage `v` onto the pixel `d`.
 #[inline(always)]
-fn composite_span<const N: usize>(dst: &mut [f64], run: Span, c: &[f64]) {
-    let c: [f64; N] = std::array::from_fn(|k| c[k]);
-    match run {
-        Span::Values(values) => {
-            for (d, &v) in dst.chunks_exact_mut(N).zip(values) {
-                let keep = 1.0 - c[N - 1] * v;
-                for (d, c) in d.iter_mut().zip(&c) {
-                    *d = c * v + keep * *d;
-                }
-            }
-        }
-        Span::Constant(n, v) => {
-            let keep = 1.0 - c[N - 1] * v;
-            let cv: [f64; N] = std::array::from_fn(|k| c[k] * v);
-            if keep == 0.0 {
-                // Opaque: the source alone (`c × v + 0 × d`, `d` finite).
-                for d in dst[..n * N].chunks_exact_mut(N) {
-                    d.copy_from_slice(&cv);
-                }
-                return;
-            }
-            for d in dst[..n * N].chunks_exact_mut(N) {
-                for (d, cv) in d.iter_mut().zip(&cv) {
-                    *d = cv + keep * *d;
-                }
-            }
+fn composite_pixel<const N: usize>(d: &mut [f64; N], c: &[f64; N], v: f64) {
+    let keep = 1.0 - c[N - 1] * v;
+    for (d, c) in d.iter_mut().zip(c) {
+        *d = c * v + keep * *d;
+    }
+}
+
+/// [`composite_pixel`] for a run of pixels of one coverage `v`.
+#[inline(always)]
+fn composite_constant<const N: usize>(run: &mut [[f64; N]], c: &[f64; N], v: f64) {
+    let keep = 1.0 - c[N - 1] * v;
+    let cv: [f64; N] = std::array::from_fn(|k| c[k] * v);
+    if keep == 0.0 {
+        // Opaque: the source alone (`c × v + 0 × d`, `d` finite).
+        run.fill(cv);
+        return;
+    }
+    for d in run {
+        for (d, cv) in d.iter_mut().zip(&cv) {
+            *d = cv + keep * *d;
         }
     }
+}
+
+/// Drains `coverage` (the window at `(x0, y0)` of a band starting at row `r0`, `width` pixels
+/// wide) onto `out` (`N` channels per pixel), source-over in colour `c`.
+fn composite_coverage<const N: usize>(
+    coverage: &mut Accumulator,
+    left_open: bool,
+    out: &mut [f64],
+    ((x0, y0), r0, width): ((usize, usize), usize, usize),
+    c: &[f64],
+) {
+    let c: [f64; N] = std::array::from_fn(|k| c[k]);
+    let (pixels, _) = out.as_chunks_mut::<N>();
+    coverage.drain_onto(
+        left_open,
+        (&mut pixels[(y0 - r0) * width + x0..], width),
+        |d, v| composite_pixel(d, &c, v),
+        |run, v| composite_constant(run, &c, v),
+    );
 }
 
 /// Source-over of a run of premultiplied values (`N` channels per pixel, alpha last) onto
@@ -563,14 +576,12 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     for (c, k) in c.iter_mut().zip(colour.iter()) {
                         *c = k[0];
                     }
-                    coverage.drain_pixels(left_open, |y, lo, run| {
-                        let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
-                        match channels {
-                            1 => composite_span::<1>(&mut out[at..], run, &c),
-                            4 => composite_span::<4>(&mut out[at..], run, &c),
-                            _ => unreachable!("coverage or RGBA"),
-                        }
-                    });
+                    let place = ((x0, y0), r0, width);
+                    match channels {
+                        1 => composite_coverage::<1>(coverage, left_open, out, place, &c),
+                        4 => composite_coverage::<4>(coverage, left_open, out, place, &c),
+                        _ => unreachable!("coverage or RGBA"),
+                    }
                     continue;
                 }
                 acc.reset(x0, x1 - x0, y0, y1 - y0, channels);
