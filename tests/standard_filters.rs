@@ -208,12 +208,12 @@ fn inspection_output_is_valid_rust_and_exact_json() {
             );
             let stats = filter_compiler::inspect::kernel_stats(&f, curve);
             assert_eq!(stats.len(), 3);
-            // Lines may take their moments in closed form (no quadrature nodes).
-            assert!(
-                stats
-                    .iter()
-                    .all(|s| s.moment_flops > 0 && (s.nodes > 0 || curve == CurveKind::Bezier(1)))
-            );
+            // Lines, and the box filter's constant-colour moment of any Bézier, may take
+            // their moments in closed form (no quadrature nodes).
+            assert!(stats.iter().all(|s| s.moment_flops > 0
+                && (s.nodes > 0
+                    || curve == CurveKind::Bezier(1)
+                    || (name == "box" && s.variant == "solid"))));
         }
         let json = filter_compiler::inspect::pieces_json(&f);
         assert_eq!(json["integral"], "1");

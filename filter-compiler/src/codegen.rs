@@ -175,6 +175,17 @@ pub fn line_in_closed_form(moments: &[(u32, u32)]) -> bool {
     closed as f64 <= CLOSED_FORM_SHARE * rule as f64
 }
 
+/// Whether a Bézier's moments of degree `n ≥ 2` are the box filter's bilinear form
+/// ([`crate::midpoint::x_dy_bezier`]) rather than the Gauss–Legendre rule: for the one moment
+/// `∫ x dy`, when that costs at most [`CLOSED_FORM_SHARE`] of the rule's operations (the
+/// 1024² tiger, whose pieces are cubics: 29 operations against 63, 5 % faster).
+pub fn bezier_in_closed_form(n: usize, moments: &[(u32, u32)]) -> bool {
+    n >= 2
+        && moments == [(1, 0)]
+        && crate::midpoint::x_dy_bezier(n).1 as f64
+            <= CLOSED_FORM_SHARE * bezier_rule_flops(n, moments).1 as f64
+}
+
 /// The closed form's operations must be this share of the rule's, or fewer: the rule's
 /// nodes are independent chains of the same few operations, the closed form's products of
 /// powers one chain, so at equal counts the rule runs faster (measured on Fig. 5: the
@@ -201,6 +212,22 @@ fn bezier_moments_fn(variant: Variant, n: usize, moments: &[(u32, u32)]) -> Toke
             #[doc = #doc]
             #[inline]
             pub fn #name(p: &[[f64; 2]; 2]) -> [f64; #nm] {
+                #body
+            }
+        };
+    }
+    if bezier_in_closed_form(n, moments) {
+        let (body, _) = crate::midpoint::x_dy_bezier(n);
+        let np_closed = idx(n + 1);
+        let doc = format!(
+            " {} Bézier of degree {n}, in closed form: `Σ_j Δy_j Σ_i V_ij x_i`, \
+             `V_ij = C(n,i) C(n−1,j) / (2 C(2n−1, i+j))` (see `filter_compiler::midpoint`).",
+            moment_doc(moments)
+        );
+        return quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn #name(p: &[[f64; 2]; #np_closed]) -> [f64; #nm] {
                 #body
             }
         };

@@ -1,11 +1,12 @@
 //! Generated-kernel inspection: formatted source, operation counts, exact coefficients as JSON.
 
 use crate::codegen::{
-    CurveKind, bezier_rule_flops, generate_for_curve, line_in_closed_form, pretty,
+    CurveKind, bezier_in_closed_form, bezier_rule_flops, generate_for_curve, line_in_closed_form,
+    pretty,
 };
 use crate::derive::{Plan, Variant, plan};
 use crate::filter::{Filter, integral_piece};
-use crate::midpoint::{line_moments, propagation_statements};
+use crate::midpoint::{line_moments, propagation_statements, x_dy_bezier};
 use crate::quadrature::{CONIC_Q_MAX, conic_area_terms, conic_series_terms};
 use num_traits::Zero;
 use serde_json::{Value, json};
@@ -55,6 +56,7 @@ pub fn stats(plan: &Plan, curve: CurveKind) -> KernelStats {
     let bmax = m.iter().map(|p| p.1).max().unwrap_or(0) as usize;
     let (nodes, moment_flops) = match curve {
         CurveKind::Bezier(1) if line_in_closed_form(m) => (0, line_moments(m).1),
+        CurveKind::Bezier(n) if bezier_in_closed_form(n, m) => (0, x_dy_bezier(n).1),
         CurveKind::Bezier(n) => bezier_rule_flops(n, m),
         CurveKind::Conic if m[..] == [(1, 0)] => {
             // See `codegen::area_form`: q (3), a multiply-add per term, g (4), the chord and

@@ -17,6 +17,12 @@
 //! `Δy · P(m_y, h_y²)` with `P = Σ_k c_k Σ_{j odd} C(k,j) m_y^{k−j} h_y^{j−1}` ([`propagation`]):
 //! one multiply by `Δy` and a polynomial of half the degree in `h_y`, instead of two Horner
 //! evaluations and a subtraction that cancels when `y0 ≈ y1`.
+//!
+//! The box filter's one moment `∫ x dy` over a Bézier of degree `n` is bilinear in the control
+//! points: with `x(t) = Σ x_i B_i^n(t)` and `y′(t) = n Σ_j Δy_j B_j^{n−1}(t)`
+//! (`Δy_j = y_{j+1} − y_j`), `∫ x dy = Σ_j Δy_j Σ_i V_ij x_i` with
+//! `V_ij = n ∫_0^1 B_i^n B_j^{n−1} dt = C(n,i) C(n−1,j) / (2 C(2n−1, i+j))`
+//! ([`x_dy_bilinear`]): about `2n²` operations against the rule's `(n + 1)(4n + 3)` or so.
 
 use crate::poly::{Poly, Q, q, qi, to_f64};
 use proc_macro2::{Ident, Literal, TokenStream};
@@ -54,6 +60,49 @@ pub fn propagation(h: &Poly) -> Poly {
         }
     }
     p
+}
+
+/// The coefficients `V_ij` of `∫ x dy = Σ_j Δy_j Σ_i V_ij x_i` over a Bézier of degree `n ≥ 1`
+/// (see the module docs), as `V[j][i]`, `j < n`, `i ≤ n`: each `n ∫_0^1 B_i^n B_j^{n−1} dt`,
+/// integrated exactly.
+pub fn x_dy_bilinear(n: usize) -> Vec<Vec<Q>> {
+    let n32 = n as u32;
+    // `B_k^m(t)` as a polynomial in `t` (exact).
+    let basis = |m: u32, k: u32| {
+        let t = Poly::var(1, 0);
+        let one_minus = &Poly::one(1) - &t;
+        (&t.pow(k) * &one_minus.pow(m - k)).scale(&binomial(m, k))
+    };
+    (0..n32)
+        .map(|j| {
+            (0..=n32)
+                .map(|i| {
+                    let f = (&basis(n32, i) * &basis(n32 - 1, j)).integrate(0);
+                    f.eval(&[qi(1)]) * qi(n as i64)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The statement of the box filter's Bézier kernel of degree `n` (see [`x_dy_bilinear`]), the
+/// one moment `[∫ x dy]` from control points `p`, and its count of operations.
+pub fn x_dy_bezier(n: usize) -> (TokenStream, usize) {
+    let v = x_dy_bilinear(n);
+    let sums = v.iter().enumerate().map(|(j, row)| {
+        let terms = row.iter().enumerate().map(|(i, c)| {
+            let (c, i) = (crate::codegen::lit(to_f64(c)), Literal::usize_unsuffixed(i));
+            quote!(#c * p[#i][0])
+        });
+        let (j0, j1) = (
+            Literal::usize_unsuffixed(j),
+            Literal::usize_unsuffixed(j + 1),
+        );
+        quote!((p[#j1][1] - p[#j0][1]) * (#(#terms)+*))
+    });
+    // Per difference: the difference, n + 1 products and n sums; then n products, n − 1 sums.
+    let flops = n * (2 * n + 2) + 2 * n - 1;
+    (quote!([#(#sums)+*]), flops)
 }
 
 /// An emitted expression and its count of floating-point operations.
@@ -392,6 +441,66 @@ mod tests {
         let want = h.eval(std::slice::from_ref(&y1)) - h.eval(std::slice::from_ref(&y0));
         assert_eq!(got, want);
         assert!(propagation(&Poly::zero(1)).is_zero());
+    }
+
+    /// The bilinear form is the binomial closed form, and integrates `x dy` exactly: checked
+    /// in rationals against `∫ x(t) y′(t) dt` expanded symbolically for a cubic and a quintic
+    /// with rational control points.
+    #[test]
+    fn x_dy_bilinear_is_the_exact_integral() {
+        for n in 1..=7usize {
+            let v = x_dy_bilinear(n);
+            for (j, row) in v.iter().enumerate() {
+                for (i, c) in row.iter().enumerate() {
+                    let (i, j, n) = (i as u32, j as u32, n as u32);
+                    let want =
+                        binomial(n, i) * binomial(n - 1, j) / (qi(2) * binomial(2 * n - 1, i + j));
+                    assert_eq!(c, &want, "n = {n}, V[{j}][{i}]");
+                }
+            }
+        }
+        for (n, xs, ys) in [
+            (
+                3,
+                vec![q(1, 3), qi(-2), q(7, 5), qi(4)],
+                vec![qi(0), q(5, 2), q(-1, 7), qi(3)],
+            ),
+            (
+                5,
+                vec![qi(1), q(-3, 4), qi(2), q(9, 7), qi(0), q(-5, 3)],
+                vec![q(2, 9), qi(1), qi(-4), q(1, 2), q(8, 3), qi(7)],
+            ),
+        ] {
+            // x(t), y(t) as polynomials in t from their Bernstein forms.
+            let t = Poly::var(1, 0);
+            let bez = |c: &[Q]| {
+                let mut p = Poly::zero(1);
+                for (k, c) in c.iter().enumerate() {
+                    let k = k as u32;
+                    let b = &t.pow(k) * &(&Poly::one(1) - &t).pow(n - k);
+                    p = &p + &b.scale(&(binomial(n, k) * c));
+                }
+                p
+            };
+            let want = (&bez(&xs) * &bez(&ys).diff(0)).integrate(0).eval(&[qi(1)]);
+            let v = x_dy_bilinear(n as usize);
+            let mut got = qi(0);
+            for (j, row) in v.iter().enumerate() {
+                let dy = &ys[j + 1] - &ys[j];
+                for (i, c) in row.iter().enumerate() {
+                    got += &dy * c * &xs[i];
+                }
+            }
+            assert_eq!(got, want, "degree {n}");
+        }
+        // The kernel's statement for a quadratic: two differences of three terms.
+        let (body, flops) = x_dy_bezier(2);
+        assert_eq!(flops, 15);
+        assert_eq!(
+            body.to_string().matches("p [1] [1] - p [0] [1]").count(),
+            1,
+            "{body}"
+        );
     }
 
     #[test]
