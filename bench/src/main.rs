@@ -12,8 +12,9 @@
 //! `render::PreparedScene` — crossing contours resolved, which none of these scenes need, the
 //! segments converted to the cutter's curves and the fill-rule weights settled — whose time is
 //! reported on its own row, "polyraster (preparation)"); a sample is one or more back-to-back
-//! renders (clearing the target and drawing every shape into it) lasting at least 5 ms; the
-//! reported time is the median of the samples' per-render times.
+//! renders (clearing the target and drawing every shape into it) lasting at least 5 ms, after
+//! 20 ms of untimed ones; the reported time is the median of the samples' per-render times.
+//! One thread and two are timed in alternated blocks of samples.
 
 mod peers;
 mod plots;
@@ -115,13 +116,29 @@ impl Drop for Pool {
 }
 
 /// Median per-call time of `f` in milliseconds.
-fn time(samples: usize, mut f: impl FnMut()) -> f64 {
-    f();
+fn time(samples: usize, f: impl FnMut()) -> f64 {
+    median(self::samples(samples, f))
+}
+
+/// Rounds of the thread comparison, each a block of samples on one thread, then a block on two
+/// (see the filter loop in `main`).
+const BLOCKS: usize = 3;
+
+/// `samples` per-call times of `f` in milliseconds, after two untimed calls: each sample one
+/// or more calls lasting at least 5 ms in all.
+fn samples(samples: usize, mut f: impl FnMut()) -> Vec<f64> {
+    // Untimed calls for at least 20 ms first: on a VM a vCPU left idle (the second, during a
+    // one-thread block) can take that long to come back, and a block timed before it does
+    // runs on one core.
+    let warm = Instant::now();
+    while warm.elapsed().as_secs_f64() < 0.02 {
+        f();
+    }
     let start = Instant::now();
     f();
     let once = start.elapsed().as_secs_f64();
     let reps = ((0.005 / once.max(1e-9)).ceil() as usize).clamp(1, 10_000);
-    let mut per: Vec<f64> = (0..samples)
+    (0..samples)
         .map(|_| {
             let start = Instant::now();
             for _ in 0..reps {
@@ -129,7 +146,11 @@ fn time(samples: usize, mut f: impl FnMut()) -> f64 {
             }
             start.elapsed().as_secs_f64() * 1e3 / reps as f64
         })
-        .collect();
+        .collect()
+}
+
+/// The median of some times.
+fn median(mut per: Vec<f64>) -> f64 {
     per.sort_by(f64::total_cmp);
     per[per.len() / 2]
 }
@@ -158,12 +179,7 @@ fn time_interleaved(samples: usize, fs: &mut [&mut dyn FnMut()]) -> Vec<f64> {
             per.push(start.elapsed().as_secs_f64() * 1e3 / n as f64);
         }
     }
-    per.into_iter()
-        .map(|mut p| {
-            p.sort_by(f64::total_cmp);
-            p[p.len() / 2]
-        })
-        .collect()
+    per.into_iter().map(median).collect()
 }
 
 /// polyraster's box coverage of a prepared scene into `mask`, stored as `T`.
@@ -305,7 +321,7 @@ fn main() {
         rows.push(row("zeno", "-", true, 1, headline[1]));
         rows.push(row("vello_common", "-", true, 1, headline[2]));
         if with_box {
-            rows.push(row("polyraster", "box", true, 1, headline[3]));
+            rows.push(row("polyraster (with peers)", "box", true, 1, headline[3]));
             rows.push(row("polyraster (f64 mask)", "box", true, 1, headline[4]));
             rows.push(row("polyraster (u8 mask)", "box", true, 1, headline[5]));
         }
@@ -370,25 +386,35 @@ fn main() {
         rows.push(row("polyraster (preparation)", "-", true, 1, prep_ms));
         let (mut mask, mut image) = (Vec::<f32>::new(), polyraster::render::Image::default());
         for k in &filters {
-            for threads in [1, 2] {
-                let pool = pool(threads);
-                for coverage in [true, false] {
-                    if k.info().name == "box" && coverage && threads == 1 {
-                        continue; // The headline measurement above.
+            // One thread against two in alternated blocks (`BLOCKS` rounds of a block on a fresh
+            // pool of each size), each count's time the median of all its samples: the VM's
+            // slow spells, longer than a sample, fall on both counts alike. Each block starts
+            // with 20 ms of untimed renders (see `samples`): without them, whole two-thread
+            // blocks ran at one-thread speed now and then.
+            for coverage in [true, false] {
+                let mut render = || {
+                    if coverage {
+                        polyraster::render::render_mask_prepared_into(&prepared, *k, &mut mask);
+                    } else {
+                        polyraster::render::render_prepared_into(&prepared, *k, &mut image);
                     }
-                    let ms = pool.install(|| {
-                        time(args.samples, || {
-                            if coverage {
-                                polyraster::render::render_mask_prepared_into(
-                                    &prepared, *k, &mut mask,
-                                );
-                            } else {
-                                polyraster::render::render_prepared_into(&prepared, *k, &mut image);
-                            }
-                            std::hint::black_box((&mask, &image));
-                        })
-                    });
-                    rows.push(row("polyraster", k.info().name, coverage, threads, ms));
+                    std::hint::black_box((&mask, &image));
+                };
+                let mut per = [Vec::new(), Vec::new()];
+                for _ in 0..BLOCKS {
+                    for (threads, per) in [1, 2].into_iter().zip(&mut per) {
+                        let block = args.samples.div_ceil(BLOCKS).max(2);
+                        per.extend(pool(threads).install(|| samples(block, &mut render)));
+                    }
+                }
+                for (threads, per) in [1, 2].into_iter().zip(per) {
+                    rows.push(row(
+                        "polyraster",
+                        k.info().name,
+                        coverage,
+                        threads,
+                        median(per),
+                    ));
                 }
             }
             eprintln!("  {:<18} done", k.info().name);

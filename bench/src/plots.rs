@@ -74,7 +74,10 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
          1), RGBA as f64; the box mask stored as the f64 values themselves and as \
          8-bit values like the peers' is timed too (`f64 mask`, `u8 mask`). `× ts` and `× vello` are \
          polyraster's time over tiny-skia's and vello_common's (same scene, scale and mode; \
-         below 1 is faster).\n"
+         below 1 is faster). The box coverage against the peers is timed in interleaved rounds \
+         with them (`polyraster (with peers)`); every filter's own rows, the box's too, time one \
+         thread and two in alternated blocks (three rounds, the median of all samples), from \
+         which the filter ratios and speed-ups are taken.\n"
     );
     // Summary against the issue's targets.
     let mut cases: Vec<(String, f64)> = Vec::new();
@@ -94,7 +97,7 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
     );
     for (scene, scale) in &cases {
         let (Some(p), Some(t), Some(z), Some(v)) = (
-            poly(rows, scene, *scale, "box", true, 1),
+            find(rows, scene, *scale, "polyraster (with peers)", true),
             find(rows, scene, *scale, "tiny-skia", true),
             find(rows, scene, *scale, "zeno", true),
             find(rows, scene, *scale, "vello_common", true),
@@ -155,7 +158,10 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
         }
         let _ = writeln!(s);
     }
-    let _ = writeln!(s, "\n## Two threads against one (coverage)\n");
+    let _ = writeln!(
+        s,
+        "\n## Two threads against one (coverage; one and two threads timed in alternated blocks)\n"
+    );
     let _ = write!(s, "| scene | scale |");
     for f in &filters {
         let _ = write!(s, " {f} |");
@@ -411,7 +417,7 @@ pub fn write_all(rows: &[Row], by_pixels: &[(usize, f64, f64)], dir: &Path) -> R
     )?;
     // Time against segment count, box coverage one thread, and tiny-skia.
     let mut series = Vec::new();
-    for renderer in ["polyraster", "tiny-skia", "vello_common"] {
+    for renderer in ["polyraster (with peers)", "tiny-skia", "vello_common"] {
         let mut pts: Vec<(f64, f64)> = rows
             .iter()
             .filter(|r| {
