@@ -14,7 +14,8 @@
 //! reported on its own row, "polyraster (preparation)"); a sample is one or more back-to-back
 //! renders (clearing the target and drawing every shape into it) lasting at least 5 ms, after
 //! 20 ms of untimed ones; the reported time is the median of the samples' per-render times.
-//! One thread and two are timed in alternated blocks of samples.
+//! One thread and two are timed in alternated blocks of samples, each after 100 ms of untimed
+//! renders.
 
 mod peers;
 mod plots;
@@ -117,21 +118,27 @@ impl Drop for Pool {
 
 /// Median per-call time of `f` in milliseconds.
 fn time(samples: usize, f: impl FnMut()) -> f64 {
-    median(self::samples(samples, f))
+    median(self::samples(samples, WARM, f))
 }
 
 /// Rounds of the thread comparison, each a block of samples on one thread, then a block on two
 /// (see the filter loop in `main`).
 const BLOCKS: usize = 3;
 
-/// `samples` per-call times of `f` in milliseconds, after two untimed calls: each sample one
-/// or more calls lasting at least 5 ms in all.
-fn samples(samples: usize, mut f: impl FnMut()) -> Vec<f64> {
-    // Untimed calls for at least 20 ms first: on a VM a vCPU left idle (the second, during a
-    // one-thread block) can take that long to come back, and a block timed before it does
-    // runs on one core.
-    let warm = Instant::now();
-    while warm.elapsed().as_secs_f64() < 0.02 {
+/// Untimed calls before a measurement's samples, in seconds (at least two calls).
+const WARM: f64 = 0.02;
+
+/// [`WARM`] for a block of the thread comparison: after a block on the other thread count, on
+/// a fresh pool, the tiger's box render took 9.6–14 ms on one thread and 5.7–9.3 ms on two over
+/// the next 20 ms of renders here, and a steady 9.3–9.6 and 5.4–5.5 after 100 ms.
+const WARM_BLOCK: f64 = 0.1;
+
+/// `samples` per-call times of `f` in milliseconds, after untimed calls for `warm` seconds
+/// (two at least): each sample one or more calls lasting at least 5 ms in all.
+fn samples(samples: usize, warm: f64, mut f: impl FnMut()) -> Vec<f64> {
+    let start = Instant::now();
+    f();
+    while start.elapsed().as_secs_f64() < warm {
         f();
     }
     let start = Instant::now();
@@ -389,8 +396,8 @@ fn main() {
             // One thread against two in alternated blocks (`BLOCKS` rounds of a block on a fresh
             // pool of each size), each count's time the median of all its samples: the VM's
             // slow spells, longer than a sample, fall on both counts alike. Each block starts
-            // with 20 ms of untimed renders (see `samples`): without them, whole two-thread
-            // blocks ran at one-thread speed now and then.
+            // with 100 ms of untimed renders (`WARM_BLOCK`): with less, whole two-thread blocks
+            // ran at one-thread speed now and then.
             for coverage in [true, false] {
                 let mut render = || {
                     if coverage {
@@ -404,7 +411,9 @@ fn main() {
                 for _ in 0..BLOCKS {
                     for (threads, per) in [1, 2].into_iter().zip(&mut per) {
                         let block = args.samples.div_ceil(BLOCKS).max(2);
-                        per.extend(pool(threads).install(|| samples(block, &mut render)));
+                        let block =
+                            pool(threads).install(|| samples(block, WARM_BLOCK, &mut render));
+                        per.extend(block);
                     }
                 }
                 for (threads, per) in [1, 2].into_iter().zip(per) {

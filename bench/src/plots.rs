@@ -76,7 +76,8 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
          polyraster's time over tiny-skia's and vello_common's (same scene, scale and mode; \
          below 1 is faster). The box coverage against the peers is timed in interleaved rounds \
          with them (`polyraster (with peers)`); every filter's own rows, the box's too, time one \
-         thread and two in alternated blocks (three rounds, the median of all samples), from \
+         thread and two in alternated blocks (three rounds, each block after 100 ms of untimed \
+         renders, the median of all samples), from \
          which the filter ratios and speed-ups are taken.\n"
     );
     // Summary against the issue's targets.
