@@ -221,7 +221,8 @@ fn bezier_moments_fn(variant: Variant, n: usize, moments: &[(u32, u32)]) -> Toke
         let np_closed = idx(n + 1);
         let doc = format!(
             " {} Bézier of degree {n}, in closed form: `Σ_j Δy_j Σ_i V_ij x_i`, \
-             `V_ij = C(n,i) C(n−1,j) / (2 C(2n−1, i+j))` (see `filter_compiler::midpoint`).",
+             `V_ij = C(n,i) C(n−1,j) / (2 C(2n−1, i+j))`, from degree 4 folded by the curve's \
+             reversal symmetry (see `filter_compiler::midpoint`).",
             moment_doc(moments)
         );
         return quote! {

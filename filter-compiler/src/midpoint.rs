@@ -22,7 +22,8 @@
 //! points: with `x(t) = Σ x_i B_i^n(t)` and `y′(t) = n Σ_j Δy_j B_j^{n−1}(t)`
 //! (`Δy_j = y_{j+1} − y_j`), `∫ x dy = Σ_j Δy_j Σ_i V_ij x_i` with
 //! `V_ij = n ∫_0^1 B_i^n B_j^{n−1} dt = C(n,i) C(n−1,j) / (2 C(2n−1, i+j))`
-//! ([`x_dy_bilinear`]): about `2n²` operations against the rule's `(n + 1)(4n + 3)` or so.
+//! ([`x_dy_bilinear`]); folded by the curve's reversal symmetry ([`x_dy_folded`]) that is
+//! about `n²` operations against the rule's `(n + 1)(4n + 3)` or so.
 
 use crate::poly::{Poly, Q, q, qi, to_f64};
 use proc_macro2::{Ident, Literal, TokenStream};
@@ -85,9 +86,66 @@ pub fn x_dy_bilinear(n: usize) -> Vec<Vec<Q>> {
         .collect()
 }
 
-/// The statement of the box filter's Bézier kernel of degree `n` (see [`x_dy_bilinear`]), the
-/// one moment `[∫ x dy]` from control points `p`, and its count of operations.
+/// [`x_dy_bilinear`] folded by the reversal symmetry `V_{n−1−j, n−i} = V_ij` (the curve traced
+/// backwards): with `S_k = x_k + x_{n−k}`, `D_k = x_k − x_{n−k}` (`k < n − k`) and, for each
+/// pair of differences `j < j′ = n − 1 − j`, `Δy_j P_j + Δy_j′ P_j′ = (Δy_j + Δy_j′) (P_j +
+/// P_j′)/2 + (Δy_j − Δy_j′) (P_j − P_j′)/2` (`P_j = Σ_i V_ij x_i`), where `(P_j + P_j′)/2` takes
+/// only the `S_k` (and, for even `n`, the middle point `x_{n/2}`) and `(P_j − P_j′)/2` only the
+/// `D_k`; for odd `n` the middle difference's `P` takes only the `S_k`. About half the
+/// products of the plain form.
+#[derive(Clone, Debug, PartialEq)]
+pub struct XdyFolded {
+    /// Per pair `j`: the coefficients of `S_0, S_1, …` (then `x_{n/2}` for even `n`) in
+    /// `(P_j + P_j′)/2`, and of `D_0, D_1, …` in `(P_j − P_j′)/2`.
+    pub pairs: Vec<(Vec<Q>, Vec<Q>)>,
+    /// For odd `n`, the coefficients of `S_0, S_1, …` in the middle difference's `P`.
+    pub middle: Option<Vec<Q>>,
+}
+
+/// The folded form of [`x_dy_bilinear`] for degree `n ≥ 1` (see [`XdyFolded`]).
+pub fn x_dy_folded(n: usize) -> XdyFolded {
+    let v = x_dy_bilinear(n);
+    let half = qi(1) / qi(2);
+    let folds = n.div_ceil(2);
+    let pairs = (0..n / 2)
+        .map(|j| {
+            let row = &v[j];
+            let mut plus: Vec<Q> = (0..folds)
+                .map(|k| (&row[k] + &row[n - k]) * &half)
+                .collect();
+            if n.is_multiple_of(2) {
+                plus.push(row[n / 2].clone());
+            }
+            let minus = (0..folds)
+                .map(|k| (&row[k] - &row[n - k]) * &half)
+                .collect();
+            (plus, minus)
+        })
+        .collect();
+    let middle = (!n.is_multiple_of(2)).then(|| v[n / 2][..folds].to_vec());
+    XdyFolded { pairs, middle }
+}
+
+/// The folded form is taken where it costs at most this share of the plain form's operations:
+/// from degree 4 (35 against 47). The cubic's (23 against 29) cost the 1024² tiger more
+/// instructions than the plain form (+0.3 %); the folded degree 4–7 kernels cut the
+/// high-degree scene's by 5 %.
+pub const FOLD_SHARE: f64 = 0.75;
+
+/// The statement of the box filter's Bézier kernel of degree `n ≥ 1`, the one moment
+/// `[∫ x dy]` from control points `p`, and its count of operations: [`x_dy_folded`] where that
+/// is at most [`FOLD_SHARE`] of the plain [`x_dy_bilinear`]'s operations, else the plain form.
 pub fn x_dy_bezier(n: usize) -> (TokenStream, usize) {
+    let (folded, plain) = (x_dy_folded_bezier(n), x_dy_plain_bezier(n));
+    if folded.1 as f64 <= FOLD_SHARE * plain.1 as f64 {
+        folded
+    } else {
+        plain
+    }
+}
+
+/// [`x_dy_bezier`] in the plain form `Σ_j Δy_j Σ_i V_ij x_i`.
+fn x_dy_plain_bezier(n: usize) -> (TokenStream, usize) {
     let v = x_dy_bilinear(n);
     let sums = v.iter().enumerate().map(|(j, row)| {
         let terms = row.iter().enumerate().map(|(i, c)| {
@@ -103,6 +161,73 @@ pub fn x_dy_bezier(n: usize) -> (TokenStream, usize) {
     // Per difference: the difference, n + 1 products and n sums; then n products, n − 1 sums.
     let flops = n * (2 * n + 2) + 2 * n - 1;
     (quote!([#(#sums)+*]), flops)
+}
+
+/// [`x_dy_bezier`] in the folded form ([`x_dy_folded`]).
+fn x_dy_folded_bezier(n: usize) -> (TokenStream, usize) {
+    let XdyFolded { pairs, middle } = x_dy_folded(n);
+    let lit = |c: &Q| crate::codegen::lit(to_f64(c));
+    let ix = Literal::usize_unsuffixed;
+    let folds = n.div_ceil(2);
+    let s = (0..folds).map(|k| {
+        let (a, b) = (ix(k), ix(n - k));
+        quote!(p[#a][0] + p[#b][0])
+    });
+    let d = (0..folds).map(|k| {
+        let (a, b) = (ix(k), ix(n - k));
+        quote!(p[#a][0] - p[#b][0])
+    });
+    let dy = (0..n).map(|j| {
+        let (a, b) = (ix(j + 1), ix(j));
+        quote!(p[#a][1] - p[#b][1])
+    });
+    let (nf, nd) = (ix(folds), ix(n));
+    let mut terms = Vec::new();
+    for (j, (plus, minus)) in pairs.iter().enumerate() {
+        let (a, b) = (ix(j), ix(n - 1 - j));
+        let mut p_plus: Vec<TokenStream> = plus[..folds]
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                let (c, k) = (lit(c), ix(k));
+                quote!(#c * s[#k])
+            })
+            .collect();
+        if let Some(c) = plus.get(folds) {
+            let (c, m) = (lit(c), ix(n / 2));
+            p_plus.push(quote!(#c * p[#m][0]));
+        }
+        let p_minus = minus.iter().enumerate().map(|(k, c)| {
+            let (c, k) = (lit(c), ix(k));
+            quote!(#c * d[#k])
+        });
+        terms.push(quote!(
+            (dy[#a] + dy[#b]) * (#(#p_plus)+*) + (dy[#a] - dy[#b]) * (#(#p_minus)+*)
+        ));
+    }
+    if let Some(mid) = &middle {
+        let m = ix(n / 2);
+        let p_mid = mid.iter().enumerate().map(|(k, c)| {
+            let (c, k) = (lit(c), ix(k));
+            quote!(#c * s[#k])
+        });
+        terms.push(quote!(dy[#m] * (#(#p_mid)+*)));
+    }
+    let body = quote! {
+        let s: [f64; #nf] = [#(#s),*];
+        let d: [f64; #nf] = [#(#d),*];
+        let dy: [f64; #nd] = [#(#dy),*];
+        [#(#terms)+*]
+    };
+    // The sums and differences, the differences of y; per pair the two sums of `Δy`, the two
+    // inner sums and the two products and their sum; the middle's sum and product; the total.
+    let plus = folds + usize::from(n.is_multiple_of(2));
+    let flops = 2 * folds
+        + n
+        + pairs.len() * (2 * plus + 2 * folds + 3)
+        + middle.as_ref().map_or(0, |_| 2 * folds)
+        + (pairs.len() + usize::from(middle.is_some())).saturating_sub(1);
+    (body, flops)
 }
 
 /// An emitted expression and its count of floating-point operations.
@@ -493,14 +618,52 @@ mod tests {
             }
             assert_eq!(got, want, "degree {n}");
         }
-        // The kernel's statement for a quadratic: two differences of three terms.
-        let (body, flops) = x_dy_bezier(2);
-        assert_eq!(flops, 15);
-        assert_eq!(
-            body.to_string().matches("p [1] [1] - p [0] [1]").count(),
-            1,
-            "{body}"
-        );
+        // The folded form is the plain one, exactly, for every degree: both evaluated in
+        // rationals at rational control points.
+        for n in 1..=7usize {
+            let xs: Vec<Q> = (0..=n)
+                .map(|i| q(2 * (i * i) as i64 - 5, 3 + i as i64))
+                .collect();
+            let ys: Vec<Q> = (0..=n)
+                .map(|i| q(7 - 3 * i as i64, 2 + (i % 3) as i64))
+                .collect();
+            let sum = |it: &mut dyn Iterator<Item = Q>| it.fold(qi(0), |a, b| a + b);
+            let v = x_dy_bilinear(n);
+            let dy: Vec<Q> = (0..n).map(|j| &ys[j + 1] - &ys[j]).collect();
+            let plain =
+                sum(&mut (0..n).map(|j| &dy[j] * &sum(&mut (0..=n).map(|i| &v[j][i] * &xs[i]))));
+            let f = x_dy_folded(n);
+            let folds = n.div_ceil(2);
+            let (s, d): (Vec<Q>, Vec<Q>) = (0..folds)
+                .map(|k| (&xs[k] + &xs[n - k], &xs[k] - &xs[n - k]))
+                .unzip();
+            let mut folded = qi(0);
+            for (j, (plus, minus)) in f.pairs.iter().enumerate() {
+                let mut pp = sum(&mut (0..folds).map(|k| &plus[k] * &s[k]));
+                if n.is_multiple_of(2) {
+                    pp += &plus[folds] * &xs[n / 2];
+                }
+                let pm = sum(&mut (0..folds).map(|k| &minus[k] * &d[k]));
+                let (a, b) = (&dy[j], &dy[n - 1 - j]);
+                folded += (a + b) * pp + (a - b) * pm;
+            }
+            if let Some(mid) = &f.middle {
+                folded += &dy[n / 2] * sum(&mut (0..folds).map(|k| &mid[k] * &s[k]));
+            }
+            assert_eq!(folded, plain, "degree {n}");
+        }
+        // The statements and counts: the cubic's plain (29 operations; folded 23), degree 4's
+        // folded (35 against 47).
+        assert_eq!(x_dy_folded_bezier(3).1, 23);
+        let (body, flops) = x_dy_bezier(3);
+        assert_eq!(flops, 29);
+        let src = body.to_string();
+        assert_eq!(src.matches("p [1] [1] - p [0] [1]").count(), 1, "{src}");
+        assert_eq!(x_dy_plain_bezier(4).1, 47);
+        let (body, flops) = x_dy_bezier(4);
+        assert_eq!(flops, 35);
+        let src = body.to_string();
+        assert_eq!(src.matches("dy [0] + dy [3]").count(), 1, "{src}");
     }
 
     #[test]
