@@ -22,8 +22,8 @@
 //! points: with `x(t) = Σ x_i B_i^n(t)` and `y′(t) = n Σ_j Δy_j B_j^{n−1}(t)`
 //! (`Δy_j = y_{j+1} − y_j`), `∫ x dy = Σ_j Δy_j Σ_i V_ij x_i` with
 //! `V_ij = n ∫_0^1 B_i^n B_j^{n−1} dt = C(n,i) C(n−1,j) / (2 C(2n−1, i+j))`
-//! ([`x_dy_bilinear`]); folded by the curve's reversal symmetry ([`x_dy_folded`]) that is
-//! about `n²` operations against the rule's `(n + 1)(4n + 3)` or so.
+//! ([`x_dy_bilinear`]); from degree 4 folded by the curve's reversal symmetry
+//! ([`x_dy_folded`]), about `n²` operations against the rule's `(n + 1)(4n + 3)` or so.
 
 use crate::poly::{Poly, Q, q, qi, to_f64};
 use proc_macro2::{Ident, Literal, TokenStream};
@@ -182,36 +182,31 @@ fn x_dy_folded_bezier(n: usize) -> (TokenStream, usize) {
         quote!(p[#a][1] - p[#b][1])
     });
     let (nf, nd) = (ix(folds), ix(n));
+    // `c₀ · v[0] + c₁ · v[1] + …` of the coefficients `c` and the array `v` (`s` or `d`).
+    let weighted = |c: &[Q], v: &Ident| {
+        let terms = c.iter().enumerate().map(|(k, c)| {
+            let (c, k) = (lit(c), ix(k));
+            quote!(#c * #v[#k])
+        });
+        quote!(#(#terms)+*)
+    };
+    let (sv, dv) = (format_ident!("s"), format_ident!("d"));
     let mut terms = Vec::new();
     for (j, (plus, minus)) in pairs.iter().enumerate() {
         let (a, b) = (ix(j), ix(n - 1 - j));
-        let mut p_plus: Vec<TokenStream> = plus[..folds]
-            .iter()
-            .enumerate()
-            .map(|(k, c)| {
-                let (c, k) = (lit(c), ix(k));
-                quote!(#c * s[#k])
-            })
-            .collect();
+        let mut p_plus = weighted(&plus[..folds], &sv);
         if let Some(c) = plus.get(folds) {
             let (c, m) = (lit(c), ix(n / 2));
-            p_plus.push(quote!(#c * p[#m][0]));
+            p_plus.extend(quote!(+ #c * p[#m][0]));
         }
-        let p_minus = minus.iter().enumerate().map(|(k, c)| {
-            let (c, k) = (lit(c), ix(k));
-            quote!(#c * d[#k])
-        });
+        let p_minus = weighted(minus, &dv);
         terms.push(quote!(
-            (dy[#a] + dy[#b]) * (#(#p_plus)+*) + (dy[#a] - dy[#b]) * (#(#p_minus)+*)
+            (dy[#a] + dy[#b]) * (#p_plus) + (dy[#a] - dy[#b]) * (#p_minus)
         ));
     }
     if let Some(mid) = &middle {
-        let m = ix(n / 2);
-        let p_mid = mid.iter().enumerate().map(|(k, c)| {
-            let (c, k) = (lit(c), ix(k));
-            quote!(#c * s[#k])
-        });
-        terms.push(quote!(dy[#m] * (#(#p_mid)+*)));
+        let (m, p_mid) = (ix(n / 2), weighted(mid, &sv));
+        terms.push(quote!(dy[#m] * (#p_mid)));
     }
     let body = quote! {
         let s: [f64; #nf] = [#(#s),*];
