@@ -262,3 +262,48 @@ fn overlapping_solid_shapes_composited_over() {
     }
     check("solid icon, cut off (over)", &icon);
 }
+
+/// The coverage masks (`polyraster render --coverage`, the benchmark's renders) against the
+/// reference, every shape made opaque so that coverage is the reference's alpha: the box
+/// filter's area path for quadratics and cubics (`Cutter::cut_area`) and the tent's
+/// part-and-kernel path, at scale 1 and, for the scenes with quadratics and cubics, 3.
+#[test]
+fn coverage_masks_match_the_reference() {
+    const COVERAGE_TOLERANCE: f64 = 1e-11;
+    let scenes = [
+        ("fig6_rings", generated("fig6_rings"), 3.0),
+        ("gradient_icon", generated("gradient_icon"), 3.0),
+        ("shared cubic_flowers", shared("cubic_flowers"), 3.0),
+        ("high_degree", generated("high_degree"), 3.0),
+        ("fig7_gasket", generated("fig7_gasket"), 1.0),
+    ];
+    for name in ["box", "tent"] {
+        let kernels = filters::by_name(name).expect("standard filter");
+        let reference_filter = RefFilter::new(&library::standard_filter(name).expect("standard"));
+        for (label, scene, top) in &scenes {
+            let scales: &[f64] = match name {
+                "box" if *top > 1.0 => &[1.0, *top],
+                _ => &[1.0],
+            };
+            for &scale in scales {
+                let mut scene = scene.scaled(scale);
+                scene.background = [0.0; 4];
+                for shape in &mut scene.shapes {
+                    shape.fill = polyraster::scene::Fill::Solid([1.0; 4]);
+                }
+                let reference = boundary::render(&scene, &reference_filter);
+                let mask = render::render_mask(&scene, kernels).expect("renders");
+                let err = mask
+                    .iter()
+                    .zip(&reference)
+                    .map(|(m, r)| (m - r[3]).abs())
+                    .fold(0.0, f64::max);
+                println!("coverage {label:<22} ×{scale} {name:<5} max |error| {err:.1e}");
+                assert!(
+                    err <= COVERAGE_TOLERANCE,
+                    "coverage of {label} ×{scale} with {name}: {err:e}"
+                );
+            }
+        }
+    }
+}

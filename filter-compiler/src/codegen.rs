@@ -20,7 +20,7 @@
 use crate::derive::{Combination, Plan, Variant, plan};
 use crate::filter::{Filter, Structure};
 use crate::midpoint::MIDPOINT_MAX_DEGREE;
-use crate::poly::{Q, to_f64};
+use crate::poly::{Q, q, to_f64};
 use crate::quadrature::{
     CONIC_Q_MAX, CONIC_Q_TIERS, bernstein, bezier_nodes, conic_area_coefficient, conic_area_tiers,
     conic_nodes, conic_series_coefficient, conic_series_terms, gauss_legendre,
@@ -184,6 +184,57 @@ pub fn bezier_in_closed_form(n: usize, moments: &[(u32, u32)]) -> bool {
         && moments == [(1, 0)]
         && crate::midpoint::x_dy_bezier(n).1 as f64
             <= CLOSED_FORM_SHARE * bezier_rule_flops(n, moments).1 as f64
+}
+
+/// Whether the filter's solid kernels are the box filter's, so that the runtime may take the
+/// area path ([`crate::midpoint::x_dy_antiderivative`]): one piece, at `(0, 0)`, whose in-cell
+/// value is the moment `∫ x dy` itself and whose propagated value is `Δy` (checked on the exact
+/// maps, not on the filter's name).
+pub fn box_area_form(filter: &Filter) -> bool {
+    let p = plan(filter, Variant::Solid);
+    let (m, y0, y1) = (q(7, 3), q(1, 5), q(4, 7));
+    filter.pieces.len() == 1
+        && (filter.pieces[0].i, filter.pieces[0].j) == (0, 0)
+        && p.in_cell.moments == [(1, 0)]
+        && p.combine_exact(std::slice::from_ref(&m)) == [m]
+        && p.propagate_exact(&y0, &y1) == [&y1 - &y0]
+}
+
+/// The highest Bézier degree of the area path ([`box_area_form`]): the runtime expands curves
+/// up to degree 7 in the power basis.
+pub const AREA_MAX_DEGREE: usize = 7;
+
+/// The box filter's antiderivative along a Bézier of degree `n` ([`box_area_form`] filters
+/// only, `2 ≤ n ≤ AREA_MAX_DEGREE`): `G(s) = ∫₀ˢ (x − x₀) dy` from the curve's Taylor
+/// coefficients about a point.
+fn antiderivative_fn(n: usize) -> TokenStream {
+    let (body, flops) = crate::midpoint::x_dy_antiderivative_statement(n);
+    let name = format_ident!("solid_antiderivative_degree{}", n);
+    let (nn, nc) = (idx(n), idx(2 * n - 1));
+    let doc = format!(
+        " The coefficients `c₂ … c_{m}` of `G(s) = ∫₀ˢ (x − x₀) dy = Σ c_m s^m` along the curve \
+         of degree {n} `x(s) = x₀ + a₁s + … + a_{n}s^{n}`, `y(s) = y₀ + b₁s + … + b_{n}s^{n}` \
+         (`a[i − 1]` = `a_i`): `c_m = Σ_(i+j=m) (j/m) a_i b_j` ({flops} flops; see \
+         `filter_compiler::midpoint::x_dy_antiderivative`). A piece from `s_a` to `s_b` in the \
+         cell whose left edge is `x_c` has the in-cell value `G(s_b) − G(s_a) + (x₀ − x_c) Δy`.",
+        m = 2 * n
+    );
+    quote! {
+        #[doc = #doc]
+        #[inline]
+        pub fn #name(a: &[f64; #nn], b: &[f64; #nn]) -> [f64; #nc] {
+            #body
+        }
+    }
+}
+
+/// The degrees of a filter's area-path kernels ([`antiderivative_fn`]).
+fn area_degrees(filter: &Filter) -> std::ops::RangeInclusive<usize> {
+    let top = match box_area_form(filter) {
+        true => filter.max_curve_degree.min(AREA_MAX_DEGREE),
+        false => 0,
+    };
+    2..=top
 }
 
 /// The closed form's operations must be this share of the rule's, or fewer: the rule's
@@ -694,6 +745,9 @@ pub fn generate(filter: &Filter, krate: &TokenStream) -> Generated {
         items.extend(combine_fn(&p));
         items.extend(propagate_fn(&p));
     }
+    for n in area_degrees(filter) {
+        items.extend(antiderivative_fn(n));
+    }
     items.extend(trait_impl(filter, krate));
     Generated { items }
 }
@@ -709,6 +763,11 @@ pub fn generate_for_curve(filter: &Filter, curve: CurveKind) -> TokenStream {
         });
         items.extend(combine_fn(&p));
         items.extend(propagate_fn(&p));
+    }
+    if let CurveKind::Bezier(n) = curve
+        && area_degrees(filter).contains(&n)
+    {
+        items.extend(antiderivative_fn(n));
     }
     items
 }
@@ -781,6 +840,27 @@ fn trait_impl(filter: &Filter, krate: &TokenStream) -> TokenStream {
         arms(Variant::Quadratic),
     );
     let mcd = idx(filter.max_curve_degree);
+    let antiderivative = box_area_form(filter).then(|| {
+        let arms = area_degrees(filter).map(|n| {
+            let (f, nn) = (format_ident!("solid_antiderivative_degree{}", n), idx(n));
+            quote! {
+                #nn => c.copy_from_slice(&#f(
+                    a.try_into().expect("length checked"),
+                    b.try_into().expect("as many coefficients of y as of x"),
+                ))
+            }
+        });
+        quote! {
+            #[inline]
+            fn solid_antiderivative(&self, a: &[f64], b: &[f64], c: &mut [f64]) -> bool {
+                match a.len() {
+                    #(#arms,)*
+                    _ => return false,
+                }
+                true
+            }
+        }
+    });
     quote! {
         /// The compiled filter, as the runtime's kernel trait.
         #[derive(Clone, Copy, Debug, Default)]
@@ -841,6 +921,7 @@ fn trait_impl(filter: &Filter, krate: &TokenStream) -> TokenStream {
             fn propagate_quadratic(&self, y0: f64, y1: f64, out: &mut [[f64; 6]]) {
                 quadratic_propagate(y0, y1, pieces_of(out));
             }
+            #antiderivative
         }
     }
 }

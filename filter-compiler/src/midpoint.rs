@@ -126,6 +126,72 @@ pub fn x_dy_folded(n: usize) -> XdyFolded {
     XdyFolded { pairs, middle }
 }
 
+/// The box filter's in-cell value as an antiderivative along a curve given by its Taylor
+/// coefficients about a point (the runtime's area path for quadratics and cubics): with
+/// `x(s) = x₀ + Σ_{i=1}^{n} a_i s^i` and `y(s) = y₀ + Σ_{j=1}^{n} b_j s^j`,
+/// `G(s) = ∫₀ˢ (x − x₀) dy = Σ_{m=2}^{2n} c_m s^m`, `c_m = Σ_{i+j=m} (j/m) a_i b_j`. Returned as
+/// `c[m − 2]`, the terms `(i, j, j/m)` of `a_i b_j`, found by exact integration of
+/// `(x − x₀) y′` in the exact engine (variables `s`, `a_1 … a_n`, `b_1 … b_n`).
+///
+/// A piece from `s_a` to `s_b` in the cell whose left edge is `x_c` then has the in-cell value
+/// `∫ (x − x_c) dy = G(s_b) − G(s_a) + (x₀ − x_c)(y(s_b) − y(s_a))`: one evaluation of `G` per
+/// cut point, shared by the two pieces that meet there, instead of a part and its kernel per
+/// piece. `G` grows like the square of the curve's extent from `x₀`, so the runtime starts a
+/// new expansion every few pixels along the curve.
+pub fn x_dy_antiderivative(n: usize) -> Vec<Vec<(usize, usize, Q)>> {
+    let vars = 2 * n + 1;
+    // x − x₀ and y − y₀ as polynomials in s with symbolic coefficients.
+    let series = |first: usize| {
+        let mut p = Poly::zero(vars);
+        for i in 1..=n {
+            let mut e = vec![0; vars];
+            e[0] = i as u32;
+            e[first + i - 1] = 1;
+            p.add_term(e, qi(1));
+        }
+        p
+    };
+    let (x, y) = (series(1), series(n + 1));
+    let g = (&x * &y.diff(0)).integrate(0);
+    let mut c = vec![Vec::new(); 2 * n - 1];
+    for (e, coeff) in g.terms() {
+        let m = e[0] as usize;
+        let i = (1..=n).find(|&i| e[i] == 1).expect("bilinear in a and b");
+        let j = (1..=n)
+            .find(|&j| e[n + j] == 1)
+            .expect("bilinear in a and b");
+        c[m - 2].push((i, j, coeff.clone()));
+    }
+    for terms in &mut c {
+        terms.sort_by_key(|&(i, j, _)| (i, j));
+    }
+    c
+}
+
+/// The statement of [`x_dy_antiderivative`] for degree `n`, from Taylor coefficients `a`, `b`
+/// (`a[i − 1]` = `a_i`), and its count of operations.
+pub fn x_dy_antiderivative_statement(n: usize) -> (TokenStream, usize) {
+    let mut flops = 0;
+    let coeffs = x_dy_antiderivative(n).into_iter().map(|terms| {
+        flops += 3 * terms.len() - 1;
+        let terms = terms.iter().map(|(i, j, w)| {
+            let (i, j) = (
+                Literal::usize_unsuffixed(i - 1),
+                Literal::usize_unsuffixed(j - 1),
+            );
+            match to_f64(w) {
+                1.0 => quote!(a[#i] * b[#j]),
+                w => {
+                    let w = crate::codegen::lit(w);
+                    quote!(#w * a[#i] * b[#j])
+                }
+            }
+        });
+        quote!(#(#terms)+*)
+    });
+    (quote!([#(#coeffs),*]), flops)
+}
+
 /// The folded form is taken where it costs at most this share of the plain form's operations:
 /// from degree 4 (35 against 47). The cubic's (23 against 29) cost the 1024² tiger more
 /// instructions than the plain form (+0.3 %); the folded degree 4–7 kernels cut the
@@ -524,6 +590,88 @@ mod tests {
             .scale(&(&p1[1] - &p0[1]))
             .integrate(0);
         f.eval(&[qi(1)]) - f.eval(&[qi(0)])
+    }
+
+    /// The antiderivative's value at `s = 1` against the bilinear closed form of `∫ x dy`
+    /// (a different derivation: Bernstein products, [`x_dy_bilinear`]), and at `s = ½` against
+    /// the same closed form on the curve's first half (de Casteljau, exact), for a quadratic and
+    /// a cubic with rational control points.
+    #[test]
+    fn x_dy_antiderivative_is_the_exact_integral() {
+        // Power (Taylor at s = 0) coefficients of a Bézier's coordinate.
+        fn taylor(p: &[Q]) -> Vec<Q> {
+            let n = p.len() - 1;
+            let mut d = p.to_vec();
+            let mut out = Vec::new();
+            for j in 0..=n {
+                out.push(&d[0] * binomial(n as u32, j as u32));
+                for i in 0..n - j {
+                    d[i] = &d[i + 1] - &d[i];
+                }
+            }
+            out
+        }
+        // ∫ x dy by the bilinear closed form.
+        fn area(px: &[Q], py: &[Q]) -> Q {
+            let v = x_dy_bilinear(px.len() - 1);
+            let mut sum = qi(0);
+            for (j, row) in v.iter().enumerate() {
+                let mut inner = qi(0);
+                for (i, c) in row.iter().enumerate() {
+                    inner += c * &px[i];
+                }
+                sum += (&py[j + 1] - &py[j]) * inner;
+            }
+            sum
+        }
+        // The left half by de Casteljau at ½.
+        fn half(p: &[Q]) -> Vec<Q> {
+            let mut row = p.to_vec();
+            let mut left = vec![row[0].clone()];
+            while row.len() > 1 {
+                row = row.windows(2).map(|w| (&w[0] + &w[1]) / qi(2)).collect();
+                left.push(row[0].clone());
+            }
+            left
+        }
+        let curves: [(Vec<Q>, Vec<Q>); 3] = [
+            (
+                vec![q(1, 3), q(7, 2), q(-5, 4)],
+                vec![q(2, 1), q(-1, 7), q(9, 5)],
+            ),
+            (
+                vec![q(-3, 2), q(11, 3), q(1, 9), q(5, 1)],
+                vec![q(4, 3), q(-2, 1), q(13, 6), q(-7, 8)],
+            ),
+            (
+                vec![q(0, 1), q(1, 1), q(1, 1), q(0, 1)],
+                vec![q(0, 1), q(0, 1), q(1, 1), q(1, 1)],
+            ),
+        ];
+        for (px, py) in curves {
+            let n = px.len() - 1;
+            let (a, b) = (taylor(&px), taylor(&py));
+            let g = |s: &Q| {
+                let mut v = qi(0);
+                for (m, terms) in x_dy_antiderivative(n).iter().enumerate() {
+                    let mut c = qi(0);
+                    for (i, j, w) in terms {
+                        c += w * &a[*i] * &b[*j];
+                    }
+                    let mut pow = qi(1);
+                    for _ in 0..m + 2 {
+                        pow *= s;
+                    }
+                    v += c * pow;
+                }
+                v
+            };
+            let whole = area(&px, &py) - &px[0] * (&py[n] - &py[0]);
+            assert_eq!(g(&qi(1)), whole, "degree {n}, s = 1");
+            let (hx, hy) = (half(&px), half(&py));
+            let left = area(&hx, &hy) - &px[0] * (&hy[n] - &hy[0]);
+            assert_eq!(g(&q(1, 2)), left, "degree {n}, s = 1/2");
+        }
     }
 
     #[test]

@@ -263,6 +263,35 @@ impl Accumulator {
         }
     }
 
+    /// Adds a piece of the box filter's area path ([`crate::cut::Cutter::cut_area`]) in `cell`:
+    /// its in-cell value `value` and its propagated value `dy` (`Δy`), times `weight`. For
+    /// filters of one piece at `(0, 0)` only, where the piece's pixel is its cell: as
+    /// [`Accumulator::add_curve`] with the kernels' values given.
+    #[inline(always)]
+    pub fn add_area(&mut self, cell: (i64, i64), value: f64, dy: f64, weight: f64) {
+        let (w, h) = (self.width as i64, self.height as i64);
+        let (px, py) = (cell.0 - self.col0, cell.1 - self.row0);
+        if py < 0 || py >= h || px < 0 {
+            return;
+        }
+        self.zeroed = false;
+        let (width, words) = (self.width, words(self.width));
+        let (at, marks) = (py as usize * (width + 1), py as usize * words);
+        let col = px.min(w) as usize;
+        if px < w && px > 0 {
+            // In the window with a deposit column left of it (its own), as `inside_all`.
+            let c = &mut self.cells[at + col];
+            *c = [c[0] + weight * value, c[1] + weight * dy];
+        } else if px == 0 {
+            // Nothing left of it to propagate into.
+            self.cells[at][0] += weight * value;
+        } else {
+            // Right of the window: only the propagated value, in the column after it.
+            self.cells[at + col][1] += weight * dy;
+        }
+        self.marks[marks + col / 64] |= 1 << (col % 64);
+    }
+
     /// The pixel values, row by row, handed to `row(y, x0, span)` as runs starting at column
     /// `x0`: the columns pieces touched one by one ([`Span::Values`]), the columns between them,
     /// where the accumulator is constant, as [`Span::Constant`] (never for a zero). The target

@@ -444,6 +444,33 @@ impl PowerForm {
         self.k.map(|k| k[axis])
     }
 
+    /// The point at `t`.
+    #[inline(always)]
+    pub fn point(&self, t: f64) -> Point {
+        let k = &self.k;
+        let v = |a: usize| ((k[3][a] * t + k[2][a]) * t + k[1][a]) * t + k[0][a];
+        [v(0), v(1)]
+    }
+
+    /// The degree: 2 or 3.
+    pub fn degree(&self) -> usize {
+        self.n - 1
+    }
+
+    /// Per coordinate, the Taylor coefficients about `t` after the constant:
+    /// `p(t + s) = p(t) + a₁s + a₂s² + a₃s³` as `[a₁, a₂, a₃]`.
+    #[inline(always)]
+    pub fn taylor(&self, t: f64) -> [[f64; 3]; 2] {
+        let k = &self.k;
+        [0, 1].map(|a| {
+            [
+                (3.0 * k[3][a] * t + 2.0 * k[2][a]) * t + k[1][a],
+                3.0 * k[3][a] * t + k[2][a],
+                k[3][a],
+            ]
+        })
+    }
+
     /// The point and the tangent `p'(t)` at `t`.
     #[inline(always)]
     pub fn eval_d(&self, t: f64) -> (Point, Point) {

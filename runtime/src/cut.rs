@@ -8,6 +8,13 @@
 //! (a cusp there may pass through it); curves lying on a line produce none. The
 //! point at each cut is evaluated once and snapped to the line, and both neighbouring pieces
 //! end exactly there, so that propagated terms telescope exactly.
+//!
+//! For the box filter the pieces of Béziers of degree 2 to 7 need not be built at all
+//! ([`Cutter::cut_area`]): a piece's in-cell value `∫ (x − x_c) dy` is the difference of an
+//! antiderivative `G` of the curve between its cut points (plus `(o_x − x_c) Δy`), so each cut
+//! point costs one evaluation of `G`, shared by the pieces on either side, where the other path
+//! builds each part from its ends and tangents and runs the kernel on it. `G` is expanded about
+//! a recent cut point ([`Expansion`], [`EXPANSION_REACH`]) to keep its rounding that of a piece.
 
 use crate::curve::{Curve, Point, PowerForm, Rest, Segment};
 
@@ -280,6 +287,35 @@ impl HighPower {
             }
         }
         Some(HighPower { k, n })
+    }
+
+    /// Per coordinate, the Taylor coefficients about `t` after the constant, `a₁ … a_n`
+    /// (zeros after): the power form shifted by repeated synthetic division.
+    fn taylor(&self, t: f64) -> [[f64; 7]; 2] {
+        match self.n {
+            5 => self.taylor_n::<5>(t),
+            6 => self.taylor_n::<6>(t),
+            7 => self.taylor_n::<7>(t),
+            _ => self.taylor_n::<8>(t),
+        }
+    }
+
+    /// [`HighPower::taylor`] for `N` coefficients.
+    #[inline(always)]
+    fn taylor_n<const N: usize>(&self, t: f64) -> [[f64; 7]; 2] {
+        self.k.map(|mut k| {
+            // After pass `j`, `k[j]` is the coefficient of `s^j` in `p(t + s)`.
+            let mut a = [0.0; 7];
+            for j in 0..N {
+                for i in (j..N - 1).rev() {
+                    k[i] += t * k[i + 1];
+                }
+                if j > 0 {
+                    a[j - 1] = k[j];
+                }
+            }
+            a
+        })
     }
 
     /// The point at `t`.
@@ -676,6 +712,9 @@ pub struct Cutter {
     /// Cut points: parameter, point, tangent (quadratics and cubics), and per axis the cell
     /// index from there on ([`SAME`]: unchanged, [`UNKNOWN`]: to be found from the piece).
     params: Vec<(f64, Point, Point, [i64; 2])>,
+    /// The area path ([`Cutter::cut_area`]): per cut point, the `x` origin of the
+    /// [`Expansion`] in use after it.
+    origins: Vec<f64>,
 }
 
 /// The power forms of a segment, where it has one: quadratics and cubics, degrees 4 to 7.
@@ -755,7 +794,72 @@ impl Cutter {
         turns: Option<&Turns>,
         offset: f64,
         window: &Window,
+        emit: impl FnMut((i64, i64), &Curve),
+    ) {
+        let none = |_: &[f64], _: &[f64], _: &mut [f64]| false;
+        self.cut_pieces::<false, false>(seg, turns, offset, window, none, emit, |_, _, _, _| {})
+    }
+
+    /// Whether [`Cutter::cut_area`] takes `seg`: Béziers of degree 2 to 7.
+    pub fn area_path(seg: &Curve) -> bool {
+        seg.weight().is_none() && (3..=POWER_MAX).contains(&seg.points().len())
+    }
+
+    /// The box filter's area path for Béziers of degree 2 to 7 ([`Cutter::area_path`]): cuts as
+    /// [`Cutter::cut_turning`] but hands each piece as `emit(cell, value, y0, y1)`, its in-cell
+    /// value `∫ (x − x_c) dy` and its ends' cell-local `y`, without building it. The values
+    /// come from the filter's antiderivative (`antiderivative(a, b)`, the coefficients of
+    /// [`FilterKernels::solid_antiderivative`](crate::kernel::FilterKernels::solid_antiderivative))
+    /// of an [`Expansion`] of the curve about a recent cut point: `G(s_b) − G(s_a) + (o_x −
+    /// x_c) Δy`, one evaluation of `G` per cut point, shared by the two pieces that meet there.
+    #[allow(clippy::too_many_arguments)]
+    pub fn cut_area(
+        &mut self,
+        seg: &Curve,
+        turns: Option<&Turns>,
+        offset: f64,
+        window: &Window,
+        antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
+        emit: impl FnMut((i64, i64), f64, f64, f64),
+    ) {
+        debug_assert!(Cutter::area_path(seg));
+        let none = |_: (i64, i64), _: &Curve| {};
+        match seg.points().len() {
+            3 | 4 => self.cut_pieces::<true, false>(
+                seg,
+                turns,
+                offset,
+                window,
+                antiderivative,
+                none,
+                emit,
+            ),
+            _ => self.cut_pieces::<true, true>(
+                seg,
+                turns,
+                offset,
+                window,
+                antiderivative,
+                none,
+                emit,
+            ),
+        }
+    }
+
+    /// [`Cutter::cut_turning`] (`AREA` false: pieces to `emit`) and [`Cutter::cut_area`]
+    /// (`AREA` true: values to `area`; `HIGH`: a curve of degree 4 to 7, else a quadratic or
+    /// cubic).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn cut_pieces<const AREA: bool, const HIGH: bool>(
+        &mut self,
+        seg: &Curve,
+        turns: Option<&Turns>,
+        offset: f64,
+        window: &Window,
+        antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
         mut emit: impl FnMut((i64, i64), &Curve),
+        mut area: impl FnMut((i64, i64), f64, f64, f64),
     ) {
         if seg.is_line() {
             return cut_line(seg.start(), seg.end(), offset, window, emit);
@@ -846,8 +950,18 @@ impl Cutter {
             (None, None) => (seg.eval(t), [f64::NAN; 2]),
         };
         self.params.clear();
-        self.params
-            .push((0.0, seg.start(), at(0.0).1, [UNKNOWN; 2]));
+        // The area path: the expansion in use, and each cut point's `G` as the end of the piece
+        // before it and as the start of the piece after it (0 where a new expansion starts),
+        // with the expansion's `x` origin from there on in `origins`.
+        let mut expansion = Expansion::default();
+        let powers = (power.as_ref(), high.as_ref());
+        if AREA {
+            expansion = Expansion::at::<HIGH>(powers, 0.0, seg.start(), &antiderivative);
+            self.origins.clear();
+            self.origins.push(expansion.o[0]);
+        }
+        let start = if AREA { [0.0; 2] } else { at(0.0).1 };
+        self.params.push((0.0, seg.start(), start, [UNKNOWN; 2]));
         let (mut i, mut j) = (0, 0);
         while i < self.cuts.len() || j < xs.len() {
             let (t, axis, c, cell) =
@@ -869,7 +983,25 @@ impl Cutter {
             }
             // Snapped by selection, not by storing into the array at a run-time index (whose
             // 8-byte store the next 16-byte load of the point cannot forward from).
-            let (p, d) = at(t);
+            let (p, d) = if AREA {
+                let p = match powers {
+                    (Some(pf), _) if !HIGH => pf.point(t),
+                    (None, Some(high)) if HIGH => high.point(t),
+                    _ => unreachable!("the area path takes Béziers of degree 2 to 7"),
+                };
+                let (g, o) = (expansion.g::<HIGH>(t), expansion.o);
+                if (p[0] - o[0]).abs() + (p[1] - o[1]).abs() > EXPANSION_REACH {
+                    expansion = Expansion::at::<HIGH>(powers, t, p, &antiderivative);
+                    (p, [g, 0.0])
+                } else {
+                    (p, [g, g])
+                }
+            } else {
+                at(t)
+            };
+            if AREA {
+                self.origins.push(expansion.o[0]);
+            }
             let (p, set) = if axis == 0 {
                 ([c, p[1]], [cell, SAME])
             } else {
@@ -878,7 +1010,12 @@ impl Cutter {
             self.params.push((t, p, d, set));
         }
         self.xcuts = xs;
-        self.params.push((1.0, seg.end(), at(1.0).1, [SAME; 2]));
+        let end = if AREA {
+            [expansion.g::<HIGH>(1.0), 0.0]
+        } else {
+            at(1.0).1
+        };
+        self.params.push((1.0, seg.end(), end, [SAME; 2]));
         let mut piece = Curve::line([0.0; 2], [0.0; 2]);
         // Degrees 4 to 7: the curve right of the last part built.
         let mut rest = Rest::NONE;
@@ -901,6 +1038,8 @@ impl Cutter {
             let mut built = false;
             if cell.contains(&UNKNOWN) {
                 let mid = match &power {
+                    Some(pf) if AREA => pf.point(0.5 * (a + b)),
+                    None if AREA => seg.eval(0.5 * (a + b)),
                     Some(pf) => {
                         pf.part_into((pa, da), (pb, db), b - a, &mut piece);
                         built = true;
@@ -926,11 +1065,21 @@ impl Cutter {
                 // Right of the window: only the end points' y matter.
                 let cell = (window.x.1 + 1, cell.1);
                 let y0 = edge(cell.1);
+                if AREA {
+                    area(cell, 0.5 * (pb[1] - pa[1]), pa[1] - y0, pb[1] - y0);
+                    continue;
+                }
                 piece = Curve::line([0.5, pa[1] - y0], [0.5, pb[1] - y0]);
                 emit(cell, &piece);
                 continue;
             }
             let (x0, y0) = (edge(cell.0), edge(cell.1));
+            if AREA {
+                // `G(b) − G(a)` in the expansion from `a` on, plus `(o_x − x_c) Δy`.
+                let v = (db[0] - da[1]) + (self.origins[k] - x0) * (pb[1] - pa[1]);
+                area(cell, v, pa[1] - y0, pb[1] - y0);
+                continue;
+            }
             match &power {
                 // Built in the cell's coordinates from the translated ends (rather than
                 // translated after: reading back the points just written would stall).
@@ -1113,6 +1262,93 @@ impl Cutter {
     }
 }
 
+/// How far along a curve (in pixels, `|Δx| + |Δy|` from its origin) an [`Expansion`] is used
+/// before a new one starts at the next cut point. `G` is of the order of this distance times
+/// the `y` travelled, and its rounding errors with it: at 8 px the area path's pixels agree
+/// with the part-and-kernel path's within 7e-13 on the 1024² tiger, 5e-13 on Fig. 6 bottom at
+/// scale 8, 4e-13 on the high-degree scene (the paths' own differences from an independent
+/// quadrature are about as large: `tests/paper_scenes.rs`); one expansion per segment (no
+/// reach) differed by 2e-11 and, at scale 64, by 2e-9. New expansions cost little: the tiger's
+/// renders take 79.0 M instructions at 8 px (88.7 M on the part-and-kernel path), about 1 %
+/// fewer at 16 px.
+pub const EXPANSION_REACH: f64 = 8.0;
+
+/// The box filter's antiderivative along a Bézier of degree 2 to 7 about the point at
+/// parameter `t` (the area path, [`Cutter::cut_area`]): `G(s) = ∫ (x − o_x) dy` from `t` to
+/// `t + s`, `o = p(t)`, as `s² (c₂ + c₃s + … + c_2n s^(2n−2))` with the coefficients of the
+/// filter's [`FilterKernels::solid_antiderivative`](crate::kernel::FilterKernels::solid_antiderivative)
+/// from the curve's Taylor coefficients at `t`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Expansion {
+    t: f64,
+    o: Point,
+    /// `c₂ … c_2n`, zeros after.
+    c: [f64; 13],
+    /// The curve's degree `n`.
+    degree: usize,
+}
+
+impl Expansion {
+    /// The expansion about parameter `t`, whose point is `o`, of the quadratic or cubic in
+    /// `powers`, or (`HIGH`) of its curve of degree 4 to 7.
+    #[inline(always)]
+    fn at<const HIGH: bool>(
+        (power, high): Powers,
+        t: f64,
+        o: Point,
+        antiderivative: &impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
+    ) -> Expansion {
+        let mut c = [0.0; 13];
+        let (done, degree) = match (power, high) {
+            (Some(pf), _) if !HIGH => {
+                // A quadratic as a cubic whose third coefficients are zero (so its
+                // coefficients `c₅`, `c₆` are too): one kernel, of constant sizes.
+                let [a, b] = pf.taylor(t);
+                (antiderivative(&a, &b, &mut c[..5]), pf.degree())
+            }
+            (None, Some(high)) if HIGH => {
+                let ([a, b], n) = (high.taylor(t), high.n - 1);
+                (antiderivative(&a[..n], &b[..n], &mut c[..2 * n - 1]), n)
+            }
+            _ => unreachable!("the area path takes Béziers of degree 2 to 7"),
+        };
+        debug_assert!(done, "the filter has the area form for degree {degree}");
+        Expansion { t, o, c, degree }
+    }
+
+    /// `G` at the curve's parameter `t` (Estrin's scheme: levels of independent multiply-adds),
+    /// for a curve of degree 4 to 7 (`HIGH`) or a quadratic or cubic.
+    #[inline(always)]
+    fn g<const HIGH: bool>(&self, t: f64) -> f64 {
+        let s = t - self.t;
+        match self.degree {
+            _ if !HIGH => estrin_g::<5>(&self.c, s),
+            4 => estrin_g::<7>(&self.c, s),
+            5 => estrin_g::<9>(&self.c, s),
+            6 => estrin_g::<11>(&self.c, s),
+            _ => estrin_g::<13>(&self.c, s),
+        }
+    }
+}
+
+/// `s² Σ_{j<M} c_j s^j` by Estrin's scheme.
+#[inline(always)]
+fn estrin_g<const M: usize>(c: &[f64; 13], s: f64) -> f64 {
+    let (s2, s4) = (s * s, s * s * (s * s));
+    let pair = |i: usize| match (i < M, i + 1 < M) {
+        (true, true) => c[i] + c[i + 1] * s,
+        (true, false) => c[i],
+        _ => 0.0,
+    };
+    let quad = |i: usize| pair(i) + pair(i + 2) * s2;
+    let sum = match M {
+        0..=4 => quad(0),
+        5..=8 => quad(0) + quad(4) * s4,
+        _ => (quad(0) + quad(4) * s4) + (quad(8) + quad(12) * s4) * (s4 * s4),
+    };
+    s2 * sum
+}
+
 /// The line fast path of [`Cutter::cut`]: the line is first clipped to the window's rows and to
 /// the right of its first column, then walked cell by cell, merging its (monotone) crossings
 /// with vertical and horizontal grid lines in parameter order; no sorting, no root finding.
@@ -1283,6 +1519,84 @@ pub fn cut_in(seg: &Segment, offset: f64, window: &Window, out: &mut Vec<CutPiec
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The area path against the part-and-kernel path, piece by piece: the same cells in the
+    /// same order, the same ends, and the box kernel's value of each part within the rounding of
+    /// the cut points (3e-14 to 2e-12 here; the kernels' exactness is tested in
+    /// `tests/exact_kernels.rs`, both paths against a quadrature in `tests/paper_scenes.rs`), for
+    /// a quadratic, a looping cubic, cubics 60 px long (several expansions) near the origin and
+    /// 3000 px from it, a quintic near the origin and a curve of degree 7 far from it.
+    #[test]
+    fn area_path_values_are_the_box_kernel_on_the_parts() {
+        let kernels = crate::filters::BOX;
+        let antiderivative =
+            |a: &[f64], b: &[f64], c: &mut [f64]| kernels.solid_antiderivative(a, b, c);
+        let far = |p: Vec<Point>| {
+            p.into_iter()
+                .map(|[x, y]| [x + 3000.25, y + 2000.5])
+                .collect()
+        };
+        let curves: Vec<Vec<Point>> = vec![
+            vec![[0.3, 0.2], [9.7, 13.1], [17.2, 1.4]],
+            vec![[1.5, 7.25], [12.0, -4.0], [0.25, 3.0], [6.5, 9.5]],
+            vec![[0.1, 0.3], [20.0, 55.0], [44.0, -30.0], [60.2, 41.7]],
+            far(vec![[0.1, 0.3], [20.0, 55.0], [44.0, -30.0], [60.2, 41.7]]),
+            vec![
+                [2.0, 1.0],
+                [-5.0, 26.0],
+                [34.0, 7.0],
+                [0.0, -13.0],
+                [39.0, 22.0],
+                [15.5, 0.5],
+            ],
+            far(vec![
+                [0.0, 5.0],
+                [30.0, 0.0],
+                [-4.0, 42.0],
+                [29.0, 9.0],
+                [2.0, -26.0],
+                [43.0, 4.0],
+                [6.0, 30.5],
+                [25.0, 12.0],
+            ]),
+        ];
+        let window = Window::ALL;
+        let mut cutter = Cutter::new();
+        for pts in curves {
+            let seg = Curve::of(&Segment::Bezier(pts));
+            let mut parts = Vec::new();
+            cutter.cut(&seg, 0.0, &window, |cell, piece| {
+                let mut v = [0.0];
+                kernels.bezier_solid(piece.points(), &mut v);
+                parts.push((cell, v[0], piece.start()[1], piece.end()[1]));
+            });
+            let mut values = Vec::new();
+            cutter.cut_area(
+                &seg,
+                None,
+                0.0,
+                &window,
+                antiderivative,
+                |cell, v, y0, y1| values.push((cell, v, y0, y1)),
+            );
+            assert_eq!(parts.len(), values.len());
+            assert!(parts.len() > 20, "{} pieces", parts.len());
+            // Both paths round the curve's points at the cut parameters (and the area path its
+            // Taylor coefficients there), to a few ulps of the coordinates' magnitude `X` per
+            // degree `n`: `8 ε X n`.
+            let x = seg
+                .points()
+                .iter()
+                .flatten()
+                .fold(1.0f64, |m, v| m.max(v.abs()));
+            let n = seg.points().len() - 1;
+            let tolerance = 8.0 * f64::EPSILON * x * n as f64;
+            for (p, v) in parts.iter().zip(&values) {
+                assert_eq!((p.0, p.2, p.3), (v.0, v.2, v.3));
+                assert!((p.1 - v.1).abs() < tolerance, "{p:?} against {v:?}");
+            }
+        }
+    }
 
     #[test]
     fn integer_floor_and_ceil_match_the_float_ones() {

@@ -104,6 +104,21 @@ pub trait FilterKernels: Sync + Send {
     /// Propagated contributions `[F0, …, F5]` for quadratic colours.
     fn propagate_quadratic(&self, y0: f64, y1: f64, out: &mut [[f64; 6]]);
 
+    /// For a filter whose solid kernels are the box filter's (one piece, in-cell value
+    /// `∫ (x − x_c) dy`, propagated value `Δy`): writes into `c` (`2n − 1` values) the
+    /// coefficients `c₂ … c_2n` of the antiderivative `G(s) = ∫₀ˢ (x − x₀) dy = Σ c_m s^m` along
+    /// the Bézier of degree `n` whose Taylor coefficients about a point are
+    /// `x(s) = x₀ + a₁s + … + a_n sⁿ`, `y(s) = y₀ + b₁s + … + b_n sⁿ` (`a = [a₁, …, a_n]`), and
+    /// returns `true`. A piece of the curve from `s_a` to `s_b` then contributes
+    /// `G(s_b) − G(s_a) + (x₀ − x_c)(y(s_b) − y(s_a))` to its cell, one evaluation of `G` per cut
+    /// point (the runtime's area path, [`crate::cut::Cutter::cut_area`]). `false` (the default)
+    /// for every other filter and degree.
+    #[inline]
+    fn solid_antiderivative(&self, a: &[f64], b: &[f64], c: &mut [f64]) -> bool {
+        let _ = (a, b, c);
+        false
+    }
+
     /// The rasterizer's per-band work with these kernels ([`crate::render::render_band`]).
     /// Provided, never to be overridden: through it the band loop is compiled once per filter
     /// type, with every kernel call above static and inlinable, while callers hold a

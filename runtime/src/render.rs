@@ -253,6 +253,52 @@ impl Prepared {
     }
 }
 
+impl Prepared {
+    /// Cuts every contour as [`Prepared::cut_into`] into a coverage accumulator, each piece
+    /// weighted by its contour's weight times `alpha`; with the box filter's kernels
+    /// ([`FilterKernels::solid_antiderivative`]) Béziers of degree 2 to 7 take the area path
+    /// ([`Cutter::cut_area`]), their pieces' values from the antiderivative.
+    fn cut_coverage<K: FilterKernels + ?Sized>(
+        &self,
+        cutter: &mut Cutter,
+        kernels: &K,
+        (cols, rows): ((i64, usize), (i64, usize)),
+        coverage: &mut Accumulator,
+        alpha: f64,
+    ) {
+        let info = kernels.info();
+        let window = Window::for_pixels(cols, rows, info.pieces);
+        // Per degree `n`, whether the kernels have the area form.
+        let area: [bool; 8] = std::array::from_fn(|n| {
+            let z = [0.0; 7];
+            n >= 2 && kernels.solid_antiderivative(&z[..n], &z[..n], &mut [0.0; 13][..2 * n - 1])
+        });
+        let antiderivative =
+            |a: &[f64], b: &[f64], c: &mut [f64]| kernels.solid_antiderivative(a, b, c);
+        for (w, curves) in &self.contours {
+            let w = w * alpha;
+            for (c, turns) in curves {
+                // Quadratics take the cubic's kernel (`Expansion`).
+                let n = c.points().len() - 1;
+                if Cutter::area_path(c) && area[n] && area[n.max(3)] {
+                    cutter.cut_area(
+                        c,
+                        Some(turns),
+                        info.offset,
+                        &window,
+                        antiderivative,
+                        |cell, value, y0, y1| coverage.add_area(cell, value, y1 - y0, w),
+                    );
+                } else {
+                    cutter.cut_turning(c, Some(turns), info.offset, &window, |cell, piece| {
+                        coverage.add_curve(kernels, cell, piece, w)
+                    });
+                }
+            }
+        }
+    }
+}
+
 /// The span of the filter's piece offsets: `((i_min, i_max), (j_min, j_max))`.
 fn piece_span<K: FilterKernels + ?Sized>(kernels: &K) -> ((i64, i64), (i64, i64)) {
     let p = kernels.info().pieces;
@@ -522,9 +568,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     continue;
                 }
                 let (a, window) = (colour[0][0], ((0, width), (r0 as i64, rows)));
-                shape.cut_into(cutter, kernels, window, |cell, piece, w| {
-                    coverage.add_curve(kernels, cell, piece, w * a)
-                });
+                shape.cut_coverage(cutter, kernels, window, coverage, a);
             }
             // Drained by the caller into every value of the band (`accumulate_scene`).
         }
@@ -569,9 +613,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 let left_open = shape.left_cell(offset) - span.0.1 < 0;
                 if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
                     coverage.reset(x0, x1 - x0, y0, y1 - y0);
-                    shape.cut_into(cutter, kernels, window, |cell, piece, w| {
-                        coverage.add_curve(kernels, cell, piece, w)
-                    });
+                    shape.cut_coverage(cutter, kernels, window, coverage, 1.0);
                     let mut c = [0.0; 4];
                     for (c, k) in c.iter_mut().zip(colour.iter()) {
                         *c = k[0];
