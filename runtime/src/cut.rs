@@ -797,7 +797,8 @@ impl Cutter {
         emit: impl FnMut((i64, i64), &Curve),
     ) {
         let none = |_: &[f64], _: &[f64], _: &mut [f64]| false;
-        self.cut_pieces::<false, false>(seg, turns, offset, window, none, emit, |_, _, _, _| {})
+        let mut no_area = |_, _, _, _| {};
+        self.cut_pieces::<false, false>(seg, turns, offset, window, none, emit, &mut no_area)
     }
 
     /// Whether [`Cutter::cut_area`] takes `seg`: Béziers of degree 2 to 7.
@@ -820,7 +821,7 @@ impl Cutter {
         offset: f64,
         window: &Window,
         antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
-        emit: impl FnMut((i64, i64), f64, f64, f64),
+        mut emit: impl AreaSink,
     ) {
         debug_assert!(Cutter::area_path(seg));
         let none = |_: (i64, i64), _: &Curve| {};
@@ -832,7 +833,7 @@ impl Cutter {
                 window,
                 antiderivative,
                 none,
-                emit,
+                &mut emit,
             ),
             _ => self.cut_pieces::<true, true>(
                 seg,
@@ -841,7 +842,7 @@ impl Cutter {
                 window,
                 antiderivative,
                 none,
-                emit,
+                &mut emit,
             ),
         }
     }
@@ -859,7 +860,7 @@ impl Cutter {
         window: &Window,
         antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
         mut emit: impl FnMut((i64, i64), &Curve),
-        mut area: impl FnMut((i64, i64), f64, f64, f64),
+        area: &mut impl AreaSink,
     ) {
         if seg.is_line() {
             return cut_line(seg.start(), seg.end(), offset, window, emit);
@@ -1066,7 +1067,7 @@ impl Cutter {
                 let cell = (window.x.1 + 1, cell.1);
                 let y0 = edge(cell.1);
                 if AREA {
-                    area(cell, 0.5 * (pb[1] - pa[1]), pa[1] - y0, pb[1] - y0);
+                    area.piece(cell, 0.5 * (pb[1] - pa[1]), pa[1] - y0, pb[1] - y0);
                     continue;
                 }
                 piece = Curve::line([0.5, pa[1] - y0], [0.5, pb[1] - y0]);
@@ -1077,7 +1078,7 @@ impl Cutter {
             if AREA {
                 // `G(b) − G(a)` in the expansion from `a` on, plus `(o_x − x_c) Δy`.
                 let v = (db[0] - da[1]) + (self.origins[k] - x0) * (pb[1] - pa[1]);
-                area(cell, v, pa[1] - y0, pb[1] - y0);
+                area.piece(cell, v, pa[1] - y0, pb[1] - y0);
                 continue;
             }
             match &power {
@@ -1259,6 +1260,22 @@ impl Cutter {
             }
         }
         self.turns = found;
+    }
+}
+
+/// Where [`Cutter::cut_area`] hands its pieces: `piece(cell, value, y0, y1)`, the piece's
+/// in-cell value and its ends' cell-local `y`. A trait rather than only a closure so that an
+/// accumulator's method can be inlined into the cutting loop (`#[inline(always)]`, which a
+/// closure cannot carry); closures implement it.
+pub trait AreaSink {
+    /// One piece.
+    fn piece(&mut self, cell: (i64, i64), value: f64, y0: f64, y1: f64);
+}
+
+impl<F: FnMut((i64, i64), f64, f64, f64)> AreaSink for F {
+    #[inline(always)]
+    fn piece(&mut self, cell: (i64, i64), value: f64, y0: f64, y1: f64) {
+        self(cell, value, y0, y1)
     }
 }
 

@@ -15,7 +15,7 @@
 
 use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, Run, in_cell_solid};
 use crate::curve::{Curve, Point, Segment};
-use crate::cut::{Cutter, Turns, Window, crossings, floor_i64};
+use crate::cut::{AreaSink, Cutter, Turns, Window, crossings, floor_i64};
 use crate::filters::BOX;
 use crate::kernel::FilterKernels;
 use crate::output::Sample;
@@ -281,14 +281,8 @@ impl Prepared {
                 // Quadratics take the cubic's kernel (`Expansion`).
                 let n = c.points().len() - 1;
                 if Cutter::area_path(c) && area[n] && area[n.max(3)] {
-                    cutter.cut_area(
-                        c,
-                        Some(turns),
-                        info.offset,
-                        &window,
-                        antiderivative,
-                        |cell, value, y0, y1| coverage.add_area(cell, value, y1 - y0, w),
-                    );
+                    let sink = Weighted(&mut *coverage, w);
+                    cutter.cut_area(c, Some(turns), info.offset, &window, antiderivative, sink);
                 } else {
                     cutter.cut_turning(c, Some(turns), info.offset, &window, |cell, piece| {
                         coverage.add_curve(kernels, cell, piece, w)
@@ -296,6 +290,16 @@ impl Prepared {
                 }
             }
         }
+    }
+}
+
+/// The area path's pieces into a coverage accumulator, times a weight.
+struct Weighted<'a>(&'a mut Accumulator, f64);
+
+impl AreaSink for Weighted<'_> {
+    #[inline(always)]
+    fn piece(&mut self, cell: (i64, i64), value: f64, y0: f64, y1: f64) {
+        self.0.add_area(cell, value, y1 - y0, self.1)
     }
 }
 
