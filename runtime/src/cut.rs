@@ -797,8 +797,8 @@ impl Cutter {
         emit: impl FnMut((i64, i64), &Curve),
     ) {
         let none = |_: &[f64], _: &[f64], _: &mut [f64]| false;
-        let mut no_area = |_, _, _, _| {};
-        self.cut_pieces::<false, false>(seg, turns, offset, window, none, emit, &mut no_area)
+        let (what, mut no_area) = ((seg, turns, offset, window), |_, _, _, _| {});
+        self.cut_pieces::<false, false>(what, none, emit, &mut no_area)
     }
 
     /// Whether [`Cutter::cut_area`] takes `seg`: Béziers of degree 2 to 7.
@@ -813,7 +813,6 @@ impl Cutter {
     /// [`FilterKernels::solid_antiderivative`](crate::kernel::FilterKernels::solid_antiderivative))
     /// of an [`Expansion`] of the curve about a recent cut point: `G(s_b) − G(s_a) + (o_x −
     /// x_c) Δy`, one evaluation of `G` per cut point, shared by the two pieces that meet there.
-    #[allow(clippy::too_many_arguments)]
     pub fn cut_area(
         &mut self,
         seg: &Curve,
@@ -824,40 +823,20 @@ impl Cutter {
         mut emit: impl AreaSink,
     ) {
         debug_assert!(Cutter::area_path(seg));
-        let none = |_: (i64, i64), _: &Curve| {};
+        let (what, none) = ((seg, turns, offset, window), |_: (i64, i64), _: &Curve| {});
         match seg.points().len() {
-            3 | 4 => self.cut_pieces::<true, false>(
-                seg,
-                turns,
-                offset,
-                window,
-                antiderivative,
-                none,
-                &mut emit,
-            ),
-            _ => self.cut_pieces::<true, true>(
-                seg,
-                turns,
-                offset,
-                window,
-                antiderivative,
-                none,
-                &mut emit,
-            ),
+            3 | 4 => self.cut_pieces::<true, false>(what, antiderivative, none, &mut emit),
+            _ => self.cut_pieces::<true, true>(what, antiderivative, none, &mut emit),
         }
     }
 
     /// [`Cutter::cut_turning`] (`AREA` false: pieces to `emit`) and [`Cutter::cut_area`]
     /// (`AREA` true: values to `area`; `HIGH`: a curve of degree 4 to 7, else a quadratic or
     /// cubic).
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn cut_pieces<const AREA: bool, const HIGH: bool>(
         &mut self,
-        seg: &Curve,
-        turns: Option<&Turns>,
-        offset: f64,
-        window: &Window,
+        (seg, turns, offset, window): (&Curve, Option<&Turns>, f64, &Window),
         antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
         mut emit: impl FnMut((i64, i64), &Curve),
         area: &mut impl AreaSink,
