@@ -251,28 +251,21 @@ impl Prepared {
             }
         }
     }
-}
 
-impl Prepared {
     /// Cuts every contour as [`Prepared::cut_into`] into a coverage accumulator, each piece
     /// weighted by its contour's weight times `alpha`; with the box filter's kernels
     /// ([`FilterKernels::solid_antiderivative`]) Béziers of degree 2 to 7 take the area path
-    /// ([`Cutter::cut_area`]), their pieces' values from the antiderivative.
+    /// ([`Cutter::cut_area`]), their pieces' values from the antiderivative: those of degree
+    /// `n` where `area[n]` (see [`area_degrees`]).
     fn cut_coverage<K: FilterKernels + ?Sized>(
         &self,
-        cutter: &mut Cutter,
-        kernels: &K,
+        (cutter, kernels, area): (&mut Cutter, &K, &[bool; 8]),
         (cols, rows): ((i64, usize), (i64, usize)),
         coverage: &mut Accumulator,
         alpha: f64,
     ) {
         let info = kernels.info();
         let window = Window::for_pixels(cols, rows, info.pieces);
-        // Per degree `n`, whether the kernels have the area form.
-        let area: [bool; 8] = std::array::from_fn(|n| {
-            let z = [0.0; 7];
-            n >= 2 && kernels.solid_antiderivative(&z[..n], &z[..n], &mut [0.0; 13][..2 * n - 1])
-        });
         let antiderivative =
             |a: &[f64], b: &[f64], c: &mut [f64]| kernels.solid_antiderivative(a, b, c);
         for (w, curves) in &self.contours {
@@ -291,6 +284,15 @@ impl Prepared {
             }
         }
     }
+}
+
+/// Per Bézier degree `n` (index), whether `kernels` have the area form for it
+/// ([`FilterKernels::solid_antiderivative`]).
+fn area_degrees(kernels: &dyn FilterKernels) -> [bool; 8] {
+    std::array::from_fn(|n| {
+        let z = [0.0; 7];
+        n >= 2 && kernels.solid_antiderivative(&z[..n], &z[..n], &mut [0.0; 13][..2 * n - 1])
+    })
 }
 
 /// The area path's pieces into a coverage accumulator, times a weight.
@@ -472,6 +474,7 @@ fn accumulate_scene<T: Sample>(
         constant: colours
             .iter()
             .all(|c| c.iter().all(|c| c[1..].iter().all(|&v| v == 0.0))),
+        area: area_degrees(kernels),
     };
     // A coverage sum writes every value of its band itself (`Accumulator::drain_into`): its
     // band is not cleared.
@@ -520,6 +523,8 @@ pub struct BandJob<'a> {
     offset: f64,
     /// Whether every colour is constant.
     constant: bool,
+    /// [`area_degrees`] of the kernels.
+    area: [bool; 8],
 }
 
 impl BandJob<'_> {
@@ -555,6 +560,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         span,
         offset,
         constant: _,
+        ref area,
     } = job;
     let Scratch {
         cutter,
@@ -572,7 +578,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     continue;
                 }
                 let (a, window) = (colour[0][0], ((0, width), (r0 as i64, rows)));
-                shape.cut_coverage(cutter, kernels, window, coverage, a);
+                shape.cut_coverage((cutter, kernels, area), window, coverage, a);
             }
             // Drained by the caller into every value of the band (`accumulate_scene`).
         }
@@ -617,7 +623,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 let left_open = shape.left_cell(offset) - span.0.1 < 0;
                 if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
                     coverage.reset(x0, x1 - x0, y0, y1 - y0);
-                    shape.cut_coverage(cutter, kernels, window, coverage, 1.0);
+                    shape.cut_coverage((cutter, kernels, area), window, coverage, 1.0);
                     let mut c = [0.0; 4];
                     for (c, k) in c.iter_mut().zip(colour.iter()) {
                         *c = k[0];
