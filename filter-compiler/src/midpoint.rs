@@ -179,13 +179,9 @@ pub fn x_dy_antiderivative_statement(n: usize) -> (TokenStream, usize) {
                 Literal::usize_unsuffixed(i - 1),
                 Literal::usize_unsuffixed(j - 1),
             );
-            match to_f64(w) {
-                1.0 => quote!(a[#i] * b[#j]),
-                w => {
-                    let w = crate::codegen::lit(w);
-                    quote!(#w * a[#i] * b[#j])
-                }
-            }
+            // `w = j/m < 1` (`i ≥ 1`): never a unit weight to fold.
+            let w = crate::codegen::lit(to_f64(w));
+            quote!(#w * a[#i] * b[#j])
         });
         quote!(#(#terms)+*)
     });
@@ -580,6 +576,19 @@ pub fn line_moment_exact(a: u32, b: u32, p0: [Q; 2], p1: [Q; 2]) -> Q {
 mod tests {
     use super::*;
 
+    /// `∫ x dy` over the Bézier with control points `(xs, ys)` by the bilinear closed form
+    /// `Σ_j Δy_j Σ_i V_ij x_i` ([`x_dy_bilinear`]), in rationals.
+    fn bilinear_x_dy(xs: &[Q], ys: &[Q]) -> Q {
+        let mut sum = qi(0);
+        for (j, row) in x_dy_bilinear(xs.len() - 1).iter().enumerate() {
+            let dy = &ys[j + 1] - &ys[j];
+            for (i, c) in row.iter().enumerate() {
+                sum += &dy * c * &xs[i];
+            }
+        }
+        sum
+    }
+
     /// `∫ x^a y^b dy` along the line by exact integration in `t`: the polynomial
     /// `x(t)^a y(t)^b y'(t)` integrated over `[0, 1]` term by term.
     fn direct(a: u32, b: u32, p0: [Q; 2], p1: [Q; 2]) -> Q {
@@ -610,19 +619,6 @@ mod tests {
                 }
             }
             out
-        }
-        // ∫ x dy by the bilinear closed form.
-        fn area(px: &[Q], py: &[Q]) -> Q {
-            let v = x_dy_bilinear(px.len() - 1);
-            let mut sum = qi(0);
-            for (j, row) in v.iter().enumerate() {
-                let mut inner = qi(0);
-                for (i, c) in row.iter().enumerate() {
-                    inner += c * &px[i];
-                }
-                sum += (&py[j + 1] - &py[j]) * inner;
-            }
-            sum
         }
         // The left half by de Casteljau at ½.
         fn half(p: &[Q]) -> Vec<Q> {
@@ -666,10 +662,10 @@ mod tests {
                 }
                 v
             };
-            let whole = area(&px, &py) - &px[0] * (&py[n] - &py[0]);
+            let whole = bilinear_x_dy(&px, &py) - &px[0] * (&py[n] - &py[0]);
             assert_eq!(g(&qi(1)), whole, "degree {n}, s = 1");
             let (hx, hy) = (half(&px), half(&py));
-            let left = area(&hx, &hy) - &px[0] * (&hy[n] - &hy[0]);
+            let left = bilinear_x_dy(&hx, &hy) - &px[0] * (&hy[n] - &hy[0]);
             assert_eq!(g(&q(1, 2)), left, "degree {n}, s = 1/2");
         }
     }
@@ -751,15 +747,7 @@ mod tests {
                 p
             };
             let want = (&bez(&xs) * &bez(&ys).diff(0)).integrate(0).eval(&[qi(1)]);
-            let v = x_dy_bilinear(n as usize);
-            let mut got = qi(0);
-            for (j, row) in v.iter().enumerate() {
-                let dy = &ys[j + 1] - &ys[j];
-                for (i, c) in row.iter().enumerate() {
-                    got += &dy * c * &xs[i];
-                }
-            }
-            assert_eq!(got, want, "degree {n}");
+            assert_eq!(bilinear_x_dy(&xs, &ys), want, "degree {n}");
         }
         // The folded form is the plain one, exactly, for every degree: both evaluated in
         // rationals at rational control points.
