@@ -452,25 +452,28 @@ fn closed_root(poly: &AxisPoly, c: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f6
     }
 }
 
-/// A starting point for Newton in `(t0, t1)`: the root of `f0 + d s + ½ dd s²` nearest the
-/// tangent's (which a vanishing `d`, at a turning point, does not have), else the secant's.
+/// A starting point for Newton between `t0` and `t1` (in either order), the function's value
+/// `f0` at `t0` and `f1` at `t1`: the root `t0 + s` of `f0 + d s + ½ dd s²` nearest the
+/// tangent's (which a vanishing `d`, at a turning point, does not have; then the one towards
+/// `t1`), else the secant's.
 #[inline(always)]
 fn taylor_start(f0: f64, d: f64, dd: f64, (t0, t1): (f64, f64), f1: f64) -> f64 {
     let disc = d * d - 2.0 * dd * f0;
     let s = if disc >= 0.0 && d != 0.0 {
         -2.0 * f0 / (d + disc.sqrt().copysign(d))
     } else if d == 0.0 && dd * f0 < 0.0 {
-        (-2.0 * f0 / dd).sqrt()
+        (-2.0 * f0 / dd).sqrt().copysign(t1 - t0)
     } else {
         -f0 / d
     };
     inside_or_secant(t0 + s, (t0, t1), (f0, f1))
 }
 
-/// `t` if it lies in `(t0, t1)`, else the secant's root through `(t0, f0)` and `(t1, f1)`.
+/// `t` if it lies strictly between `t0` and `t1` (in either order), else the secant's root
+/// through `(t0, f0)` and `(t1, f1)`.
 #[inline(always)]
 fn inside_or_secant(t: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
-    if t > t0 && t < t1 {
+    if t > t0.min(t1) && t < t0.max(t1) {
         t
     } else {
         (t0 * f1 - t1 * f0) / (f1 - f0)
@@ -737,20 +740,34 @@ struct Monotone {
 
 impl Monotone {
     /// The lines crossed, in parameter order: each line's index and coordinate.
-    fn crossed(&self) -> impl Iterator<Item = (i64, f64)> + use<> {
+    fn crossed(
+        &self,
+    ) -> impl ExactSizeIterator<Item = (i64, f64)> + DoubleEndedIterator + Clone + use<> {
         let Monotone {
             offset,
-            lines: (first, count),
+            lines: (mut first, count),
             ascending,
             range: (lo, hi),
             ..
         } = *self;
-        (0..count)
-            .map(move |n| {
-                let line = if ascending { first + n } else { first - n };
-                (line, offset + line as f64)
-            })
-            .filter(move |&(_, c)| c > lo && c < hi)
+        let step = if ascending { 1 } else { -1 };
+        let inside = |line: i64| {
+            let c = offset + line as f64;
+            c > lo && c < hi
+        };
+        // The lines' coordinates are a unit apart, so only the first and the last can fall
+        // on the range's ends.
+        let mut count = count.max(0) as usize;
+        if count > 0 && !inside(first) {
+            (first, count) = (first + step, count - 1);
+        }
+        if count > 0 && !inside(first + step * (count as i64 - 1)) {
+            count -= 1;
+        }
+        (0..count).map(move |n| {
+            let line = first + step * n as i64;
+            (line, offset + line as f64)
+        })
     }
 
     /// The crossing of `line` (coordinate `c`) at `t`, with the cell index after it.
@@ -1096,60 +1113,36 @@ impl Cutter {
     /// Chebyshev's step `u − α u²` with the bound `(2α² + |β|) |u|³` ([`chebyshev_unguarded`]).
     /// A root that fails its test (about one in ten of the tiger's, just past a turning point,
     /// where `α u` is large), or a start outside the bracket, goes the safeguarded way.
+    ///
+    /// A run of [`TWO_CHAINS`] lines or more is chained from both ends at once, the first half
+    /// of its lines from the start up and the rest from the end down, one link of each per
+    /// step: a link waits on the last one's evaluation and division (about 45 cycles), so a
+    /// single chain leaves the processor idle, two independent ones keep it twice as busy.
     fn chain<const CUBIC: bool>(&mut self, taylor: impl Fn(f64) -> Taylor, run: Monotone) {
         let ((t0, t1), (v0, v1)) = (run.t, run.v);
-        // The series after `s = 0`, from `u` and the point's `α`, `β`.
-        let series = |u: f64, a: f64, b: f64| {
-            let aa = a * a;
-            if CUBIC {
-                // Grouped for a shorter chain.
-                let (u2, p1, p2) = (u * u, 1.0 - a * u, (2.0 * aa - b) + 5.0 * a * (b - aa) * u);
-                u * (p1 + p2 * u2)
-            } else {
-                u * (1.0 - a * u + (2.0 * aa - b) * u * u)
+        let lines = run.crossed();
+        let n = lines.len();
+        let mut front = Link::at(&taylor, (t0, v0));
+        if n < TWO_CHAINS {
+            for line in lines {
+                let t = front.next::<CUBIC, true>(&taylor, line.1, (t1, v1));
+                self.cuts.push(run.crossing(t, line));
             }
-        };
-        // The last start, and the coordinate's derivatives there.
-        let (_, d, h, g) = taylor(t0);
-        let (mut s, mut at) = (t0, (v0, d, h, g));
-        // The last root and its line.
-        let (mut prev, mut cprev) = (t0, v0);
-        for (line, c) in run.crossed() {
-            let (v, d, h, g) = at;
-            let r = 1.0 / d;
-            let mut start = s + series((c - v) * r, h * r, g * r);
-            if !(start > prev && start < t1) {
-                // From a turning point (`f′ = 0`), or overshot: the quadratic Taylor
-                // polynomial's root about the last root, else the secant.
-                let (_, d, h, _) = taylor(prev);
-                start = taylor_start(cprev - c, d, 2.0 * h, (prev, t1), v1 - c);
+            return;
+        }
+        // A chain from each end, meeting in the middle: the two are independent, so the
+        // processor runs their links side by side (each link waits on the last one's
+        // evaluation and division).
+        let mut back = Link::at(&taylor, (t1, v1));
+        let base = self.cuts.len();
+        self.cuts.resize(base + n, (0.0, 0, 0.0, 0));
+        let (ahead, behind) = self.cuts[base..].split_at_mut(n.div_ceil(2));
+        let mut backwards = behind.iter_mut().rev().zip(lines.clone().rev());
+        for (slot, line) in ahead.iter_mut().zip(lines) {
+            *slot = run.crossing(front.next::<CUBIC, true>(&taylor, line.1, (t1, v1)), line);
+            if let Some((slot, line)) = backwards.next() {
+                *slot = run.crossing(back.next::<CUBIC, false>(&taylor, line.1, (t0, v0)), line);
             }
-            at = taylor(start);
-            let (v, d, h, g) = at;
-            let r = 1.0 / d;
-            let (u, a, b) = ((c - v) * r, h * r, g * r);
-            let (t, bound) = if CUBIC {
-                let (aa, u2) = (a * a, u * u);
-                let bound = (14.0 * aa * aa + 21.0 * aa * b.abs() + 3.0 * b * b) * (u2 * u2 * u);
-                (start + series(u, a, b), bound.abs())
-            } else {
-                let bound = (2.0 * a * a + b.abs()) * (u * u * u).abs();
-                (start + u * (1.0 - a * u), bound)
-            };
-            let ulp = 2.0 * f64::EPSILON * t.abs().max(1e-300);
-            let t = if t > prev && t < t1 && bound <= ulp {
-                t
-            } else {
-                let eval = |t| {
-                    let (v, d, h, g) = taylor(t);
-                    (v - c, d, 2.0 * h, 6.0 * g)
-                };
-                chebyshev_unguarded(eval, (prev, t1), start)
-                    .unwrap_or_else(|| newton_bracketed(eval, (prev, t1), cprev - c, start))
-            };
-            s = start;
-            self.cuts.push(run.crossing(t, (line, c)));
-            (prev, cprev) = (t, c);
         }
     }
 
@@ -1239,6 +1232,102 @@ impl Cutter {
             }
         }
         self.turns = found;
+    }
+}
+
+/// Runs of at least this many crossings are chained from both ends ([`Cutter::chain`]).
+const TWO_CHAINS: usize = 3;
+
+/// One chain of [`Cutter::chain`]: the last start `s`, the coordinate's [`Taylor`]
+/// coefficients there and `r = 1 / f′` there (shared by the next line's start and the
+/// correction of the last root), and the last root with its line's coordinate.
+struct Link {
+    s: f64,
+    at: Taylor,
+    r: f64,
+    prev: f64,
+    cprev: f64,
+}
+
+impl Link {
+    /// A chain from the run's end `t` (coordinate `v`).
+    #[inline(always)]
+    fn at(taylor: &impl Fn(f64) -> Taylor, (t, v): (f64, f64)) -> Link {
+        let (_, d, h, g) = taylor(t);
+        Link {
+            s: t,
+            at: (v, d, h, g),
+            r: 1.0 / d,
+            prev: t,
+            cprev: v,
+        }
+    }
+
+    /// The root for the line `c`, the chain's next (towards higher parameters if `FORWARD`);
+    /// `far` is the run's other end and its coordinate, the bracket's far side.
+    #[inline(always)]
+    fn next<const CUBIC: bool, const FORWARD: bool>(
+        &mut self,
+        taylor: &impl Fn(f64) -> Taylor,
+        c: f64,
+        far: (f64, f64),
+    ) -> f64 {
+        let (lo, hi) = if FORWARD {
+            (self.prev, far.0)
+        } else {
+            (far.0, self.prev)
+        };
+        let (v, _, h, g) = self.at;
+        let r = self.r;
+        let mut start = self.s + series::<CUBIC>((c - v) * r, h * r, g * r);
+        if !(start > lo && start < hi) {
+            // From a turning point (`f′ = 0`), or overshot: the quadratic Taylor
+            // polynomial's root about the last root, else the secant.
+            let (_, d, h, _) = taylor(self.prev);
+            start = taylor_start(self.cprev - c, d, 2.0 * h, (self.prev, far.0), far.1 - c);
+        }
+        self.at = taylor(start);
+        let (v, d, h, g) = self.at;
+        self.r = 1.0 / d;
+        let r = self.r;
+        let (u, a, b) = ((c - v) * r, h * r, g * r);
+        let (t, bound) = if CUBIC {
+            let (aa, u2) = (a * a, u * u);
+            let bound = (14.0 * aa * aa + 21.0 * aa * b.abs() + 3.0 * b * b) * (u2 * u2 * u);
+            (start + series::<CUBIC>(u, a, b), bound.abs())
+        } else {
+            let bound = (2.0 * a * a + b.abs()) * (u * u * u).abs();
+            (start + u * (1.0 - a * u), bound)
+        };
+        let ulp = 2.0 * f64::EPSILON * t.abs().max(1e-300);
+        let t = if t > lo && t < hi && bound <= ulp {
+            t
+        } else {
+            let eval = |t| {
+                let (v, d, h, g) = taylor(t);
+                (v - c, d, 2.0 * h, 6.0 * g)
+            };
+            let f_lo = if FORWARD { self.cprev - c } else { far.1 - c };
+            chebyshev_unguarded(eval, (lo, hi), start)
+                .unwrap_or_else(|| newton_bracketed(eval, (lo, hi), f_lo, start))
+        };
+        self.s = start;
+        (self.prev, self.cprev) = (t, c);
+        t
+    }
+}
+
+/// The series reversion of [`Cutter::chain`] after `s = 0`, from `u` and the point's `α`,
+/// `β`: `u − α u² + (2α² − β) u³`, and `+ 5α(β − α²) u⁴` for cubics.
+#[inline(always)]
+fn series<const CUBIC: bool>(u: f64, a: f64, b: f64) -> f64 {
+    let aa = a * a;
+    if CUBIC {
+        // Grouped for a shorter chain.
+        let (u2, p1, p2) = (u * u, 1.0 - a * u, (2.0 * aa - b) + 5.0 * a * (b - aa) * u);
+        u * (p1 + p2 * u2)
+    } else {
+        u * (1.0 - a * u + (2.0 * aa - b) * u * u)
     }
 }
 
