@@ -617,6 +617,15 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 else {
                     continue;
                 };
+                // A coverage of exactly 1 stays 1 (`unsettled_rows`): only the rows below it
+                // are rendered, no row when there are none.
+                let (y0, y1) = match channels {
+                    1 => match unsettled_rows(out, (width, r0), (x0, x1), (y0, y1)) {
+                        Some(rows) => rows,
+                        None => continue,
+                    },
+                    _ => (y0, y1),
+                };
                 let window = ((x0 as i64, x1 - x0), (y0 as i64, y1 - y0));
                 // Drains skip the run left of a row's pieces, valid when no piece of the shape
                 // was dropped left of the window (the hull starts inside the image).
@@ -654,6 +663,31 @@ pub fn render_band<K: FilterKernels + ?Sized>(
             }
         }
     }
+}
+
+/// The rows of the window `x0 .. x1` × `y0 .. y1` of a coverage band `out` (`width` values a
+/// row, from row `r0`) from the first to the last holding a value other than 1; `None` when
+/// all are 1.
+///
+/// Source-over leaves a coverage of exactly 1 at 1 whatever the source's coverage `v` and
+/// alpha `c`: `c v + (1 − c v) · 1 = 1` exactly, and in floating point too while `x = c v` lies
+/// in `[0, 1]` (`1 − x` is exact above ½; below it is rounded by at most 2⁻⁵⁴, and `x +
+/// fl(1 − x)` rounds back to 1), so a shape's pieces in rows where its window is all 1 would
+/// change nothing: they are not cut. The painter's order makes this common in a coverage
+/// render: on the tiger, 219 of its shapes' band windows are wholly covered already and more
+/// are in part (78 → 63 M instructions a render). (A rounding error can put a filtered `x`
+/// just below 0, or a negative lobe a whole lot; floating-point compositing would then give 1
+/// only within an ulp, skipping gives the exact 1.)
+fn unsettled_rows(
+    out: &[f64],
+    (width, r0): (usize, usize),
+    (x0, x1): (usize, usize),
+    (y0, y1): (usize, usize),
+) -> Option<(usize, usize)> {
+    let unsettled = |y: &usize| out[(y - r0) * width..][x0..x1].iter().any(|&v| v != 1.0);
+    let first = (y0..y1).find(unsettled)?;
+    let last = (first..y1).rfind(unsettled)?;
+    Some((first, last + 1))
 }
 
 /// Prepares every shape of a scene, in parallel (fill-rule settlement is per shape), crossing
@@ -1094,6 +1128,56 @@ mod tests {
                         }
                     }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn covered_rows_are_skipped_exactly() {
+        // Shapes over an opaque tile, wholly (the icon's sun and wave at scale 3; a disc) or
+        // in part (a square across the tile's edge): the mask, which skips the rows its
+        // shapes find already covered (`unsettled_rows`), against each shape's own mask
+        // composited source-over here, none skipped. Negative lobes (Mitchell) too.
+        let solid = |contours: Vec<Vec<Segment>>, a: f64| Shape {
+            fill: Fill::Solid([0.5, 0.5, 0.5, a]),
+            fill_rule: FillRule::NonZero,
+            contours,
+        };
+        let stack = Scene {
+            width: 40,
+            height: 40,
+            background: [0.0; 4],
+            compose: Compose::Over,
+            shapes: vec![
+                solid(vec![rect(2.0, 2.0, 30.5, 30.5, true)], 1.0),
+                solid(vec![crate::paper::circle([15.0, 14.0], 6.3)], 0.7),
+                solid(vec![rect(24.2, 20.0, 37.0, 35.5, false)], 1.0),
+                solid(vec![rect(6.0, 26.0, 35.0, 33.0, true)], 0.4),
+            ],
+        };
+        for scene in [crate::paper::gradient_icon().scaled(3.0), stack] {
+            for k in [
+                crate::filters::BOX,
+                crate::filters::by_name("mitchell").unwrap(),
+            ] {
+                let mask = render_mask(&scene, k).unwrap();
+                let mut want = vec![0.0; mask.len()];
+                for shape in &scene.shapes {
+                    let alone = Scene {
+                        compose: Compose::Sum,
+                        shapes: vec![shape.clone()],
+                        ..scene.clone()
+                    };
+                    for (d, v) in want.iter_mut().zip(render_mask(&alone, k).unwrap()) {
+                        *d = v + (1.0 - v) * *d;
+                    }
+                }
+                let worst = mask
+                    .iter()
+                    .zip(&want)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                assert!(worst <= 2e-15, "{} off by {worst:e}", k.info().name);
             }
         }
     }
