@@ -684,7 +684,14 @@ fn unsettled_rows(
     (x0, x1): (usize, usize),
     (y0, y1): (usize, usize),
 ) -> Option<(usize, usize)> {
-    let unsettled = |y: &usize| out[(y - r0) * width..][x0..x1].iter().any(|&v| v != 1.0);
+    let unsettled = |y: &usize| {
+        // Eight values a test, without an exit between them (vectorised).
+        let (blocks, rest) = out[(y - r0) * width..][x0..x1].as_chunks::<8>();
+        blocks
+            .iter()
+            .any(|b| b.iter().fold(false, |a, &v| a | (v != 1.0)))
+            || rest.iter().any(|&v| v != 1.0)
+    };
     let first = (y0..y1).find(unsettled)?;
     let last = (first..y1).rfind(unsettled)?;
     Some((first, last + 1))
