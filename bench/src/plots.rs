@@ -72,7 +72,10 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
          polyraster computes every value exactly in f64 with the named filter and stores \
          coverage masks as f32 (each value rounded once: 4 bytes a pixel against the peers' \
          1), RGBA as f64; the box mask stored as the f64 values themselves and as \
-         8-bit values like the peers' is timed too (`f64 mask`, `u8 mask`). `× ts` and `× vello` are \
+         8-bit values like the peers' is timed too (`f64 mask`, `u8 mask`). In the masks of \
+         `over` scenes (the icon, the tiger) polyraster skips a shape's rows whose pixels are \
+         all 1 already (`render::unsettled_rows`: source-over leaves an exact 1 at 1, so the \
+         values are the same); the peers draw every path whole. `× ts` and `× vello` are \
          polyraster's time over tiny-skia's and vello_common's (same scene, scale and mode; \
          below 1 is faster). The box coverage against the peers is timed in interleaved rounds \
          with them (`polyraster (with peers)`); every filter's own rows, the box's too, time one \

@@ -1116,8 +1116,9 @@ impl Cutter {
     ///
     /// A run of [`TWO_CHAINS`] lines or more is chained from both ends at once, the first half
     /// of its lines from the start up and the rest from the end down, one link of each per
-    /// step: a link waits on the last one's evaluation and division (about 45 cycles), so a
-    /// single chain leaves the processor idle, two independent ones keep it twice as busy.
+    /// step: a link waits on the last one's evaluation and division, so a single chain leaves
+    /// the processor waiting where two independent ones overlap (the high-degree scene at
+    /// scale 8 −7 %, the tiger −1 to −2 %).
     fn chain<const CUBIC: bool>(&mut self, taylor: impl Fn(f64) -> Taylor, run: Monotone) {
         let ((t0, t1), (v0, v1)) = (run.t, run.v);
         let lines = run.crossed();

@@ -355,7 +355,7 @@ pub struct Scratch {
     colour: ColourAccumulator,
     /// The band's `f64` values when the output stores another [`Sample`] type.
     band: Vec<f64>,
-    /// A coverage band's blocks known to be all 1 ([`unsettled_rows`]).
+    /// A coverage band's runs of pixels known to be all 1 ([`unsettled_rows`]).
     settled: Settled,
 }
 
@@ -624,8 +624,8 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 else {
                     continue;
                 };
-                // A coverage of exactly 1 stays 1 (`unsettled_rows`): only the rows below it
-                // are rendered, no row when there are none.
+                // A coverage of exactly 1 stays 1 (`unsettled_rows`): only the rows holding a
+                // value below it are rendered, none when there are none.
                 let (y0, y1) = match channels {
                     1 => match unsettled_rows(out, settled, (width, r0), (x0, x1), (y0, y1)) {
                         Some(rows) => rows,
@@ -690,7 +690,7 @@ impl Settled {
 
 /// The rows of the window `x0 .. x1` × `y0 .. y1` of a coverage band `out` (`width` values a
 /// row, from row `r0`) from the first to the last holding a value other than 1; `None` when
-/// all are 1. `settled` remembers the blocks found all 1.
+/// all are 1. `settled` remembers the runs found all 1.
 ///
 /// Source-over leaves a coverage of exactly 1 at 1 whatever the source's coverage `v` and
 /// alpha `c`: `c v + (1 − c v) · 1 = 1` exactly, and in floating point too while `x = c v` lies
@@ -699,9 +699,9 @@ impl Settled {
 /// change nothing: they are not cut. The painter's order makes this common in a coverage
 /// render: on the tiger, 219 of its shapes' band windows are wholly covered already and more
 /// are in part (78 → 48 M instructions a render, with the test vectorised and the runs
-/// [`Settled`] remembers). (A rounding error can put a filtered `x`
-/// just below 0, or a negative lobe a whole lot; floating-point compositing would then give 1
-/// only within an ulp, skipping gives the exact 1.)
+/// [`Settled`] remembers). (A rounding error can put a filtered `x` just below 0, or a
+/// negative lobe a whole lot; floating-point compositing would then give 1 only within an
+/// ulp, skipping gives the exact 1.)
 fn unsettled_rows(
     out: &[f64],
     settled: &mut Settled,
