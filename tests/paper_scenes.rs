@@ -265,12 +265,15 @@ fn overlapping_solid_shapes_composited_over() {
 
 /// The coverage masks (`polyraster render --coverage`, the benchmark's renders) against the
 /// reference, every shape made opaque so that coverage is the reference's alpha: the box
-/// filter's area path for quadratics and cubics (`Cutter::cut_area`) and the tent's
-/// part-and-kernel path, at scale 1 and, for the scenes with quadratics and cubics, 3.
+/// filter's area paths (`Cutter::cut_area` for Béziers, `Cutter::cut_line_area` for lines, the
+/// conic kernel's values added straight for conics) and the tent's part-and-kernel path, at
+/// scale 1 and, for the scenes of lines, quadratics and cubics, 3.
 #[test]
 fn coverage_masks_match_the_reference() {
     const COVERAGE_TOLERANCE: f64 = 1e-11;
     let scenes = [
+        ("fig5_fan", generated("fig5_fan"), 1.0),
+        ("fig6_star", generated("fig6_star"), 3.0),
         ("fig6_rings", generated("fig6_rings"), 3.0),
         ("gradient_icon", generated("gradient_icon"), 3.0),
         ("shared cubic_flowers", shared("cubic_flowers"), 3.0),

@@ -65,8 +65,13 @@ pub fn in_cell_solid(kernels: &dyn FilterKernels, seg: &Segment, out: &mut [f64]
     in_cell_solid_curve(kernels, &Curve::of(seg), out)
 }
 
+/// [`in_cell_solid`] of a [`Curve`], the kernels called statically.
 #[inline(always)]
-fn in_cell_solid_curve<K: FilterKernels + ?Sized>(kernels: &K, piece: &Curve, out: &mut [f64]) {
+pub(crate) fn in_cell_solid_curve<K: FilterKernels + ?Sized>(
+    kernels: &K,
+    piece: &Curve,
+    out: &mut [f64],
+) {
     match piece.weight() {
         None => match piece.points() {
             &[a, b] => kernels.line_solid(&[a, b], out),

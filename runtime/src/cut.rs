@@ -823,6 +823,23 @@ impl Cutter {
         seg.weight().is_none() && (3..=POWER_MAX).contains(&seg.points().len())
     }
 
+    /// The box filter's area path for a line (`seg.is_line()`): cuts as [`Cutter::cut`] but
+    /// hands each piece as `emit(cell, value, y0, y1)`, its in-cell value `value(&[a, b])` (the
+    /// filter's line kernel on the piece's ends `a`, `b` in the cell's coordinates) and its
+    /// ends' cell-local `y`, without building it.
+    pub fn cut_line_area(
+        seg: &Curve,
+        offset: f64,
+        window: &Window,
+        value: impl Fn(&[Point; 2]) -> f64,
+        mut emit: impl AreaSink,
+    ) {
+        debug_assert!(seg.is_line());
+        walk_line(seg.start(), seg.end(), offset, window, |cell, a, b| {
+            emit.piece(cell, value(&[a, b]), a[1], b[1])
+        })
+    }
+
     /// The box filter's area path for Béziers of degree 2 to 7 ([`Cutter::area_path`]): cuts as
     /// [`Cutter::cut_turning`] but hands each piece as `emit(cell, value, y0, y1)`, its in-cell
     /// value `∫ (x − x_c) dy` and its ends' cell-local `y`, without building it. The values
@@ -1435,16 +1452,37 @@ fn estrin_g<const M: usize>(c: &[f64; 13], s: f64) -> f64 {
     s2 * sum
 }
 
-/// The line fast path of [`Cutter::cut`]: the line is first clipped to the window's rows and to
-/// the right of its first column, then walked cell by cell, merging its (monotone) crossings
-/// with vertical and horizontal grid lines in parameter order; no sorting, no root finding.
-/// Horizontal lines contribute nothing (`dy = 0` in every integral) and are skipped.
+/// The line fast path of [`Cutter::cut`]: the pieces of [`walk_line`] as lines.
 fn cut_line(
     p0: Point,
     p1: Point,
     offset: f64,
     window: &Window,
     mut emit: impl FnMut((i64, i64), &Curve),
+) {
+    // One line, its end points rewritten for each piece (no fresh Curve per piece).
+    let mut line = Curve::line(p0, p1);
+    walk_line(p0, p1, offset, window, |cell, a, b| {
+        line.set_start(a);
+        line.set_end(b);
+        emit(cell, &line)
+    })
+}
+
+/// Walks the line from `p0` to `p1` through the cells of `window` and hands each piece to
+/// `piece(cell, a, b)`, its ends in the cell's local coordinates (right of the window, in the
+/// column after it, as the vertical line `x = 1/2` between the ends' `y`). The line is first
+/// clipped to the window's rows and to the right of its first column, then walked cell by
+/// cell, merging its (monotone) crossings with vertical and horizontal grid lines in parameter
+/// order; no sorting, no root finding. Horizontal lines contribute nothing (`dy = 0` in every
+/// integral) and are skipped.
+#[inline(always)]
+fn walk_line(
+    p0: Point,
+    p1: Point,
+    offset: f64,
+    window: &Window,
+    mut emit: impl FnMut((i64, i64), Point, Point),
 ) {
     let (dx, dy) = (p1[0] - p0[0], p1[1] - p0[1]);
     if dy == 0.0 {
@@ -1532,23 +1570,21 @@ fn cut_line(
         ky - (sy > 0) as i64,
     );
     let mut start = a;
-    // One line, its end points rewritten for each piece (no fresh Curve per piece).
-    let mut line = Curve::line(a, b);
     // Emits the piece from `start` to `end` in `cell`, in the cell's local coordinates.
     let mut piece = |cell: (i64, i64), start: Point, end: Point| {
         if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
             return;
         }
         if cell.0 > window.x.1 {
-            let cell = (window.x.1 + 1, cell.1);
-            line.set_start([0.5, start[1] - edge(cell.1)]);
-            line.set_end([0.5, end[1] - edge(cell.1)]);
-            emit(cell, &line);
+            let (cell, oy) = ((window.x.1 + 1, cell.1), edge(cell.1));
+            emit(cell, [0.5, start[1] - oy], [0.5, end[1] - oy]);
         } else {
             let (ox, oy) = (edge(cell.0), edge(cell.1));
-            line.set_start([start[0] - ox, start[1] - oy]);
-            line.set_end([end[0] - ox, end[1] - oy]);
-            emit(cell, &line);
+            emit(
+                cell,
+                [start[0] - ox, start[1] - oy],
+                [end[0] - ox, end[1] - oy],
+            );
         }
     };
     loop {

@@ -13,7 +13,9 @@
 //! module needs: see `prepare_scene`; [`render_resolved`] skips it for shapes already resolved). The lower-level [`coverage`] and [`colour_fill`] take
 //! the shape as given: callers with crossing contours resolve them first.
 
-use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, Run, in_cell_solid};
+use crate::accumulate::{
+    Accumulator, ColourAccumulator, ColourPoly, Run, in_cell_solid, in_cell_solid_curve,
+};
 use crate::curve::{Curve, Point, Segment};
 use crate::cut::{AreaSink, Cutter, Turns, Window, crossings, floor_i64};
 use crate::filters::BOX;
@@ -253,10 +255,13 @@ impl Prepared {
     }
 
     /// Cuts every contour as [`Prepared::cut_into`] into a coverage accumulator, each piece
-    /// weighted by its contour's weight times `alpha`; with the box filter's kernels
-    /// ([`FilterKernels::solid_antiderivative`]) Béziers of degree 2 to 7 take the area path
-    /// ([`Cutter::cut_area`]), their pieces' values from the antiderivative: those of degree
-    /// `n` where `area[n]` (see [`area_degrees`]).
+    /// weighted by its contour's weight times `alpha`. With the box filter's kernels (`area[3]`,
+    /// see [`area_degrees`]: one filter piece, in-cell value `∫ (x − x_c) dy`, propagated value
+    /// `Δy`) each piece is added as its value ([`Accumulator::add_area`]): Béziers of degree 2
+    /// to 7 take the area path ([`Cutter::cut_area`]), their pieces' values from the
+    /// antiderivative (those of degree `n` where `area[n]`), lines theirs from the line kernel
+    /// without building the pieces ([`Cutter::cut_line_area`]), conics from the conic kernel on
+    /// each piece. Other filters' pieces go through [`Accumulator::add_curve`].
     fn cut_coverage<K: FilterKernels + ?Sized>(
         &self,
         (cutter, kernels, area): (&mut Cutter, &K, &[bool; 8]),
@@ -271,14 +276,29 @@ impl Prepared {
         for (w, curves) in &self.contours {
             let w = w * alpha;
             for (c, turns) in curves {
-                // Quadratics take the cubic's kernel (`Expansion`).
-                let n = c.points().len() - 1;
-                if Cutter::area_path(c) && area[n] && area[n.max(3)] {
-                    let sink = Weighted(&mut *coverage, w);
-                    cutter.cut_area(c, Some(turns), info.offset, &window, antiderivative, sink);
-                } else {
+                if !area[3] {
                     cutter.cut_turning(c, Some(turns), info.offset, &window, |cell, piece| {
                         coverage.add_curve(kernels, cell, piece, w)
+                    });
+                    continue;
+                }
+                let mut sink = Weighted(&mut *coverage, w);
+                if c.is_line() {
+                    let value = |p: &[Point; 2]| {
+                        let mut v = [0.0];
+                        kernels.line_solid(p, &mut v);
+                        v[0]
+                    };
+                    Cutter::cut_line_area(c, info.offset, &window, value, sink);
+                } else if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] {
+                    // Quadratics take the cubic's kernel (`Expansion`).
+                    cutter.cut_area(c, Some(turns), info.offset, &window, antiderivative, sink);
+                } else {
+                    // Conics (and Béziers above degree 7): each piece's value from its kernel.
+                    cutter.cut_turning(c, Some(turns), info.offset, &window, |cell, piece| {
+                        let mut v = [0.0];
+                        in_cell_solid_curve(kernels, piece, &mut v);
+                        sink.piece(cell, v[0], piece.start()[1], piece.end()[1])
                     });
                 }
             }
