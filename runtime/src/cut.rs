@@ -1587,13 +1587,17 @@ fn walk_line(
             );
         }
     };
-    loop {
-        let next_x = if dx != 0.0 && !x_done(kx) {
-            tx(kx)
+    // The next crossing of each kind, found again only for the kind crossed.
+    let next_x_at = |k: i64| {
+        if dx != 0.0 && !x_done(k) {
+            tx(k)
         } else {
             f64::INFINITY
-        };
-        let next_y = if !y_done(ky) { ty(ky) } else { f64::INFINITY };
+        }
+    };
+    let next_y_at = |k: i64| if !y_done(k) { ty(k) } else { f64::INFINITY };
+    let (mut next_x, mut next_y) = (next_x_at(kx), next_y_at(ky));
+    loop {
         let t = next_x.min(next_y);
         if t >= t1 {
             break;
@@ -1603,14 +1607,17 @@ fn walk_line(
             let p = [edge(kx), edge(ky)];
             kx += sx;
             ky += sy;
+            (next_x, next_y) = (next_x_at(kx), next_y_at(ky));
             (p, (sx, sy))
         } else if next_x < next_y {
             let p = [edge(kx), p0[1] + t * dy];
             kx += sx;
+            next_x = next_x_at(kx);
             (p, (sx, 0))
         } else {
             let p = [p0[0] + t * dx, edge(ky)];
             ky += sy;
+            next_y = next_y_at(ky);
             (p, (0, sy))
         };
         if t > t0 {
