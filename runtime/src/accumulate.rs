@@ -40,6 +40,14 @@ fn inside_all(info: &FilterInfo, (cx, cy): (i64, i64), (w, h): (i64, i64)) -> bo
     info.pieces.len() > 1 && cx - i.1 >= 1 && cx - i.0 < w && cy - j.1 >= 0 && cy - j.0 < h
 }
 
+/// Whether a piece in the (window-relative) column `cx` of a target `w` pixels wide feeds
+/// every filter piece's pixel right of the target: then only its deposits count (in the
+/// column after the target's last), its in-cell values fall outside.
+#[inline(always)]
+fn right_of_all(info: &FilterInfo, cx: i64, w: i64) -> bool {
+    info.pieces.iter().all(|&(i, _)| cx - i as i64 >= w)
+}
+
 /// The buffers for one piece's in-cell and propagated values for `np` filter pieces: the
 /// halves of `small` for small filters (nothing to size or clear per piece), else `scratch`
 /// and `prop`, sized here.
@@ -237,9 +245,21 @@ impl Accumulator {
         let np = info.pieces.len();
         self.zeroed = false;
         let (scratch, prop) = piece_buffers(&mut self.small, &mut self.scratch, &mut self.prop, np);
-        in_cell_solid_curve(kernels, piece, scratch);
         kernels.propagate_solid(piece.start()[1], piece.end()[1], prop);
         let (width, words) = (self.width, words(self.width));
+        if right_of_all(info, cx, w) {
+            // Only deposits, in the column right of the window: no in-cell values to compute.
+            for (k, &(_, j)) in info.pieces.iter().enumerate() {
+                let py = cy - j as i64;
+                if (0..h).contains(&py) {
+                    let py = py as usize;
+                    self.cells[py * (width + 1) + width][1] += weight * prop[k];
+                    self.marks[py * words + width / 64] |= 1 << (width % 64);
+                }
+            }
+            return;
+        }
+        in_cell_solid_curve(kernels, piece, scratch);
         if inside_all(info, (cx, cy), (w, h)) {
             // Every piece's pixel inside, with a deposit column left of it (its own).
             for (k, &(i, j)) in info.pieces.iter().enumerate() {
@@ -723,6 +743,9 @@ impl ColourAccumulator {
         }
         let np = info.pieces.len();
         let (y0, y1) = (piece.start()[1], piece.end()[1]);
+        // Right of the window only the deposits count: the in-cell kernels are not run (their
+        // values, left as they were, are not read).
+        let in_cell = !right_of_all(info, cx, w);
         // Constant colours through the solid kernels; linear and quadratic ones through their
         // parts (`add_parts`).
         match self.degree {
@@ -731,7 +754,9 @@ impl ColourAccumulator {
                 // pieces whose pixels all lie inside added without range checks.
                 let (solid, prop) =
                     piece_buffers(&mut self.small, &mut self.solid, &mut self.solid_prop, np);
-                in_cell_solid_curve(kernels, piece, solid);
+                if in_cell {
+                    in_cell_solid_curve(kernels, piece, solid);
+                }
                 kernels.propagate_solid(y0, y1, prop);
                 let mut wc = [0.0; MAX_CHANNELS];
                 for (wc, c) in wc.iter_mut().zip(&self.colour) {
@@ -783,6 +808,7 @@ impl ColourAccumulator {
                 self.lin.resize(np, [0.0; 3]);
                 self.lin_prop.resize(np, [0.0; 3]);
                 match piece.weight() {
+                    _ if !in_cell => {}
                     None => kernels.bezier_linear(piece.points(), &mut self.lin),
                     Some(wt) => {
                         let p = piece.points();
@@ -798,6 +824,7 @@ impl ColourAccumulator {
                 self.quad.resize(np, [0.0; 6]);
                 self.quad_prop.resize(np, [0.0; 6]);
                 match piece.weight() {
+                    _ if !in_cell => {}
                     None => kernels.bezier_quadratic(piece.points(), &mut self.quad),
                     Some(wt) => {
                         let p = piece.points();
