@@ -265,7 +265,7 @@ fn overlapping_solid_shapes_composited_over() {
 
 /// The coverage masks (`polyraster render --coverage`, the benchmark's renders) against the
 /// reference, every shape made opaque so that coverage is the reference's alpha: the box
-/// filter's area paths (`Cutter::cut_area` for Béziers, `Cutter::cut_line_area` for lines, the
+/// filter's area paths (`Cutter::cut_area` for Béziers, `Cutter::cut_line_ends` for lines, the
 /// conic kernel's values added straight for conics) and the tent's part-and-kernel path, at
 /// scale 1 and, for the scenes of lines, quadratics and cubics, 3.
 #[test]

@@ -7,7 +7,7 @@
 //! column, so that geometry leaving the image on the right still counts for everything on its
 //! left; geometry left of the image affects nothing inside it.
 
-use crate::curve::{Curve, Segment};
+use crate::curve::{Curve, Point, Segment};
 use crate::cut::{Cutter, Window};
 use crate::kernel::{FilterInfo, FilterKernels};
 use crate::output::Sample;
@@ -236,6 +236,35 @@ impl Accumulator {
         piece: &Curve,
         weight: f64,
     ) {
+        let in_cell = |out: &mut [f64]| in_cell_solid_curve(kernels, piece, out);
+        let ys = (piece.start()[1], piece.end()[1]);
+        self.add_piece(kernels, cell, ys, in_cell, weight)
+    }
+
+    /// [`Accumulator::add_curve`] of a line piece from `line[0]` to `line[1]`.
+    #[inline]
+    pub fn add_line<K: FilterKernels + ?Sized>(
+        &mut self,
+        kernels: &K,
+        cell: (i64, i64),
+        line: &[Point; 2],
+        weight: f64,
+    ) {
+        let in_cell = |out: &mut [f64]| kernels.line_solid(line, out);
+        self.add_piece(kernels, cell, (line[0][1], line[1][1]), in_cell, weight)
+    }
+
+    /// [`Accumulator::add_curve`] of a piece whose ends' `y` are `y0`, `y1` and whose in-cell
+    /// values `in_cell(out)` writes.
+    #[inline(always)]
+    fn add_piece<K: FilterKernels + ?Sized>(
+        &mut self,
+        kernels: &K,
+        cell: (i64, i64),
+        (y0, y1): (f64, f64),
+        in_cell: impl FnOnce(&mut [f64]),
+        weight: f64,
+    ) {
         let info = kernels.info();
         let (w, h) = (self.width as i64, self.height as i64);
         let (cx, cy) = (cell.0 - self.col0, cell.1 - self.row0);
@@ -245,7 +274,7 @@ impl Accumulator {
         let np = info.pieces.len();
         self.zeroed = false;
         let (scratch, prop) = piece_buffers(&mut self.small, &mut self.scratch, &mut self.prop, np);
-        kernels.propagate_solid(piece.start()[1], piece.end()[1], prop);
+        kernels.propagate_solid(y0, y1, prop);
         let (width, words) = (self.width, words(self.width));
         if right_of_all(info, cx, w) {
             // Only deposits, in the column right of the window: no in-cell values to compute.
@@ -259,7 +288,7 @@ impl Accumulator {
             }
             return;
         }
-        in_cell_solid_curve(kernels, piece, scratch);
+        in_cell(scratch);
         if inside_all(info, (cx, cy), (w, h)) {
             // Every piece's pixel inside, with a deposit column left of it (its own).
             for (k, &(i, j)) in info.pieces.iter().enumerate() {

@@ -823,21 +823,16 @@ impl Cutter {
         seg.weight().is_none() && (3..=POWER_MAX).contains(&seg.points().len())
     }
 
-    /// The box filter's area path for a line (`seg.is_line()`): cuts as [`Cutter::cut`] but
-    /// hands each piece as `emit(cell, value, y0, y1)`, its in-cell value `value(&[a, b])` (the
-    /// filter's line kernel on the piece's ends `a`, `b` in the cell's coordinates) and its
-    /// ends' cell-local `y`, without building it.
-    pub fn cut_line_area(
+    /// Cuts a line (`seg.is_line()`) as [`Cutter::cut`] but hands each piece as `emit(cell, a,
+    /// b)`, its ends in the cell's coordinates, without building it (for the line kernels).
+    pub fn cut_line_ends(
         seg: &Curve,
         offset: f64,
         window: &Window,
-        value: impl Fn(&[Point; 2]) -> f64,
-        mut emit: impl AreaSink,
+        emit: impl FnMut((i64, i64), Point, Point),
     ) {
         debug_assert!(seg.is_line());
-        walk_line(seg.start(), seg.end(), offset, window, |cell, a, b| {
-            emit.piece(cell, value(&[a, b]), a[1], b[1])
-        })
+        walk_line(seg.start(), seg.end(), offset, window, emit)
     }
 
     /// The box filter's area path for Béziers of degree 2 to 7 ([`Cutter::area_path`]): cuts as

@@ -260,8 +260,9 @@ impl Prepared {
     /// `Δy`) each piece is added as its value ([`Accumulator::add_area`]): Béziers of degree 2
     /// to 7 take the area path ([`Cutter::cut_area`]), their pieces' values from the
     /// antiderivative (those of degree `n` where `area[n]`), lines theirs from the line kernel
-    /// without building the pieces ([`Cutter::cut_line_area`]), conics from the conic kernel on
-    /// each piece. Other filters' pieces go through [`Accumulator::add_curve`].
+    /// without building the pieces ([`Cutter::cut_line_ends`]), conics from the conic kernel on
+    /// each piece. Other filters' pieces go through [`Accumulator::add_curve`] (lines'
+    /// unbuilt, [`Accumulator::add_line`]).
     fn cut_coverage<K: FilterKernels + ?Sized>(
         &self,
         (cutter, kernels, area): (&mut Cutter, &K, &[bool; 8]),
@@ -276,6 +277,12 @@ impl Prepared {
         for (w, curves) in &self.contours {
             let w = w * alpha;
             for (c, turns) in curves {
+                if c.is_line() && !area[3] {
+                    Cutter::cut_line_ends(c, info.offset, &window, |cell, a, b| {
+                        coverage.add_line(kernels, cell, &[a, b], w)
+                    });
+                    continue;
+                }
                 if !area[3] {
                     cutter.cut_turning(c, Some(turns), info.offset, &window, |cell, piece| {
                         coverage.add_curve(kernels, cell, piece, w)
@@ -284,12 +291,11 @@ impl Prepared {
                 }
                 let mut sink = Weighted(&mut *coverage, w);
                 if c.is_line() {
-                    let value = |p: &[Point; 2]| {
+                    Cutter::cut_line_ends(c, info.offset, &window, |cell, a, b| {
                         let mut v = [0.0];
-                        kernels.line_solid(p, &mut v);
-                        v[0]
-                    };
-                    Cutter::cut_line_area(c, info.offset, &window, value, sink);
+                        kernels.line_solid(&[a, b], &mut v);
+                        sink.piece(cell, v[0], a[1], b[1])
+                    });
                 } else if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] {
                     // Quadratics take the cubic's kernel (`Expansion`).
                     cutter.cut_area(c, Some(turns), info.offset, &window, antiderivative, sink);
