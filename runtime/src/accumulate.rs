@@ -404,21 +404,22 @@ impl Accumulator {
     /// The pixel values onto `out` (`N` channels per pixel; the target's row `y` starts at
     /// pixel `y × stride` of `out`), straight from the sweep with no row buffer in between (for
     /// compositing in place): each touched column by `value(pixel, v)`, the runs between and
-    /// left of them where the accumulator is constant by `constant(run, v)` (never for a zero;
-    /// left of a row's first piece only when `left_open`, as for
-    /// [`Accumulator::drain_spans`]). Leaves the target zeroed as that does.
+    /// left of them where the accumulator is constant by `constant((y, x), run, v)`, the run
+    /// starting at column `x` of row `y` (never for a zero; left of a row's first piece only
+    /// when `left_open`, as for [`Accumulator::drain_spans`]). Leaves the target zeroed as that
+    /// does.
     pub fn drain_onto<const N: usize>(
         &mut self,
         left_open: bool,
         (out, stride): (&mut [[f64; N]], usize),
         mut value: impl FnMut(&mut [f64; N], f64),
-        mut constant: impl FnMut(&mut [[f64; N]], f64),
+        mut constant: impl FnMut((usize, usize), &mut [[f64; N]], f64),
     ) {
         self.sweep::<false, _>(
             left_open,
             (out, stride),
             |row, c, v| value(&mut row[c], v),
-            |row, (lo, hi), v| constant(&mut row[lo..hi], v),
+            |row, (y, lo, hi), v| constant((y, lo), &mut row[lo..hi], v),
         )
     }
 
@@ -434,7 +435,7 @@ impl Accumulator {
             true,
             (out, width),
             |row, c, v| row[c] = T::from_f64(v),
-            |row, (lo, hi), v| {
+            |row, (_, lo, hi), v| {
                 let v = T::from_f64(v);
                 if hi - lo <= 8 && hi >= 8 {
                     // A short run as one fixed-size store of 8 values ending where it ends
@@ -452,7 +453,7 @@ impl Accumulator {
 
     /// The sweep of [`Accumulator::drain_onto`] onto the rows of `out` (row `y` from element
     /// `y × stride`, `width` elements): `value(row, c, v)` for each touched column `c`,
-    /// `constant(row, (lo, hi), v)` for the constant runs; `DENSE`: zero runs handed too, and
+    /// `constant(row, (y, lo, hi), v)` for the constant runs; `DENSE`: zero runs handed too, and
     /// a row without pieces as one zero run.
     #[inline(always)]
     fn sweep<const DENSE: bool, X>(
@@ -460,7 +461,7 @@ impl Accumulator {
         left_open: bool,
         (out, stride): (&mut [X], usize),
         mut value: impl FnMut(&mut [X], usize, f64),
-        mut constant: impl FnMut(&mut [X], (usize, usize), f64),
+        mut constant: impl FnMut(&mut [X], (usize, usize, usize), f64),
     ) {
         let (width, words) = (self.width, words(self.width));
         for y in 0..self.height {
@@ -477,7 +478,7 @@ impl Accumulator {
                     let [in_cell, deposit] = std::mem::take(&mut cells[c]);
                     if c < width {
                         if (DENSE || acc != 0.0) && c + 1 < next {
-                            constant(row, (c + 1, next), acc);
+                            constant(row, (y, c + 1, next), acc);
                         }
                         value(row, c, in_cell + acc);
                         next = c;
@@ -486,7 +487,7 @@ impl Accumulator {
                 }
             }
             if left_open && (DENSE || acc != 0.0) && next > 0 {
-                constant(row, (0, next), acc);
+                constant(row, (y, 0, next), acc);
             }
         }
         self.zeroed = true;
@@ -1118,7 +1119,7 @@ mod tests {
                             runs += 1;
                             p[0] = v
                         },
-                        |run, v| {
+                        |_, run, v| {
                             assert_ne!(v, 0.0);
                             run.fill([v])
                         },

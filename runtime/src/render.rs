@@ -425,13 +425,15 @@ fn composite_constant<const N: usize>(run: &mut [[f64; N]], c: &[f64; N], v: f64
 }
 
 /// Drains `coverage` (the window at `(x0, y0)` of a band starting at row `r0`, `width` pixels
-/// wide) onto `out` (`N` channels per pixel), source-over in colour `c`.
+/// wide) onto `out` (`N` channels per pixel), source-over in colour `c`. A coverage band's
+/// runs made exactly 1 (an opaque source over them) are added to `settled`.
 fn composite_coverage<const N: usize>(
     coverage: &mut Accumulator,
     left_open: bool,
     out: &mut [f64],
     ((x0, y0), r0, width): ((usize, usize), usize, usize),
     c: &[f64],
+    settled: &mut Settled,
 ) {
     let c: [f64; N] = std::array::from_fn(|k| c[k]);
     let (pixels, _) = out.as_chunks_mut::<N>();
@@ -439,7 +441,13 @@ fn composite_coverage<const N: usize>(
         left_open,
         (&mut pixels[(y0 - r0) * width + x0..], width),
         |d, v| composite_pixel(d, &c, v),
-        |run, v| composite_constant(run, &c, v),
+        |(y, x), run, v| {
+            composite_constant(run, &c, v);
+            if N == 1 && c[0] * v == 1.0 {
+                // Filled with exactly 1: known settled without reading it back.
+                settled.add(y0 - r0 + y, (x0 + x, x0 + x + run.len()));
+            }
+        },
     );
 }
 
@@ -672,8 +680,8 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     }
                     let place = ((x0, y0), r0, width);
                     match channels {
-                        1 => composite_coverage::<1>(coverage, left_open, out, place, &c),
-                        4 => composite_coverage::<4>(coverage, left_open, out, place, &c),
+                        1 => composite_coverage::<1>(coverage, left_open, out, place, &c, settled),
+                        4 => composite_coverage::<4>(coverage, left_open, out, place, &c, settled),
                         _ => unreachable!("coverage or RGBA"),
                     }
                     continue;
@@ -712,6 +720,20 @@ impl Settled {
         self.runs.clear();
         self.runs.resize(rows, (0, 0));
     }
+
+    /// Row `row`'s pixels `x0 .. x1` are all 1: the run known becomes their union with it
+    /// where the two touch, else the longer of the two.
+    fn add(&mut self, row: usize, (x0, x1): (usize, usize)) {
+        let run = &mut self.runs[row];
+        let (a, b) = *run;
+        *run = if a <= x1 && b >= x0 {
+            (a.min(x0), b.max(x1))
+        } else if x1 - x0 > b - a {
+            (x0, x1)
+        } else {
+            (a, b)
+        };
+    }
 }
 
 /// The rows of the window `x0 .. x1` × `y0 .. y1` of a coverage band `out` (`width` values a
@@ -745,8 +767,7 @@ fn unsettled_rows(
     };
     let mut unsettled = |y: &usize| {
         let row = &out[(y - r0) * width..][..width];
-        let run = &mut settled.runs[y - r0];
-        let (a, b) = *run;
+        let (a, b) = settled.runs[y - r0];
         // Only the window's pixels outside the known run are read.
         let ok = if a < x1 && b > x0 {
             all_one(&row[x0..a.max(x0)]) && all_one(&row[b.min(x1)..x1])
@@ -754,13 +775,7 @@ fn unsettled_rows(
             all_one(&row[x0..x1])
         };
         if ok {
-            *run = if a <= x1 && b >= x0 {
-                (a.min(x0), b.max(x1))
-            } else if x1 - x0 > b - a {
-                (x0, x1)
-            } else {
-                (a, b)
-            };
+            settled.add(y - r0, (x0, x1));
         }
         !ok
     };
