@@ -277,35 +277,33 @@ impl Prepared {
         for (w, curves) in &self.contours {
             let w = w * alpha;
             for (c, turns) in curves {
-                if c.is_line() && !area[3] {
-                    Cutter::cut_line_ends(c, info.offset, &window, |cell, a, b| {
-                        coverage.add_line(kernels, cell, &[a, b], w)
-                    });
-                    continue;
-                }
-                if !area[3] {
-                    cutter.cut_turning(c, Some(turns), info.offset, &window, |cell, piece| {
-                        coverage.add_curve(kernels, cell, piece, w)
-                    });
-                    continue;
-                }
+                let (offset, turns) = (info.offset, Some(turns));
+                // `area[3]`: the box filter's kernels, each piece's value added as it is.
                 let mut sink = Weighted(&mut *coverage, w);
-                if c.is_line() {
-                    Cutter::cut_line_ends(c, info.offset, &window, |cell, a, b| {
+                match (c.is_line(), area[3]) {
+                    (true, false) => Cutter::cut_line_ends(c, offset, &window, |cell, a, b| {
+                        sink.0.add_line(kernels, cell, &[a, b], w)
+                    }),
+                    (false, false) => {
+                        cutter.cut_turning(c, turns, offset, &window, |cell, piece| {
+                            sink.0.add_curve(kernels, cell, piece, w)
+                        })
+                    }
+                    (true, true) => Cutter::cut_line_ends(c, offset, &window, |cell, a, b| {
                         let mut v = [0.0];
                         kernels.line_solid(&[a, b], &mut v);
                         sink.piece(cell, v[0], a[1], b[1])
-                    });
-                } else if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] {
+                    }),
                     // Quadratics take the cubic's kernel (`Expansion`).
-                    cutter.cut_area(c, Some(turns), info.offset, &window, antiderivative, sink);
-                } else {
+                    _ if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] => {
+                        cutter.cut_area(c, turns, offset, &window, antiderivative, sink)
+                    }
                     // Conics (and Béziers above degree 7): each piece's value from its kernel.
-                    cutter.cut_turning(c, Some(turns), info.offset, &window, |cell, piece| {
+                    _ => cutter.cut_turning(c, turns, offset, &window, |cell, piece| {
                         let mut v = [0.0];
                         in_cell_solid_curve(kernels, piece, &mut v);
                         sink.piece(cell, v[0], piece.start()[1], piece.end()[1])
-                    });
+                    }),
                 }
             }
         }
