@@ -92,6 +92,64 @@ pub(crate) fn in_cell_solid_curve<K: FilterKernels + ?Sized>(
     }
 }
 
+/// A cut piece as the kernels take it: a built curve, or a line's two ends, not built
+/// ([`crate::cut::Cutter::cut_line_ends`]); both in the cell's coordinates.
+#[derive(Clone, Copy)]
+pub(crate) enum PieceRef<'a> {
+    Curve(&'a Curve),
+    Line(&'a [Point; 2]),
+}
+
+impl PieceRef<'_> {
+    /// The ends' `y`.
+    #[inline(always)]
+    fn ys(self) -> (f64, f64) {
+        match self {
+            PieceRef::Curve(c) => (c.start()[1], c.end()[1]),
+            PieceRef::Line(l) => (l[0][1], l[1][1]),
+        }
+    }
+
+    /// The in-cell contributions of a constant colour.
+    #[inline(always)]
+    fn solid<K: FilterKernels + ?Sized>(self, kernels: &K, out: &mut [f64]) {
+        match self {
+            PieceRef::Curve(c) => in_cell_solid_curve(kernels, c, out),
+            PieceRef::Line(l) => kernels.line_solid(l, out),
+        }
+    }
+
+    /// The in-cell parts `[F0, F1, F2]` for linear colours.
+    #[inline(always)]
+    fn linear<K: FilterKernels + ?Sized>(self, kernels: &K, out: &mut [[f64; 3]]) {
+        match self {
+            PieceRef::Curve(c) => match c.weight() {
+                None => kernels.bezier_linear(c.points(), out),
+                Some(w) => {
+                    let p = c.points();
+                    kernels.conic_linear(&[p[0], p[1], p[2]], w, out)
+                }
+            },
+            PieceRef::Line(l) => kernels.bezier_linear(l, out),
+        }
+    }
+
+    /// The in-cell parts `[F0, …, F5]` for quadratic colours.
+    #[inline(always)]
+    fn quadratic<K: FilterKernels + ?Sized>(self, kernels: &K, out: &mut [[f64; 6]]) {
+        match self {
+            PieceRef::Curve(c) => match c.weight() {
+                None => kernels.bezier_quadratic(c.points(), out),
+                Some(w) => {
+                    let p = c.points();
+                    kernels.conic_quadratic(&[p[0], p[1], p[2]], w, out)
+                }
+            },
+            PieceRef::Line(l) => kernels.bezier_quadratic(l, out),
+        }
+    }
+}
+
 /// A colour polynomial `Σ C_ab x^a y^b` of degree ≤ 2 in scene coordinates, with its
 /// coefficients in the order of the kernels' parts: `[C00, C10, C01, C20, C11, C02]`. Linear
 /// colours (Eq. 5) have the last three zero; a linear colour times a linear alpha (the
@@ -236,9 +294,7 @@ impl Accumulator {
         piece: &Curve,
         weight: f64,
     ) {
-        let in_cell = |out: &mut [f64]| in_cell_solid_curve(kernels, piece, out);
-        let ys = (piece.start()[1], piece.end()[1]);
-        self.add_piece(kernels, cell, ys, in_cell, weight)
+        self.add_piece(kernels, cell, PieceRef::Curve(piece), weight)
     }
 
     /// [`Accumulator::add_curve`] of a line piece from `line[0]` to `line[1]`.
@@ -250,19 +306,16 @@ impl Accumulator {
         line: &[Point; 2],
         weight: f64,
     ) {
-        let in_cell = |out: &mut [f64]| kernels.line_solid(line, out);
-        self.add_piece(kernels, cell, (line[0][1], line[1][1]), in_cell, weight)
+        self.add_piece(kernels, cell, PieceRef::Line(line), weight)
     }
 
-    /// [`Accumulator::add_curve`] of a piece whose ends' `y` are `y0`, `y1` and whose in-cell
-    /// values `in_cell(out)` writes.
+    /// [`Accumulator::add_curve`] of a built or an unbuilt piece.
     #[inline(always)]
     fn add_piece<K: FilterKernels + ?Sized>(
         &mut self,
         kernels: &K,
         cell: (i64, i64),
-        (y0, y1): (f64, f64),
-        in_cell: impl FnOnce(&mut [f64]),
+        piece: PieceRef,
         weight: f64,
     ) {
         let info = kernels.info();
@@ -274,6 +327,7 @@ impl Accumulator {
         let np = info.pieces.len();
         self.zeroed = false;
         let (scratch, prop) = piece_buffers(&mut self.small, &mut self.scratch, &mut self.prop, np);
+        let (y0, y1) = piece.ys();
         kernels.propagate_solid(y0, y1, prop);
         let (width, words) = (self.width, words(self.width));
         if right_of_all(info, cx, w) {
@@ -288,7 +342,7 @@ impl Accumulator {
             }
             return;
         }
-        in_cell(scratch);
+        piece.solid(kernels, scratch);
         if inside_all(info, (cx, cy), (w, h)) {
             // Every piece's pixel inside, with a deposit column left of it (its own).
             for (k, &(i, j)) in info.pieces.iter().enumerate() {
@@ -765,6 +819,18 @@ impl ColourAccumulator {
         piece: &Curve,
         weight: f64,
     ) {
+        self.add_piece(kernels, cell, PieceRef::Curve(piece), weight)
+    }
+
+    /// [`ColourAccumulator::add_curve`] of a built or an unbuilt piece.
+    #[inline(always)]
+    pub(crate) fn add_piece<K: FilterKernels + ?Sized>(
+        &mut self,
+        kernels: &K,
+        cell: (i64, i64),
+        piece: PieceRef,
+        weight: f64,
+    ) {
         let info = kernels.info();
         let (w, h, nc) = (self.width as i64, self.height as i64, self.channels);
         let (cx, cy) = (cell.0 - self.col0, cell.1 - self.row0);
@@ -772,7 +838,7 @@ impl ColourAccumulator {
             return;
         }
         let np = info.pieces.len();
-        let (y0, y1) = (piece.start()[1], piece.end()[1]);
+        let (y0, y1) = piece.ys();
         // Right of the window only the deposits count: the in-cell kernels are not run (their
         // values, left as they were, are not read).
         let in_cell = !right_of_all(info, cx, w);
@@ -785,7 +851,7 @@ impl ColourAccumulator {
                 let (solid, prop) =
                     piece_buffers(&mut self.small, &mut self.solid, &mut self.solid_prop, np);
                 if in_cell {
-                    in_cell_solid_curve(kernels, piece, solid);
+                    piece.solid(kernels, solid);
                 }
                 kernels.propagate_solid(y0, y1, prop);
                 let mut wc = [0.0; MAX_CHANNELS];
@@ -837,13 +903,8 @@ impl ColourAccumulator {
             Degree::Linear => {
                 self.lin.resize(np, [0.0; 3]);
                 self.lin_prop.resize(np, [0.0; 3]);
-                match piece.weight() {
-                    _ if !in_cell => {}
-                    None => kernels.bezier_linear(piece.points(), &mut self.lin),
-                    Some(wt) => {
-                        let p = piece.points();
-                        kernels.conic_linear(&[p[0], p[1], p[2]], wt, &mut self.lin)
-                    }
+                if in_cell {
+                    piece.linear(kernels, &mut self.lin);
                 }
                 kernels.propagate_linear(y0, y1, &mut self.lin_prop);
                 let (lin, prop) = (take(&mut self.lin), take(&mut self.lin_prop));
@@ -853,13 +914,8 @@ impl ColourAccumulator {
             Degree::Quadratic => {
                 self.quad.resize(np, [0.0; 6]);
                 self.quad_prop.resize(np, [0.0; 6]);
-                match piece.weight() {
-                    _ if !in_cell => {}
-                    None => kernels.bezier_quadratic(piece.points(), &mut self.quad),
-                    Some(wt) => {
-                        let p = piece.points();
-                        kernels.conic_quadratic(&[p[0], p[1], p[2]], wt, &mut self.quad)
-                    }
+                if in_cell {
+                    piece.quadratic(kernels, &mut self.quad);
                 }
                 kernels.propagate_quadratic(y0, y1, &mut self.quad_prop);
                 let (quad, prop) = (take(&mut self.quad), take(&mut self.quad_prop));

@@ -14,7 +14,7 @@
 //! the shape as given: callers with crossing contours resolve them first.
 
 use crate::accumulate::{
-    Accumulator, ColourAccumulator, ColourPoly, Run, in_cell_solid, in_cell_solid_curve,
+    Accumulator, ColourAccumulator, ColourPoly, PieceRef, Run, in_cell_solid, in_cell_solid_curve,
 };
 use crate::curve::{Curve, Point, Segment};
 use crate::cut::{AreaSink, Cutter, Turns, Window, crossings, floor_i64};
@@ -236,20 +236,26 @@ impl Prepared {
     }
 
     /// Cuts every contour within the cells that affect `pixels` and hands the pieces, with
-    /// their contour's weight, to `add`.
+    /// their contour's weight, to `add` (lines' pieces unbuilt, [`Cutter::cut_line_ends`]).
     fn cut_into<K: FilterKernels + ?Sized>(
         &self,
         cutter: &mut Cutter,
         kernels: &K,
         (cols, rows): ((i64, usize), (i64, usize)),
-        mut add: impl FnMut((i64, i64), &Curve, f64),
+        mut add: impl FnMut((i64, i64), PieceRef, f64),
     ) {
         let info = kernels.info();
         let window = Window::for_pixels(cols, rows, info.pieces);
         for (w, curves) in &self.contours {
             for (c, turns) in curves {
-                let emit = |cell, piece: &Curve| add(cell, piece, *w);
-                cutter.cut_turning(c, Some(turns), info.offset, &window, emit);
+                if c.is_line() {
+                    Cutter::cut_line_ends(c, info.offset, &window, |cell, a, b| {
+                        add(cell, PieceRef::Line(&[a, b]), *w)
+                    });
+                } else {
+                    let emit = |cell, piece: &Curve| add(cell, PieceRef::Curve(piece), *w);
+                    cutter.cut_turning(c, Some(turns), info.offset, &window, emit);
+                }
             }
         }
     }
@@ -627,7 +633,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 acc.set_colour(colour);
                 let window = ((0, width), (r0 as i64, rows));
                 shape.cut_into(cutter, kernels, window, |cell, piece, w| {
-                    acc.add_curve(kernels, cell, piece, w)
+                    acc.add_piece(kernels, cell, piece, w)
                 });
             }
             // Into the zeroed band: only the rows' touched runs (and left of them) are written.
@@ -687,7 +693,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 acc.reset(x0, x1 - x0, y0, y1 - y0, channels);
                 acc.set_colour(colour);
                 shape.cut_into(cutter, kernels, window, |cell, piece, w| {
-                    acc.add_curve(kernels, cell, piece, w)
+                    acc.add_piece(kernels, cell, piece, w)
                 });
                 // Only the runs of rows the shape may reach are swept and composited (as for
                 // solid colours above).
