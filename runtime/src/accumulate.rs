@@ -75,11 +75,7 @@ pub fn in_cell_solid(kernels: &dyn FilterKernels, seg: &Segment, out: &mut [f64]
 
 /// [`in_cell_solid`] of a [`Curve`], the kernels called statically.
 #[inline(always)]
-pub(crate) fn in_cell_solid_curve<K: FilterKernels + ?Sized>(
-    kernels: &K,
-    piece: &Curve,
-    out: &mut [f64],
-) {
+fn in_cell_solid_curve<K: FilterKernels + ?Sized>(kernels: &K, piece: &Curve, out: &mut [f64]) {
     match piece.weight() {
         None => match piece.points() {
             &[a, b] => kernels.line_solid(&[a, b], out),
@@ -103,7 +99,7 @@ pub(crate) enum PieceRef<'a> {
 impl PieceRef<'_> {
     /// The ends' `y`.
     #[inline(always)]
-    fn ys(self) -> (f64, f64) {
+    pub(crate) fn ys(self) -> (f64, f64) {
         match self {
             PieceRef::Curve(c) => (c.start()[1], c.end()[1]),
             PieceRef::Line(l) => (l[0][1], l[1][1]),
@@ -112,7 +108,7 @@ impl PieceRef<'_> {
 
     /// The in-cell contributions of a constant colour.
     #[inline(always)]
-    fn solid<K: FilterKernels + ?Sized>(self, kernels: &K, out: &mut [f64]) {
+    pub(crate) fn solid<K: FilterKernels + ?Sized>(self, kernels: &K, out: &mut [f64]) {
         match self {
             PieceRef::Curve(c) => in_cell_solid_curve(kernels, c, out),
             PieceRef::Line(l) => kernels.line_solid(l, out),
@@ -297,21 +293,9 @@ impl Accumulator {
         self.add_piece(kernels, cell, PieceRef::Curve(piece), weight)
     }
 
-    /// [`Accumulator::add_curve`] of a line piece from `line[0]` to `line[1]`.
-    #[inline]
-    pub fn add_line<K: FilterKernels + ?Sized>(
-        &mut self,
-        kernels: &K,
-        cell: (i64, i64),
-        line: &[Point; 2],
-        weight: f64,
-    ) {
-        self.add_piece(kernels, cell, PieceRef::Line(line), weight)
-    }
-
     /// [`Accumulator::add_curve`] of a built or an unbuilt piece.
     #[inline(always)]
-    fn add_piece<K: FilterKernels + ?Sized>(
+    pub(crate) fn add_piece<K: FilterKernels + ?Sized>(
         &mut self,
         kernels: &K,
         cell: (i64, i64),

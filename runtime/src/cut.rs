@@ -825,6 +825,7 @@ impl Cutter {
 
     /// Cuts a line (`seg.is_line()`) as [`Cutter::cut`] but hands each piece as `emit(cell, a,
     /// b)`, its ends in the cell's coordinates, without building it (for the line kernels).
+    #[inline(always)]
     pub fn cut_line_ends(
         seg: &Curve,
         offset: f64,

@@ -13,9 +13,7 @@
 //! module needs: see `prepare_scene`; [`render_resolved`] skips it for shapes already resolved). The lower-level [`coverage`] and [`colour_fill`] take
 //! the shape as given: callers with crossing contours resolve them first.
 
-use crate::accumulate::{
-    Accumulator, ColourAccumulator, ColourPoly, PieceRef, Run, in_cell_solid, in_cell_solid_curve,
-};
+use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, PieceRef, Run, in_cell_solid};
 use crate::curve::{Curve, Point, Segment};
 use crate::cut::{AreaSink, Cutter, Turns, Window, crossings, floor_i64};
 use crate::filters::BOX;
@@ -248,14 +246,9 @@ impl Prepared {
         let window = Window::for_pixels(cols, rows, info.pieces);
         for (w, curves) in &self.contours {
             for (c, turns) in curves {
-                if c.is_line() {
-                    Cutter::cut_line_ends(c, info.offset, &window, |cell, a, b| {
-                        add(cell, PieceRef::Line(&[a, b]), *w)
-                    });
-                } else {
-                    let emit = |cell, piece: &Curve| add(cell, PieceRef::Curve(piece), *w);
-                    cutter.cut_turning(c, Some(turns), info.offset, &window, emit);
-                }
+                cut_curve(cutter, (c, turns), info.offset, &window, |cell, piece| {
+                    add(cell, piece, *w)
+                });
             }
         }
     }
@@ -267,8 +260,8 @@ impl Prepared {
     /// to 7 take the area path ([`Cutter::cut_area`]), their pieces' values from the
     /// antiderivative (those of degree `n` where `area[n]`), lines theirs from the line kernel
     /// without building the pieces ([`Cutter::cut_line_ends`]), conics from the conic kernel on
-    /// each piece. Other filters' pieces go through [`Accumulator::add_curve`] (lines'
-    /// unbuilt, [`Accumulator::add_line`]).
+    /// each piece. Other filters' pieces go through [`Accumulator::add_curve`]'s way (lines'
+    /// unbuilt, [`cut_curve`]).
     fn cut_coverage<K: FilterKernels + ?Sized>(
         &self,
         (cutter, kernels, area): (&mut Cutter, &K, &[bool; 8]),
@@ -283,36 +276,51 @@ impl Prepared {
         for (w, curves) in &self.contours {
             let w = w * alpha;
             for (c, turns) in curves {
-                let (offset, turns) = (info.offset, Some(turns));
-                // `area[3]`: the box filter's kernels, each piece's value added as it is.
+                let offset = info.offset;
+                if !area[3] {
+                    cut_curve(cutter, (c, turns), offset, &window, |cell, piece| {
+                        coverage.add_piece(kernels, cell, piece, w)
+                    });
+                    continue;
+                }
+                // The box filter's kernels: each piece's value added as it is.
                 let mut sink = Weighted(&mut *coverage, w);
-                match (c.is_line(), area[3]) {
-                    (true, false) => Cutter::cut_line_ends(c, offset, &window, |cell, a, b| {
-                        sink.0.add_line(kernels, cell, &[a, b], w)
-                    }),
-                    (false, false) => {
-                        cutter.cut_turning(c, turns, offset, &window, |cell, piece| {
-                            sink.0.add_curve(kernels, cell, piece, w)
-                        })
-                    }
-                    (true, true) => Cutter::cut_line_ends(c, offset, &window, |cell, a, b| {
-                        let mut v = [0.0];
-                        kernels.line_solid(&[a, b], &mut v);
-                        sink.piece(cell, v[0], a[1], b[1])
-                    }),
+                if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] {
                     // Quadratics take the cubic's kernel (`Expansion`).
-                    _ if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] => {
-                        cutter.cut_area(c, turns, offset, &window, antiderivative, sink)
-                    }
-                    // Conics (and Béziers above degree 7): each piece's value from its kernel.
-                    _ => cutter.cut_turning(c, turns, offset, &window, |cell, piece| {
-                        let mut v = [0.0];
-                        in_cell_solid_curve(kernels, piece, &mut v);
-                        sink.piece(cell, v[0], piece.start()[1], piece.end()[1])
-                    }),
+                    cutter.cut_area(c, Some(turns), offset, &window, antiderivative, sink);
+                } else {
+                    // Lines, conics (and Béziers above degree 7): each piece's value from its
+                    // kernel.
+                    cut_curve(cutter, (c, turns), offset, &window, |cell, piece| {
+                        let (mut v, (y0, y1)) = ([0.0], piece.ys());
+                        piece.solid(kernels, &mut v);
+                        sink.piece(cell, v[0], y0, y1)
+                    });
                 }
             }
         }
+    }
+}
+
+/// Cuts one curve (with its turning points) within `window` and hands each piece to
+/// `add(cell, piece)`: a line's pieces unbuilt ([`Cutter::cut_line_ends`]), other curves'
+/// built ([`Cutter::cut_turning`]).
+#[inline(always)]
+fn cut_curve(
+    cutter: &mut Cutter,
+    (c, turns): (&Curve, &Turns),
+    offset: f64,
+    window: &Window,
+    mut add: impl FnMut((i64, i64), PieceRef),
+) {
+    if c.is_line() {
+        Cutter::cut_line_ends(c, offset, window, |cell, a, b| {
+            add(cell, PieceRef::Line(&[a, b]))
+        })
+    } else {
+        cutter.cut_turning(c, Some(turns), offset, window, |cell, piece| {
+            add(cell, PieceRef::Curve(piece))
+        })
     }
 }
 
