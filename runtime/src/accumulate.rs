@@ -115,33 +115,25 @@ impl PieceRef<'_> {
         }
     }
 
-    /// The in-cell parts `[F0, F1, F2]` for linear colours.
+    /// The in-cell parts for linear or quadratic colours into `out`: `bezier(points, out)`
+    /// for lines and Béziers, `conic(points, weight, out)` for conics (the kernels of the
+    /// colour's degree).
     #[inline(always)]
-    fn linear<K: FilterKernels + ?Sized>(self, kernels: &K, out: &mut [[f64; 3]]) {
+    fn parts<T: ?Sized>(
+        self,
+        out: &mut T,
+        bezier: impl FnOnce(&[Point], &mut T),
+        conic: impl FnOnce(&[Point; 3], f64, &mut T),
+    ) {
         match self {
             PieceRef::Curve(c) => match c.weight() {
-                None => kernels.bezier_linear(c.points(), out),
+                None => bezier(c.points(), out),
                 Some(w) => {
                     let p = c.points();
-                    kernels.conic_linear(&[p[0], p[1], p[2]], w, out)
+                    conic(&[p[0], p[1], p[2]], w, out)
                 }
             },
-            PieceRef::Line(l) => kernels.bezier_linear(l, out),
-        }
-    }
-
-    /// The in-cell parts `[F0, …, F5]` for quadratic colours.
-    #[inline(always)]
-    fn quadratic<K: FilterKernels + ?Sized>(self, kernels: &K, out: &mut [[f64; 6]]) {
-        match self {
-            PieceRef::Curve(c) => match c.weight() {
-                None => kernels.bezier_quadratic(c.points(), out),
-                Some(w) => {
-                    let p = c.points();
-                    kernels.conic_quadratic(&[p[0], p[1], p[2]], w, out)
-                }
-            },
-            PieceRef::Line(l) => kernels.bezier_quadratic(l, out),
+            PieceRef::Line(l) => bezier(l, out),
         }
     }
 }
@@ -888,7 +880,11 @@ impl ColourAccumulator {
                 self.lin.resize(np, [0.0; 3]);
                 self.lin_prop.resize(np, [0.0; 3]);
                 if in_cell {
-                    piece.linear(kernels, &mut self.lin);
+                    piece.parts(
+                        &mut self.lin[..],
+                        |p, out| kernels.bezier_linear(p, out),
+                        |p, w, out| kernels.conic_linear(p, w, out),
+                    );
                 }
                 kernels.propagate_linear(y0, y1, &mut self.lin_prop);
                 let (lin, prop) = (take(&mut self.lin), take(&mut self.lin_prop));
@@ -899,7 +895,11 @@ impl ColourAccumulator {
                 self.quad.resize(np, [0.0; 6]);
                 self.quad_prop.resize(np, [0.0; 6]);
                 if in_cell {
-                    piece.quadratic(kernels, &mut self.quad);
+                    piece.parts(
+                        &mut self.quad[..],
+                        |p, out| kernels.bezier_quadratic(p, out),
+                        |p, w, out| kernels.conic_quadratic(p, w, out),
+                    );
                 }
                 kernels.propagate_quadratic(y0, y1, &mut self.quad_prop);
                 let (quad, prop) = (take(&mut self.quad), take(&mut self.quad_prop));
