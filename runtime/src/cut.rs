@@ -370,61 +370,74 @@ fn estrin_d3<const N: usize>(
 }
 
 /// Coordinate `axis` of a segment, prepared once for its crossings with many lines
-/// `axis = c`: the crossing condition's Bernstein coefficients before `c` is subtracted
-/// (`X − c D` for conics, whose middle coefficient carries the weight), and for cubics and
-/// degrees 4 to 7 the power form (and its derivatives', for [`estrin_d3`]).
-struct AxisPoly {
-    b: [f64; MAX_COEFFS],
-    n: usize,
-    weight: Option<f64>,
-    /// Cubics: `((k3 t + k2) t + k1) t + k0`; degrees 4 to 7: [`HighPower`]'s coefficients.
-    power: [f64; POWER_MAX],
-    /// Degrees 4 to 7: the coefficients of the first three derivatives of `power`, for
-    /// [`estrin_d3`].
-    derivs: [[f64; POWER_MAX]; 3],
+/// `axis = c`, in the form its roots are found from (only that form is built: a segment is
+/// prepared twice each time it is cut, and most are cut into a few pieces).
+enum AxisPoly {
+    /// Lines and conics: the crossing condition's Bernstein coefficients before `c` is
+    /// subtracted (`X − c D`, whose middle coefficient carries the weight; 1 for lines and
+    /// unweighted quadratics), solved in closed form ([`closed_root`]); `n` points.
+    Closed { b: [f64; 3], n: usize, weight: f64 },
+    /// Cubics: `((k3 t + k2) t + k1) t + k0`.
+    Cubic([f64; 4]),
+    /// Degrees 4 to 7: [`HighPower`]'s coefficients and those of their first three
+    /// derivatives, for [`estrin_d3`]; `n` coefficients.
+    High {
+        power: [f64; POWER_MAX],
+        derivs: [[f64; POWER_MAX]; 3],
+        n: usize,
+    },
+    /// Higher degrees: the Bernstein coefficients.
+    Bernstein { b: [f64; MAX_COEFFS], n: usize },
 }
 
 impl AxisPoly {
     fn new(seg: &Curve, axis: usize, (power, high): Powers) -> AxisPoly {
         let p = seg.points();
-        let mut b = [0.0; MAX_COEFFS];
-        for (b, q) in b.iter_mut().zip(p) {
-            *b = q[axis];
+        let n = p.len();
+        if n <= 3 {
+            let mut b = [0.0; 3];
+            for (b, q) in b.iter_mut().zip(p) {
+                *b = q[axis];
+            }
+            let weight = seg.weight().unwrap_or(1.0);
+            return AxisPoly::Closed { b, n, weight };
         }
-        let mut k = [0.0; POWER_MAX];
-        let mut derivs = [[0.0; POWER_MAX]; 3];
         if let Some(pf) = power {
-            k[..4].copy_from_slice(&pf.axis(axis));
-        } else if let Some(high) = high {
-            k = high.k[axis];
-            let mut prev = k;
+            return AxisPoly::Cubic(pf.axis(axis));
+        }
+        if let Some(high) = high {
+            let power = high.k[axis];
+            let mut derivs = [[0.0; POWER_MAX]; 3];
+            let mut prev = power;
             for d in &mut derivs {
                 for j in 0..POWER_MAX - 1 {
                     d[j] = (j + 1) as f64 * prev[j + 1];
                 }
                 prev = *d;
             }
+            return AxisPoly::High { power, derivs, n };
         }
-        AxisPoly {
-            b,
-            n: p.len(),
-            weight: seg.weight(),
-            power: k,
-            derivs,
+        let mut b = [0.0; MAX_COEFFS];
+        for (b, q) in b.iter_mut().zip(p) {
+            *b = q[axis];
         }
+        AxisPoly::Bernstein { b, n }
     }
 
     /// [`Derivs`] at `t` of a coordinate of degree 4 to 7 (`N` coefficients), by
     /// [`estrin_d3`].
     #[inline(always)]
-    fn high<const N: usize>(&self, t: f64) -> Derivs {
-        estrin_d3::<N>(&self.power, &self.derivs, t)
+    fn high<const N: usize>(
+        power: &[f64; POWER_MAX],
+        derivs: &[[f64; POWER_MAX]; 3],
+        t: f64,
+    ) -> Derivs {
+        estrin_d3::<N>(power, derivs, t)
     }
 
     /// A cubic's coordinate's [`Taylor`] coefficients at `t`.
     #[inline(always)]
-    fn cubic_taylor(&self, t: f64) -> Taylor {
-        let k = &self.power;
+    fn cubic_taylor(k: &[f64; 4], t: f64) -> Taylor {
         let v = ((k[3] * t + k[2]) * t + k[1]) * t + k[0];
         let d = (3.0 * k[3] * t + 2.0 * k[2]) * t + k[1];
         (v, d, 3.0 * k[3] * t + k[2], k[3])
@@ -435,13 +448,16 @@ impl AxisPoly {
 /// `c`, `v` being monotone there with `f0 = v(t0) − c` and `f1 = v(t1) − c` of opposite signs:
 /// closed forms (a conic's crossing condition `X − c D = 0` is a quadratic). Higher degrees go
 /// through [`Cutter::chain`].
-fn closed_root(poly: &AxisPoly, c: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
-    let b = &poly.b;
-    match poly.n {
+fn closed_root(
+    (b, n, w): (&[f64; 3], usize, f64),
+    c: f64,
+    (t0, t1): (f64, f64),
+    (f0, f1): (f64, f64),
+) -> f64 {
+    match n {
         2 => ((b[0] - c) / (b[0] - b[1])).clamp(t0, t1),
         _ => {
-            debug_assert_eq!(poly.n, 3, "lines and conics only");
-            let w = poly.weight.unwrap_or(1.0);
+            debug_assert_eq!(n, 3, "lines and conics only");
             let b = [b[0] - c, w * (b[1] - c), b[2] - c];
             quadratic_root(
                 (b[0] - 2.0 * b[1] + b[2], 2.0 * (b[1] - b[0]), b[0]),
@@ -970,7 +986,12 @@ impl Cutter {
             self.origins.clear();
             self.origins.push(expansion.o[0]);
         }
-        let start = if AREA { [0.0; 2] } else { at(0.0).1 };
+        // The tangent at an end (of quadratics and cubics: see `at`).
+        let tangent = |t: f64| match &power {
+            Some(pf) => pf.eval_d(t).1,
+            None => [f64::NAN; 2],
+        };
+        let start = if AREA { [0.0; 2] } else { tangent(0.0) };
         self.params.push((0.0, seg.start(), start, [UNKNOWN; 2]));
         let (mut i, mut j) = (0, 0);
         while i < self.cuts.len() || j < xs.len() {
@@ -1023,7 +1044,7 @@ impl Cutter {
         let end = if AREA {
             [expansion.g::<HIGH>(1.0), 0.0]
         } else {
-            at(1.0).1
+            tangent(1.0)
         };
         self.params.push((1.0, seg.end(), end, [SAME; 2]));
         let mut piece = Curve::line([0.0; 2], [0.0; 2]);
@@ -1217,22 +1238,30 @@ impl Cutter {
                     t: (t0, t1),
                     v: (v0, v1),
                 };
-                match poly.n {
+                match &poly {
                     // Lines and conics: closed forms, each root bracketed by the last.
-                    2 | 3 => {
+                    &AxisPoly::Closed { ref b, n, weight } => {
                         let (mut lo, mut vlo) = (t0, v0);
                         for (line, c) in run.crossed() {
-                            let t = closed_root(&poly, c, (lo, t1), (vlo - c, v1 - c));
+                            let t = closed_root((b, n, weight), c, (lo, t1), (vlo - c, v1 - c));
                             self.cuts.push(run.crossing(t, (line, c)));
                             (lo, vlo) = (t, c);
                         }
                     }
-                    4 => self.chain::<true>(|t| poly.cubic_taylor(t), run),
-                    5 => self.chain::<false>(|t| taylor(poly.high::<5>(t)), run),
-                    6 => self.chain::<false>(|t| taylor(poly.high::<6>(t)), run),
-                    7 => self.chain::<false>(|t| taylor(poly.high::<7>(t)), run),
-                    8 => self.chain::<false>(|t| taylor(poly.high::<8>(t)), run),
-                    n => self.chain::<false>(|t| taylor(bernstein_eval_d3(&poly.b[..n], t)), run),
+                    AxisPoly::Cubic(k) => self.chain::<true>(|t| AxisPoly::cubic_taylor(k, t), run),
+                    AxisPoly::High { power, derivs, n } => match n {
+                        5 => self
+                            .chain::<false>(|t| taylor(AxisPoly::high::<5>(power, derivs, t)), run),
+                        6 => self
+                            .chain::<false>(|t| taylor(AxisPoly::high::<6>(power, derivs, t)), run),
+                        7 => self
+                            .chain::<false>(|t| taylor(AxisPoly::high::<7>(power, derivs, t)), run),
+                        _ => self
+                            .chain::<false>(|t| taylor(AxisPoly::high::<8>(power, derivs, t)), run),
+                    },
+                    &AxisPoly::Bernstein { ref b, n } => {
+                        self.chain::<false>(|t| taylor(bernstein_eval_d3(&b[..n], t)), run)
+                    }
                 }
                 // A turning point exactly on a line, which no interval's open range contains, is
                 // cut: the coordinate may pass through it (a cusp, a stationary inflection), and
@@ -1944,6 +1973,15 @@ mod tests {
             let high = HighPower::of(&curve);
             assert_eq!(high.is_some(), (5..=8).contains(&c.len()));
             let poly = AxisPoly::new(&curve, 0, (None, high.as_ref()));
+            let high_at = |t: f64| match &poly {
+                AxisPoly::High { power, derivs, n } => match n {
+                    5 => AxisPoly::high::<5>(power, derivs, t),
+                    6 => AxisPoly::high::<6>(power, derivs, t),
+                    7 => AxisPoly::high::<7>(power, derivs, t),
+                    _ => AxisPoly::high::<8>(power, derivs, t),
+                },
+                _ => unreachable!("degrees 4 to 7 take the power form"),
+            };
             for t in [0.0, 0.1, 0.37, 0.5, 0.9, 1.0] {
                 let want = (
                     sum(&c, t),
@@ -1953,12 +1991,7 @@ mod tests {
                 );
                 let mut got = vec![bernstein_eval_d3(&c, t)];
                 if let Some(high) = high {
-                    got.push(match c.len() {
-                        5 => poly.high::<5>(t),
-                        6 => poly.high::<6>(t),
-                        7 => poly.high::<7>(t),
-                        _ => poly.high::<8>(t),
-                    });
+                    got.push(high_at(t));
                     let p = high.point(t);
                     assert!((p[0] - want.0).abs() < 1e-13 && (p[1] + 2.0 * want.0).abs() < 1e-13);
                 }
