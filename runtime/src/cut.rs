@@ -330,6 +330,16 @@ impl HighPower {
     }
 }
 
+/// The point of `seg` at `t`: by its power form where it has one of degree 4 to 7 (`high`, in
+/// `O(n)`), else by [`Curve::eval`].
+#[inline(always)]
+fn point_at(seg: &Curve, high: Option<&HighPower>, t: f64) -> Point {
+    match high {
+        Some(high) => high.point(t),
+        None => seg.eval(t),
+    }
+}
+
 /// `Σ kⱼ tʲ` over the first `N` coefficients.
 #[inline(always)]
 fn horner<const N: usize>(k: &[f64; POWER_MAX], t: f64) -> f64 {
@@ -934,7 +944,7 @@ impl Cutter {
                     let inside = match k.checked_sub(1).map(|k| self.cuts[k].3) {
                         Some(row) if row != UNKNOWN => (window.y.0..=window.y.1).contains(&row),
                         _ => {
-                            let y = seg.eval(0.5 * (t0 + t1))[1];
+                            let y = point_at(seg, high.as_ref(), 0.5 * (t0 + t1))[1];
                             y > top && y < bottom
                         }
                     };
@@ -1070,13 +1080,13 @@ impl Cutter {
             if cell.contains(&UNKNOWN) {
                 let mid = match &power {
                     Some(pf) if AREA => pf.point(0.5 * (a + b)),
-                    None if AREA => seg.eval(0.5 * (a + b)),
+                    None if AREA => point_at(seg, high.as_ref(), 0.5 * (a + b)),
                     Some(pf) => {
                         pf.part_into((pa, da), (pb, db), b - a, &mut piece);
                         built = true;
                         pf.part_mid(&piece)
                     }
-                    None => seg.eval(0.5 * (a + b)),
+                    None => point_at(seg, high.as_ref(), 0.5 * (a + b)),
                 };
                 for axis in 0..2 {
                     if cell[axis] == UNKNOWN {
@@ -1212,7 +1222,7 @@ impl Cutter {
             let mut v0 = if w0 == 0.0 {
                 seg.start()[axis]
             } else {
-                seg.eval(w0)[axis]
+                point_at(seg, powers.1, w0)[axis]
             };
             let stops = turns
                 .iter()
@@ -1223,7 +1233,7 @@ impl Cutter {
                 let v1 = if t1 == 1.0 {
                     seg.end()[axis]
                 } else {
-                    seg.eval(t1)[axis]
+                    point_at(seg, powers.1, t1)[axis]
                 };
                 let (a, b) = (v0.min(v1), v0.max(v1));
                 let kf = floor_i64(a - offset).saturating_add(1).max(first);
