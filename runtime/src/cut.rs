@@ -434,17 +434,6 @@ impl AxisPoly {
         AxisPoly::Bernstein { b, n }
     }
 
-    /// [`Derivs`] at `t` of a coordinate of degree 4 to 7 (`N` coefficients), by
-    /// [`estrin_d3`].
-    #[inline(always)]
-    fn high<const N: usize>(
-        power: &[f64; POWER_MAX],
-        derivs: &[[f64; POWER_MAX]; 3],
-        t: f64,
-    ) -> Derivs {
-        estrin_d3::<N>(power, derivs, t)
-    }
-
     /// A cubic's coordinate's [`Taylor`] coefficients at `t`.
     #[inline(always)]
     fn cubic_taylor(k: &[f64; 4], t: f64) -> Taylor {
@@ -1191,6 +1180,17 @@ impl Cutter {
         }
     }
 
+    /// [`Cutter::chain`] for a coordinate of degree 4 to 7 in power form (`N` coefficients and
+    /// its derivatives', [`AxisPoly::High`]).
+    #[inline(always)]
+    fn chain_high<const N: usize>(
+        &mut self,
+        (power, derivs): (&[f64; POWER_MAX], &[[f64; POWER_MAX]; 3]),
+        run: Monotone,
+    ) {
+        self.chain::<false>(|t| taylor(estrin_d3::<N>(power, derivs, t)), run)
+    }
+
     /// Appends the crossings of `seg` with the lines `offset + k` of `axis`, `k` in
     /// `range.0 ..= range.1 + 1` (the window's lines and borders), found only within the
     /// parameter intervals `within`. `span` is the control points' range on that axis; `given`
@@ -1260,14 +1260,10 @@ impl Cutter {
                     }
                     AxisPoly::Cubic(k) => self.chain::<true>(|t| AxisPoly::cubic_taylor(k, t), run),
                     AxisPoly::High { power, derivs, n } => match n {
-                        5 => self
-                            .chain::<false>(|t| taylor(AxisPoly::high::<5>(power, derivs, t)), run),
-                        6 => self
-                            .chain::<false>(|t| taylor(AxisPoly::high::<6>(power, derivs, t)), run),
-                        7 => self
-                            .chain::<false>(|t| taylor(AxisPoly::high::<7>(power, derivs, t)), run),
-                        _ => self
-                            .chain::<false>(|t| taylor(AxisPoly::high::<8>(power, derivs, t)), run),
+                        5 => self.chain_high::<5>((power, derivs), run),
+                        6 => self.chain_high::<6>((power, derivs), run),
+                        7 => self.chain_high::<7>((power, derivs), run),
+                        _ => self.chain_high::<8>((power, derivs), run),
                     },
                     &AxisPoly::Bernstein { ref b, n } => {
                         self.chain::<false>(|t| taylor(bernstein_eval_d3(&b[..n], t)), run)
@@ -1985,10 +1981,10 @@ mod tests {
             let poly = AxisPoly::new(&curve, 0, (None, high.as_ref()));
             let high_at = |t: f64| match &poly {
                 AxisPoly::High { power, derivs, n } => match n {
-                    5 => AxisPoly::high::<5>(power, derivs, t),
-                    6 => AxisPoly::high::<6>(power, derivs, t),
-                    7 => AxisPoly::high::<7>(power, derivs, t),
-                    _ => AxisPoly::high::<8>(power, derivs, t),
+                    5 => estrin_d3::<5>(power, derivs, t),
+                    6 => estrin_d3::<6>(power, derivs, t),
+                    7 => estrin_d3::<7>(power, derivs, t),
+                    _ => estrin_d3::<8>(power, derivs, t),
                 },
                 _ => unreachable!("degrees 4 to 7 take the power form"),
             };
