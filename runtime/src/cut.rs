@@ -969,10 +969,9 @@ impl Cutter {
         debug_assert!(self.cuts.is_sorted_by(|a, b| a.0 <= b.0));
         // Cut points, snapped to their lines; coincident crossings (corners) merge. Quadratics
         // and cubics carry the tangent there too, from which their parts are built.
-        let at = |t: f64| match (&power, &high) {
-            (Some(pf), _) => pf.eval_d(t),
-            (None, Some(high)) => (high.point(t), [f64::NAN; 2]),
-            (None, None) => (seg.eval(t), [f64::NAN; 2]),
+        let at = |t: f64| match &power {
+            Some(pf) => pf.eval_d(t),
+            None => (point_at(seg, high.as_ref(), t), [f64::NAN; 2]),
         };
         self.params.clear();
         // The area path: the expansion in use, and each cut point's `G` as the end of the piece
