@@ -267,26 +267,37 @@ struct HighPower {
 impl HighPower {
     fn of(seg: &Curve) -> Option<HighPower> {
         let p = seg.points();
-        let n = p.len();
-        if seg.weight().is_some() || !(5..=POWER_MAX).contains(&n) {
+        if seg.weight().is_some() {
             return None;
         }
+        Some(match p.len() {
+            5 => HighPower::of_n::<5>(p),
+            6 => HighPower::of_n::<6>(p),
+            7 => HighPower::of_n::<7>(p),
+            8 => HighPower::of_n::<8>(p),
+            _ => return None,
+        })
+    }
+
+    /// [`HighPower::of`] for `N` control points (the loops unrolled, the binomials constants).
+    #[inline(always)]
+    fn of_n<const N: usize>(p: &[Point]) -> HighPower {
         let mut k = [[0.0; POWER_MAX]; 2];
         for (axis, k) in k.iter_mut().enumerate() {
-            let mut d = [0.0; POWER_MAX];
+            let mut d = [0.0; N];
             for (d, q) in d.iter_mut().zip(p) {
                 *d = q[axis];
             }
             let mut binomial = 1.0;
-            for (j, k) in k[..n].iter_mut().enumerate() {
+            for (j, k) in k[..N].iter_mut().enumerate() {
                 *k = binomial * d[0];
-                for i in 0..n - 1 - j {
+                for i in 0..N - 1 - j {
                     d[i] = d[i + 1] - d[i];
                 }
-                binomial = binomial * (n - 1 - j) as f64 / (j + 1) as f64;
+                binomial = binomial * (N - 1 - j) as f64 / (j + 1) as f64;
             }
         }
-        Some(HighPower { k, n })
+        HighPower { k, n: N }
     }
 
     /// Per coordinate, the Taylor coefficients about `t` after the constant, `a₁ … a_n`
@@ -1356,8 +1367,11 @@ impl Link {
                 (v - c, d, 2.0 * h, 6.0 * g)
             };
             let f_lo = if FORWARD { self.cprev - c } else { far.1 - c };
-            chebyshev_unguarded(eval, (lo, hi), start)
-                .unwrap_or_else(|| newton_bracketed(eval, (lo, hi), f_lo, start))
+            // On from the step just taken where it stayed in the bracket: most of the roots
+            // that fail the test miss it by a little (near a turning point at scale 1).
+            let from = if t > lo && t < hi { t } else { start };
+            chebyshev_unguarded(eval, (lo, hi), from)
+                .unwrap_or_else(|| newton_bracketed(eval, (lo, hi), f_lo, from))
         };
         self.s = start;
         (self.prev, self.cprev) = (t, c);
