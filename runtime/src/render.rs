@@ -256,8 +256,9 @@ impl Prepared {
     /// Cuts every contour as [`Prepared::cut_into`] into a coverage accumulator, each piece
     /// weighted by its contour's weight times `alpha`. With the box filter's kernels (`area[3]`,
     /// see [`area_degrees`]: one filter piece, in-cell value `∫ (x − x_c) dy`, propagated value
-    /// `Δy`) each piece is added as its value ([`Accumulator::add_area`]): Béziers of degree 2
-    /// to 7 take the area path ([`Cutter::cut_area`]), their pieces' values from the
+    /// `Δy`) each piece is added as its value ([`Accumulator::add_area`]): quadratic Béziers
+    /// are walked cell by cell ([`Cutter::walk_area`]), Béziers of degree 3 to 7 take the area
+    /// path ([`Cutter::cut_area`]), both with their pieces' values from the
     /// antiderivative (those of degree `n` where `area[n]`), lines theirs from the line kernel
     /// without building the pieces ([`Cutter::cut_line_ends`]), conics from the conic kernel on
     /// each piece. Other filters' pieces go through [`Accumulator::add_curve`]'s way (lines'
@@ -285,8 +286,10 @@ impl Prepared {
                 }
                 // The box filter's kernels: each piece's value added as it is.
                 let mut sink = Weighted(&mut *coverage, w);
-                if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] {
+                if c.points().len() == 3 && c.weight().is_none() && area[3] {
                     // Quadratics take the cubic's kernel (`Expansion`).
+                    Cutter::walk_area(c, offset, &window, antiderivative, sink);
+                } else if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] {
                     cutter.cut_area(c, Some(turns), offset, &window, antiderivative, sink);
                 } else {
                     // Lines, conics (and Béziers above degree 7): each piece's value from its
