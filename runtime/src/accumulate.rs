@@ -201,6 +201,8 @@ pub struct Accumulator {
     /// Per row, one bit per column `0 ..= width`: set where a piece put an in-cell value or
     /// a deposit ([`Accumulator::drain_spans`] visits only those columns).
     marks: Vec<u64>,
+    /// `words(width)`: the marks' words per row.
+    words: usize,
     cutter: Cutter,
     /// A piece's in-cell and propagated contributions for filters of up to [`STACK_PIECES`]
     /// pieces (a fixed array: nothing to size, clear or reload per piece).
@@ -236,6 +238,7 @@ impl Accumulator {
             row0: row0 as i64,
             cells: vec![[0.0; 2]; (width + 1) * height],
             marks: vec![0; words(width) * height],
+            words: words(width),
             cutter: Cutter::new(),
             small: [0.0; 2 * STACK_PIECES],
             scratch: Vec::new(),
@@ -258,7 +261,8 @@ impl Accumulator {
         debug_assert!(self.marks.iter().all(|&m| m == 0));
         let cells = (width + 1) * rows;
         self.cells.resize(cells.max(self.cells.len()), [0.0; 2]);
-        let marks = words(width) * rows;
+        self.words = words(width);
+        let marks = self.words * rows;
         self.marks.resize(marks.max(self.marks.len()), 0);
         self.zeroed = true;
     }
@@ -305,7 +309,7 @@ impl Accumulator {
         let (scratch, prop) = piece_buffers(&mut self.small, &mut self.scratch, &mut self.prop, np);
         let (y0, y1) = piece.ys();
         kernels.propagate_solid(y0, y1, prop);
-        let (width, words) = (self.width, words(self.width));
+        let (width, words) = (self.width, self.words);
         if right_of_all(info, cx, w) {
             // Only deposits, in the column right of the window: no in-cell values to compute.
             for (k, &(_, j)) in info.pieces.iter().enumerate() {
@@ -359,7 +363,7 @@ impl Accumulator {
             return;
         }
         self.zeroed = false;
-        let (width, words) = (self.width, words(self.width));
+        let (width, words) = (self.width, self.words);
         let (at, marks) = (py as usize * (width + 1), py as usize * words);
         let col = px.min(w) as usize;
         if px < w && px > 0 {

@@ -42,6 +42,31 @@ fn ceil_i64(x: f64) -> i64 {
     i.saturating_add(((i as f64) < x) as i64)
 }
 
+/// `a.max(b)` by one comparison, for numbers that are not NaN: [`f64::max`]'s NaN rules cost
+/// about six instructions more, several percent of the hot loops here.
+#[inline(always)]
+fn max_of(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// `a.min(b)` by one comparison, for numbers that are not NaN (see [`max_of`]).
+#[inline(always)]
+fn min_of(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+/// `t.clamp(lo, hi)` by comparisons (a NaN stays NaN, as with [`f64::clamp`]; see [`max_of`]).
+#[inline(always)]
+fn clamp_to(t: f64, lo: f64, hi: f64) -> f64 {
+    if t < lo {
+        lo
+    } else if t > hi {
+        hi
+    } else {
+        t
+    }
+}
+
 /// Largest number of Bernstein coefficients handled on the stack (degree 12, the compiler's
 /// limit, plus one).
 const MAX_COEFFS: usize = 13;
@@ -161,7 +186,7 @@ fn solve_bracketed(
             }
             side = 1;
         }
-        if b - a <= 4.0 * f64::EPSILON * a.abs().max(b.abs()).max(1e-300) {
+        if b - a <= 4.0 * f64::EPSILON * max_of(max_of(a.abs(), b.abs()), 1e-300) {
             break;
         }
     }
@@ -227,10 +252,10 @@ fn quadratic_root((a, b, c): (f64, f64, f64), (t0, t1): (f64, f64), (f0, f1): (f
     if a.abs() <= 1e-14 * (b.abs() + c.abs()) {
         let t = -c / b;
         if inside(t) {
-            return t.clamp(t0, t1);
+            return clamp_to(t, t0, t1);
         }
     } else {
-        let disc = (b * b - 4.0 * a * c).max(0.0);
+        let disc = max_of(b * b - 4.0 * a * c, 0.0);
         let q = -0.5 * (b + disc.sqrt().copysign(b));
         // The root sought is where the polynomial rises if `f1 > f0` (derivative `+√disc`),
         // falls otherwise: `(−b ± √disc) / 2a`, which is `q / a` when the sign before the
@@ -240,11 +265,11 @@ fn quadratic_root((a, b, c): (f64, f64, f64), (t0, t1): (f64, f64), (f0, f1): (f
         let (num, den) = if rising == (b < 0.0) { (q, a) } else { (c, q) };
         let t = num / den;
         if t.is_finite() && inside(t) {
-            return t.clamp(t0, t1);
+            return clamp_to(t, t0, t1);
         }
         for t in [q / a, c / q] {
             if t.is_finite() && inside(t) {
-                return t.clamp(t0, t1);
+                return clamp_to(t, t0, t1);
             }
         }
     }
@@ -465,7 +490,7 @@ fn closed_root(
     (f0, f1): (f64, f64),
 ) -> f64 {
     match n {
-        2 => ((b[0] - c) / (b[0] - b[1])).clamp(t0, t1),
+        2 => clamp_to((b[0] - c) / (b[0] - b[1]), t0, t1),
         _ => {
             debug_assert_eq!(n, 3, "lines and conics only");
             let b = [b[0] - c, w * (b[1] - c), b[2] - c];
@@ -499,7 +524,7 @@ fn taylor_start(f0: f64, d: f64, dd: f64, (t0, t1): (f64, f64), f1: f64) -> f64 
 /// through `(t0, f0)` and `(t1, f1)`.
 #[inline(always)]
 fn inside_or_secant(t: f64, (t0, t1): (f64, f64), (f0, f1): (f64, f64)) -> f64 {
-    if t > t0.min(t1) && t < t0.max(t1) {
+    if t > min_of(t0, t1) && t < max_of(t0, t1) {
         t
     } else {
         (t0 * f1 - t1 * f0) / (f1 - f0)
@@ -530,7 +555,7 @@ fn chebyshev_unguarded(
         if !(next > t0 && next < t1) {
             return None;
         }
-        let ulp = 2.0 * f64::EPSILON * next.abs().max(1e-300);
+        let ulp = 2.0 * f64::EPSILON * max_of(next.abs(), 1e-300);
         if (2.0 * a * a + b.abs()) * (u * u * u).abs() <= ulp {
             return Some(next);
         }
@@ -564,7 +589,7 @@ fn newton_bracketed(fd: impl Fn(f64) -> Derivs, (t0, t1): (f64, f64), f0: f64, s
         let step = f / d;
         let newton = t - step;
         if newton > lo && newton < hi {
-            let ulp = 2.0 * f64::EPSILON * newton.abs().max(1e-300);
+            let ulp = 2.0 * f64::EPSILON * max_of(newton.abs(), 1e-300);
             if step.abs() <= ulp || (dd * step * step).abs() <= ulp * 2.0 * d.abs() {
                 return newton;
             }
@@ -922,8 +947,8 @@ impl Cutter {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in pts {
             for axis in 0..2 {
-                lo[axis] = lo[axis].min(p[axis]);
-                hi[axis] = hi[axis].max(p[axis]);
+                lo[axis] = min_of(lo[axis], p[axis]);
+                hi[axis] = max_of(hi[axis], p[axis]);
             }
         }
         // The curve lies in the hull of its control points (conics too: positive weights).
@@ -1263,7 +1288,7 @@ impl Cutter {
                 } else {
                     point_at(seg, powers.1, t1)[axis]
                 };
-                let (a, b) = (v0.min(v1), v0.max(v1));
+                let (a, b) = (min_of(v0, v1), max_of(v0, v1));
                 let kf = floor_i64(a - offset).saturating_add(1).max(first);
                 let kl = ceil_i64(b - offset).saturating_sub(1).min(last);
                 let ascending = v1 > v0;
@@ -1376,7 +1401,7 @@ impl Link {
             let bound = (2.0 * a * a + b.abs()) * (u * u * u).abs();
             (start + u * (1.0 - a * u), bound)
         };
-        let ulp = 2.0 * f64::EPSILON * t.abs().max(1e-300);
+        let ulp = 2.0 * f64::EPSILON * max_of(t.abs(), 1e-300);
         let t = if t > lo && t < hi && bound <= ulp {
             t
         } else {
@@ -1681,7 +1706,9 @@ fn walk_quadratic(
         };
         let (mut next_x, mut next_y) = (next_x_at(kx, t0), next_y_at(ky, t0));
         loop {
-            let t = next_x.min(next_y);
+            // (Comparisons rather than `f64::min` and `max`, whose NaN rules cost six
+            // instructions each; nothing here is NaN.)
+            let t = if next_x < next_y { next_x } else { next_y };
             if t >= t1 {
                 break;
             }
@@ -1805,11 +1832,15 @@ impl QuadRoots {
     #[inline(always)]
     fn root(&self, v: f64, (lo, hi): (f64, f64)) -> f64 {
         let c = self.c - v;
-        let d = (self.b * self.b - 4.0 * self.a * c).max(0.0);
+        let d = self.b * self.b - 4.0 * self.a * c;
+        // Comparisons rather than `f64::max` and `min`, whose NaN rules cost six instructions
+        // each: a negative `d` (rounding at a turning point) gives 0, a NaN `t` (`q = 0`, a
+        // double root at `lo`) gives `lo`.
+        let d = if d > 0.0 { d } else { 0.0 };
         let q = -0.5 * (self.b + d.sqrt().copysign(self.b));
         let t = if self.over_q { c / q } else { q / self.a };
-        // `max` first: a NaN (`q = 0`, a double root at `lo`) gives `lo`.
-        t.max(lo).min(hi)
+        let t = if t > lo { t } else { lo };
+        if t < hi { t } else { hi }
     }
 }
 
@@ -1959,7 +1990,7 @@ fn walk_line(
     let next_y_at = |k: i64| if !y_done(k) { ty(k) } else { f64::INFINITY };
     let (mut next_x, mut next_y) = (next_x_at(kx), next_y_at(ky));
     loop {
-        let t = next_x.min(next_y);
+        let t = if next_x < next_y { next_x } else { next_y };
         if t >= t1 {
             break;
         }
