@@ -1506,6 +1506,14 @@ impl Expansion {
         Expansion { t, o, c, degree }
     }
 
+    /// `G` at `t` for a quadratic, whose `c₅` and `c₆` are zero ([`Expansion::at`]): the same
+    /// value as [`Expansion::g`]'s, in fewer operations.
+    #[inline(always)]
+    fn g_quadratic(&self, t: f64) -> f64 {
+        debug_assert!(self.degree == 2 && self.c[3] == 0.0 && self.c[4] == 0.0);
+        estrin_g::<3>(&self.c, t - self.t)
+    }
+
     /// `G` at the curve's parameter `t` (Estrin's scheme: levels of independent multiply-adds),
     /// for a curve of degree 4 to 7 (`HIGH`) or a quadratic or cubic.
     #[inline(always)]
@@ -1769,7 +1777,7 @@ impl Walk {
         (raw, p): (Point, Point),
         cell: (i64, i64),
     ) {
-        let g = self.expansion.g::<false>(t);
+        let g = self.expansion.g_quadratic(t);
         let (c, start) = (self.cell, self.start);
         if self.open && c.1 >= window.y.0 && c.1 <= window.y.1 && c.0 >= window.x.0 {
             let (dy, y0) = (p[1] - start[1], offset + c.1 as f64);
