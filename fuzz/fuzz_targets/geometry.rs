@@ -11,7 +11,8 @@ use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{ToPrimitive, Zero};
 use polyraster::accumulate::Accumulator;
-use polyraster::curve::{Point, Segment};
+use polyraster::curve::{Curve, Point, Segment};
+use polyraster::cut::{Cutter, Window};
 use polyraster::filters;
 
 const SIZE: usize = 64;
@@ -137,6 +138,34 @@ fuzz_target!(|input: Input| {
     assert!(image.iter().all(|v| v.is_finite()));
     let total: f64 = image.iter().sum();
 
+    // The box filter's area paths as rendering takes them (the quadratics' walk, the cut by
+    // antiderivative for degrees 3 to 7; lines and conics as above), to the same total.
+    let kernels = filters::BOX;
+    let (mut area, mut cutter) = (Accumulator::new(SIZE, SIZE), Cutter::new());
+    let (offset, window) = (
+        kernels.info().offset,
+        Window::for_pixels((0, SIZE), (0, SIZE), kernels.info().pieces),
+    );
+    let antiderivative =
+        |a: &[f64], b: &[f64], c: &mut [f64]| kernels.solid_antiderivative(a, b, c);
+    for seg in &contour {
+        let curve = Curve::of(seg);
+        match seg {
+            Segment::Bezier(p) if p.len() == 3 => {
+                let sink = |cell, v, y0: f64, y1: f64| area.add_area(cell, v, y1 - y0, 1.0);
+                Cutter::walk_area(&curve, offset, &window, antiderivative, sink)
+            }
+            Segment::Bezier(p) if p.len() > 3 => {
+                let sink = |cell, v, y0: f64, y1: f64| area.add_area(cell, v, y1 - y0, 1.0);
+                cutter.cut_area(&curve, None, offset, &window, antiderivative, sink)
+            }
+            _ => area.add_segment(kernels, seg, 1.0),
+        }
+    }
+    let area = area.finish();
+    assert!(area.iter().all(|v| v.is_finite()));
+    let area_total: f64 = area.iter().sum();
+
     let mut want = BigRational::zero();
     let mut extra = 0.0;
     // The integral's scale: Σ max|x| · Σ|Δy| over the control points, at least one pixel.
@@ -163,5 +192,9 @@ fuzz_target!(|input: Input| {
     assert!(
         (total - want).abs() <= 1e-9 * scale,
         "total {total} vs exact {want} (scale {scale}) for {contour:?}"
+    );
+    assert!(
+        (area_total - want).abs() <= 1e-9 * scale,
+        "area paths' total {area_total} vs exact {want} (scale {scale}) for {contour:?}"
     );
 });
