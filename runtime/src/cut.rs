@@ -1654,20 +1654,8 @@ fn walk_quadratic(
         // The lines crossed, in parameter order, and the cell at the start (as `walk_line`).
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let (xa, xb, ya, yb) = (a[0], b[0], a[1], b[1]);
-        let (mut kx, kx_end, sx) = if dx > 0.0 {
-            let end = cell_of(xb) + if edge(cell_of(xb)) == xb { 0 } else { 1 };
-            (cell_of(xa) + 1, end.min(last_x + 1), 1)
-        } else {
-            let first = cell_of(xa) + if edge(cell_of(xa)) == xa { -1 } else { 0 };
-            (first.min(last_x), cell_of(xb), -1)
-        };
-        let (mut ky, ky_end, sy) = if dy > 0.0 {
-            let end = cell_of(yb) + if edge(cell_of(yb)) == yb { 0 } else { 1 };
-            (cell_of(ya) + 1, end, 1)
-        } else {
-            let first = cell_of(ya) + if edge(cell_of(ya)) == ya { -1 } else { 0 };
-            (first, cell_of(yb), -1)
-        };
+        let (mut kx, kx_end, sx) = crossed_lines((xa, xb), dx > 0.0, offset, last_x);
+        let (mut ky, ky_end, sy) = crossed_lines((ya, yb), dy > 0.0, offset, NO_CAP);
         let cx = if dx == 0.0 {
             cell_of(xa)
         } else {
@@ -1852,6 +1840,26 @@ impl QuadRoots {
     }
 }
 
+/// The grid lines `offset + k` that a walk crosses on one axis going monotonely from `a` to `b`
+/// (ends on a line are not crossed): `(first, end, step)`, the lines `first`, `first + step`,
+/// … before `end`, none beyond the line `cap` (the window's right border for `x`: the cells
+/// right of it are one column, [`Window`]; [`NO_CAP`] for `y`), going `up` or down. The walk's
+/// cell at `a` is `first − 1` going up, `first` going down.
+#[inline(always)]
+fn crossed_lines((a, b): (f64, f64), up: bool, offset: f64, cap: i64) -> (i64, i64, i64) {
+    let cell_of = |v: f64| floor_i64((v - offset).clamp(-1e17, 1e17));
+    let on_line = |v: f64| offset + cell_of(v) as f64 == v;
+    if up {
+        let end = cell_of(b) + !on_line(b) as i64;
+        (cell_of(a) + 1, end.min(cap + 1), 1)
+    } else {
+        ((cell_of(a) - on_line(a) as i64).min(cap), cell_of(b), -1)
+    }
+}
+
+/// No cap on the lines of [`crossed_lines`].
+const NO_CAP: i64 = 1 << 62;
+
 /// The line fast path of [`Cutter::cut`]: the pieces of [`walk_line`] as lines.
 fn cut_line(
     p0: Point,
@@ -1931,27 +1939,9 @@ fn walk_line(
     let cell_of = |v: f64| floor_i64((v - offset).clamp(-1e17, 1e17));
     let last_x = window.x.1 + 1;
     let (xa, xb) = (a[0], b[0]);
-    let (mut kx, kx_end, sx) = if dx > 0.0 {
-        let end = cell_of(xb) + if edge(cell_of(xb)) == xb { 0 } else { 1 };
-        (cell_of(xa) + 1, end.min(last_x + 1), 1)
-    } else {
-        let first = cell_of(xa) + if edge(cell_of(xa)) == xa { -1 } else { 0 };
-        (first.min(last_x), cell_of(xb), -1)
-    };
+    let (mut kx, kx_end, sx) = crossed_lines((xa, xb), dx > 0.0, offset, last_x);
     let (ya, yb) = (a[1], b[1]);
-    let (mut ky, ky_end, sy) = if dy > 0.0 {
-        (
-            cell_of(ya) + 1,
-            cell_of(yb) + if edge(cell_of(yb)) == yb { 0 } else { 1 },
-            1,
-        )
-    } else {
-        (
-            cell_of(ya) + if edge(cell_of(ya)) == ya { -1 } else { 0 },
-            cell_of(yb),
-            -1,
-        )
-    };
+    let (mut ky, ky_end, sy) = crossed_lines((ya, yb), dy > 0.0, offset, NO_CAP);
     let x_done = |k: i64| if sx > 0 { k >= kx_end } else { k <= kx_end };
     let y_done = |k: i64| if sy > 0 { k >= ky_end } else { k <= ky_end };
     let (rdx, rdy) = (1.0 / dx, 1.0 / dy);
