@@ -292,13 +292,24 @@ impl Curve {
         match (self.weight, self.len) {
             (None, n) => out.pts = local(bezier_part(self.pts, n, ab.0, ab.1), n, ends, origin),
             (Some(w), _) => {
-                // The ends are replaced: only the middle point and the weight are needed.
-                let h = conic_part_homogeneous(&self.fixed::<3>(), w, ab.0, ab.1);
-                let q = [ends.0, projected(h[1]), ends.1];
-                out.pts[..3].copy_from_slice(&local(q, 3, ends, origin));
-                out.weight = Some(standard_weight(&h));
+                let (q, w) = conic_part_local(&self.fixed::<3>(), w, ab, ends, origin);
+                out.pts[..3].copy_from_slice(&q);
+                out.weight = Some(w);
             }
         }
+    }
+
+    /// [`Curve::part_into`] for a conic (`self.weight()` is `Some`), as its control points and
+    /// weight.
+    #[inline(always)]
+    pub fn conic_part_into(
+        &self,
+        ab: (f64, f64),
+        ends: (Point, Point),
+        origin: Point,
+    ) -> ([Point; 3], f64) {
+        let w = self.weight.expect("a conic");
+        conic_part_local(&self.fixed::<3>(), w, ab, ends, origin)
     }
 
     /// [`Curve::part_into`] for consecutive parts of a Bézier of 5 to 8 control points, with
@@ -541,6 +552,21 @@ fn local<const N: usize>(
 fn conic_part(p: &[Point; 3], w: f64, a: f64, b: f64) -> ([Point; 3], f64) {
     let h = conic_part_homogeneous(p, w, a, b);
     (h.map(projected), standard_weight(&h))
+}
+
+/// The part on `[a, b]` of the conic `p`, `w` with its ends replaced by `ends`, relative to
+/// `origin` ([`Curve::part_into`]): only the middle point and the weight are computed.
+#[inline(always)]
+fn conic_part_local(
+    p: &[Point; 3],
+    w: f64,
+    (a, b): (f64, f64),
+    ends: (Point, Point),
+    origin: Point,
+) -> ([Point; 3], f64) {
+    let h = conic_part_homogeneous(p, w, a, b);
+    let q = [ends.0, projected(h[1]), ends.1];
+    (local(q, 3, ends, origin), standard_weight(&h))
 }
 
 /// The homogeneous control points `(w x, w y, w)` of the part on `[a, b]` of the conic `p`,

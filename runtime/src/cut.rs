@@ -927,7 +927,33 @@ impl Cutter {
         mut emit: impl AreaSink,
     ) {
         let pf = PowerForm::of(seg).expect("a quadratic Bézier has a power form");
-        walk_quadratic((seg, &pf), offset, window, &antiderivative, &mut emit)
+        let curve = QuadraticWalk::new(seg, &pf, &antiderivative);
+        walk(curve, offset, window, &mut emit)
+    }
+
+    /// The box filter's values for a conic (`seg.weight()` is `Some`), walked as
+    /// [`Cutter::walk_area`] walks quadratics: each piece built as a sub-conic in its cell's
+    /// coordinates ([`Curve::conic_part_into`]) and handed to `value(points, weight)` (the
+    /// filter's conic kernel),
+    /// whose value goes to `emit` as [`Cutter::cut_area`]'s do. `turns` are the conic's
+    /// ([`Turns::of`]).
+    pub fn walk_conic(
+        seg: &Curve,
+        turns: &Turns,
+        offset: f64,
+        window: &Window,
+        value: impl FnMut(&[Point; 3], f64) -> f64,
+        mut emit: impl AreaSink,
+    ) {
+        let w = seg.weight().expect("a conic has a weight");
+        let curve = ConicWalk {
+            seg,
+            turns,
+            w,
+            value,
+            t0: 0.0,
+        };
+        walk(curve, offset, window, &mut emit)
     }
 
     /// [`Cutter::cut_turning`] (`AREA` false: pieces to `emit`) and [`Cutter::cut_area`]
@@ -1555,76 +1581,87 @@ fn estrin_g<const M: usize>(c: &[f64; 13], s: f64) -> f64 {
     s2 * sum
 }
 
-/// The box filter's area path for quadratic Béziers ([`Cutter::cut_area`]), as [`walk_line`]
-/// walks lines: the segment is split at its turning points into runs monotone on both axes,
-/// each run clipped to the window's rows and to the right of its first column by the roots of
-/// those border lines, then walked cell by cell, merging its crossings with vertical and
-/// horizontal grid lines in parameter order. Each crossing is a closed-form root
-/// ([`QuadRoots`]) found only when the walk reaches it, and each cell's step is the crossing's
-/// direction, so nothing is stored, sorted or found again from a piece's middle. The values
-/// are [`Cutter::cut_area`]'s: at each cut point one `G` of the [`Expansion`] in use (a new one
-/// where the point is [`EXPANSION_REACH`] from its origin), the piece before it `G(b) − G(a) +
-/// (o_x − x_c) Δy` in its cell (right of the window, `Δy / 2` in the column after it). A
-/// turning point is no cut point where the cells on both sides are the same.
+/// A curve walked cell by cell ([`walk`]): a quadratic Bézier ([`QuadraticWalk`]) or a conic
+/// ([`ConicWalk`]). It gives the runs on which it is monotone on both axes, its points, the
+/// closed-form roots of its crossings with grid lines, and each piece's value.
+trait Walked {
+    /// The crossings of one axis on the runs where that coordinate rises or falls.
+    type Roots: Root;
+    /// The curve.
+    fn curve(&self) -> &Curve;
+    /// The runs' bounds: `0`, the turning points of `x` and `y` in `(0, 1)` in order, `1`;
+    /// and how many runs there are.
+    fn runs(&self) -> ([f64; 6], usize);
+    /// The point at `t` inside `(0, 1)`.
+    fn point(&self, t: f64) -> Point;
+    /// The roots on `axis` where that coordinate rises (`ascending`) or falls.
+    fn roots(&self, axis: usize, ascending: bool) -> Self::Roots;
+    /// What the curve keeps of a cut point ([`Walked::at`]).
+    type At: Copy;
+    /// A cut point at `t`.
+    fn at(&self, t: f64) -> Self::At;
+    /// The value `∫ (x − corner_x) dy` of the piece from the last cut point (snapped to
+    /// `start`) to the cut point `at` at `t` (snapped to `p`).
+    fn value(&mut self, at: (f64, Self::At), ends: (Point, Point), corner: Point) -> f64;
+    /// The cut point `at` at `t` (the curve's point `raw`) is the last one.
+    fn advance(&mut self, at: (f64, Self::At), raw: Point);
+}
+
+/// The parameter where a coordinate monotone on a run crosses a line ([`Walked::roots`]).
+trait Root: Copy {
+    /// The parameter in `(lo, hi)` where the coordinate is `v`, known to lie there (clamped
+    /// into it against rounding).
+    fn root(&self, v: f64, bracket: (f64, f64)) -> f64;
+}
+
+/// The box filter's area path for a curve cut in closed form (quadratic Béziers and conics), as
+/// [`walk_line`] walks lines: the curve is split at its turning points into runs monotone on
+/// both axes, each run clipped to the window's rows and to the right of its first column by
+/// the roots of those border lines, then walked cell by cell, merging its crossings with
+/// vertical and horizontal grid lines in parameter order. Each crossing is a closed-form root
+/// ([`Walked::roots`]) found only when the walk reaches it, and each cell's step is the
+/// crossing's direction, so nothing is stored, sorted or found again from a piece's middle.
+/// Each piece's value is the curve's ([`Walked::value`]) in its cell (right of the window,
+/// `Δy / 2` in the column after it). A turning point is no cut point where the cells on both
+/// sides are the same.
 #[inline(always)]
-fn walk_quadratic(
-    (seg, pf): (&Curve, &PowerForm),
-    offset: f64,
-    window: &Window,
-    antiderivative: &impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
-    area: &mut impl AreaSink,
-) {
-    let pts = seg.points();
-    let roots = [0, 1].map(|a| QuadRoots::new([pts[0][a], pts[1][a], pts[2][a]]));
-    if roots[1].a == 0.0 && roots[1].b == 0.0 {
-        // `y` constant: every piece's value and `Δy` vanish.
-        return;
-    }
+fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaSink) {
+    let seg = curve.curve();
+    let (pts, first, last) = (seg.points(), seg.start(), seg.end());
     let edge = |i: i64| offset + i as f64;
     let cell_of = |v: f64| floor_i64((v - offset).clamp(-1e17, 1e17));
     let (top, bottom, left) = (edge(window.y.0), edge(window.y.1 + 1), edge(window.x.0));
+    let ys = [pts[0][1], pts[1][1], pts[2][1]];
+    let (lo, hi) = (
+        min_of(min_of(ys[0], ys[1]), ys[2]),
+        max_of(max_of(ys[0], ys[1]), ys[2]),
+    );
+    let right = max_of(max_of(pts[0][0], pts[1][0]), pts[2][0]);
+    // The curve lies in its control points' hull (conics too: positive weights); where `y`
+    // is constant, every piece's value and `Δy` vanish.
+    if hi <= top || lo >= bottom || right < left || lo == hi {
+        return;
+    }
     let last_x = window.x.1 + 1;
-    // Runs: between the turning points of `x` and `y` (where `2 a t + b = 0`), in order.
-    let mut turns = roots.map(|r| -r.b / (2.0 * r.a));
-    if turns[1] < turns[0] {
-        turns.swap(0, 1);
-    }
-    let (mut bounds, mut runs) = ([0.0, 1.0, 1.0, 1.0], 1);
-    for t in turns {
-        if t > bounds[runs - 1] && t < 1.0 {
-            (bounds[runs], bounds[runs + 1]) = (t, 1.0);
-            runs += 1;
-        }
-    }
-    let point = |t: f64| {
-        if t == 0.0 {
-            seg.start()
-        } else if t == 1.0 {
-            seg.end()
-        } else {
-            pf.point(t)
-        }
-    };
+    let (bounds, runs) = curve.runs();
     let mut walk = Walk {
-        expansion: Expansion::at::<false>((Some(pf), None), 0.0, seg.start(), antiderivative),
-        g0: 0.0,
+        curve,
         cell: (0, 0),
-        start: seg.start(),
+        start: first,
         open: false,
     };
-    let cut = |walk: &mut Walk, area: &mut _, t: f64, (raw, p): (Point, Point), cell| {
-        walk.cut(
-            (pf, antiderivative),
-            (offset, window),
-            area,
-            t,
-            (raw, p),
-            cell,
-        )
+    let point = |walk: &Walk<W>, t: f64| {
+        if t == 0.0 {
+            first
+        } else if t == 1.0 {
+            last
+        } else {
+            walk.curve.point(t)
+        }
     };
     for r in 0..runs {
         let (ta, tb) = (bounds[r], bounds[r + 1]);
-        let (pa, pb) = (point(ta), point(tb));
+        let (pa, pb) = (point(&walk, ta), point(&walk, tb));
         // Clipped to the rows, then to the right of the first column; clipped ends snapped.
         let (mut t0, mut t1, mut a, mut b) = (ta, tb, pa, pb);
         let skip = 'clip: {
@@ -1637,25 +1674,25 @@ fn walk_quadratic(
             } else {
                 (bottom, top, ya > bottom, yb < top)
             };
-            let y = roots[1].oriented(yb > ya);
+            let y = walk.curve.roots(1, yb > ya);
             if before {
                 t0 = y.root(enter, (ta, tb));
-                a = [point(t0)[0], enter];
+                a = [point(&walk, t0)[0], enter];
             }
             if after {
                 t1 = y.root(leave, (t0, tb));
-                b = [point(t1)[0], leave];
+                b = [point(&walk, t1)[0], leave];
             }
             if a[0] < left && b[0] < left {
                 break 'clip true;
             }
-            let x = roots[0].oriented(b[0] > a[0]);
+            let x = walk.curve.roots(0, b[0] > a[0]);
             if b[0] > a[0] && a[0] < left {
                 t0 = x.root(left, (t0, t1));
-                a = [left, point(t0)[1]];
+                a = [left, point(&walk, t0)[1]];
             } else if b[0] < a[0] && b[0] < left {
                 t1 = x.root(left, (t0, t1));
-                b = [left, point(t1)[1]];
+                b = [left, point(&walk, t1)[1]];
             }
             t0 >= t1
         };
@@ -1679,18 +1716,19 @@ fn walk_quadratic(
         // line) the next; it stops where the run starts clipped or outside.
         if walk.open && (skip || t0 > ta) {
             let c = walk.cell;
-            cut(&mut walk, area, ta, (pa, pa), c);
+            walk.cut((offset, window), area, ta, (pa, pa), c);
             walk.open = false;
         } else if walk.open && cell != walk.cell {
-            cut(&mut walk, area, ta, (pa, pa), cell);
+            walk.cut((offset, window), area, ta, (pa, pa), cell);
         }
         if skip {
             continue;
         }
         if !walk.open {
-            cut(&mut walk, area, t0, (point(t0), a), cell);
+            let raw = point(&walk, t0);
+            walk.cut((offset, window), area, t0, (raw, a), cell);
         }
-        let (x, y) = (roots[0].oriented(dx > 0.0), roots[1].oriented(dy > 0.0));
+        let (x, y) = (walk.curve.roots(0, dx > 0.0), walk.curve.roots(1, dy > 0.0));
         let x_done = |k: i64| dx == 0.0 || if sx > 0 { k >= kx_end } else { k <= kx_end };
         let y_done = |k: i64| dy == 0.0 || if sy > 0 { k >= ky_end } else { k <= ky_end };
         // Each root bracketed by the last on its axis: in order, however close.
@@ -1716,7 +1754,7 @@ fn walk_quadratic(
             if t >= t1 {
                 break;
             }
-            let raw = pf.point(t);
+            let raw = walk.curve.point(t);
             let (p, step) = if (next_x - next_y).abs() < 1e-15 {
                 // A grid corner.
                 let p = [edge(kx), edge(ky)];
@@ -1736,62 +1774,256 @@ fn walk_quadratic(
             };
             cell = ((cell.0 + step.0).min(last_x), cell.1 + step.1);
             if t > t0 {
-                cut(&mut walk, area, t, (raw, p), cell);
+                walk.cut((offset, window), area, t, (raw, p), cell);
             } else {
                 walk.cell = cell;
             }
         }
         if t1 < tb || tb == 1.0 {
             // Clipped, or the segment's end.
-            cut(&mut walk, area, t1, (point(t1), b), cell);
+            let raw = point(&walk, t1);
+            walk.cut((offset, window), area, t1, (raw, b), cell);
             walk.open = false;
         }
     }
 }
 
-/// The state of [`walk_quadratic`]: the expansion in use, the piece being walked (its cell, its
-/// start and `G` there), whether there is one.
-struct Walk {
-    expansion: Expansion,
-    g0: f64,
+/// The state of [`walk`]: the curve, the piece being walked (its cell and start), whether
+/// there is one.
+struct Walk<W> {
+    curve: W,
     cell: (i64, i64),
     start: Point,
     open: bool,
 }
 
-impl Walk {
+impl<W: Walked> Walk<W> {
     /// A cut point at `t`, the curve's point `raw` there snapped to `p`: hands the piece being
     /// walked, from its start to `p`, to `area` (if the walk is open and the piece's cell in
     /// the window's rows and not left of it); then `p` starts the next piece, in `cell`.
     #[inline(always)]
     fn cut(
         &mut self,
-        (pf, antiderivative): (&PowerForm, &impl Fn(&[f64], &[f64], &mut [f64]) -> bool),
         (offset, window): (f64, &Window),
         area: &mut impl AreaSink,
         t: f64,
         (raw, p): (Point, Point),
         cell: (i64, i64),
     ) {
-        let g = self.expansion.g_quadratic(t);
+        let at = (t, self.curve.at(t));
         let (c, start) = (self.cell, self.start);
         if self.open && c.1 >= window.y.0 && c.1 <= window.y.1 && c.0 >= window.x.0 {
             let (dy, y0) = (p[1] - start[1], offset + c.1 as f64);
             if c.0 > window.x.1 {
                 area.piece((window.x.1 + 1, c.1), 0.5 * dy, start[1] - y0, p[1] - y0);
             } else {
-                let x0 = offset + c.0 as f64;
-                let v = (g - self.g0) + (self.expansion.o[0] - x0) * dy;
+                let corner = [offset + c.0 as f64, y0];
+                let v = self.curve.value(at, (start, p), corner);
                 area.piece(c, v, start[1] - y0, p[1] - y0);
             }
         }
+        self.curve.advance(at, raw);
+        (self.start, self.cell, self.open) = (p, cell, true);
+    }
+}
+
+/// A quadratic Bézier walked ([`walk`]) on the area path ([`Cutter::walk_area`]): each piece's
+/// value from one `G` of the [`Expansion`] in use per cut point (a new one where the point is
+/// [`EXPANSION_REACH`] from its origin), `G(b) − G(a) + (o_x − x_c) Δy`.
+struct QuadraticWalk<'a, A> {
+    seg: &'a Curve,
+    pf: &'a PowerForm,
+    roots: [QuadRoots; 2],
+    antiderivative: &'a A,
+    expansion: Expansion,
+    /// `G` at the last cut point.
+    g0: f64,
+}
+
+impl<'a, A: Fn(&[f64], &[f64], &mut [f64]) -> bool> QuadraticWalk<'a, A> {
+    fn new(seg: &'a Curve, pf: &'a PowerForm, antiderivative: &'a A) -> Self {
+        let pts = seg.points();
+        QuadraticWalk {
+            seg,
+            pf,
+            roots: [0, 1].map(|a| QuadRoots::new([pts[0][a], pts[1][a], pts[2][a]])),
+            antiderivative,
+            expansion: Expansion::at::<false>((Some(pf), None), 0.0, seg.start(), antiderivative),
+            g0: 0.0,
+        }
+    }
+}
+
+impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for QuadraticWalk<'_, A> {
+    type Roots = QuadRoots;
+
+    fn curve(&self) -> &Curve {
+        self.seg
+    }
+
+    #[inline(always)]
+    fn runs(&self) -> ([f64; 6], usize) {
+        // Between the turning points of `x` and `y` (where `2 a t + b = 0`).
+        let mut turns = self.roots.map(|r| -r.b / (2.0 * r.a));
+        if turns[1] < turns[0] {
+            turns.swap(0, 1);
+        }
+        let (mut bounds, mut runs) = ([0.0, 1.0, 1.0, 1.0, 1.0, 1.0], 1);
+        for t in turns {
+            if t > bounds[runs - 1] && t < 1.0 {
+                (bounds[runs], bounds[runs + 1]) = (t, 1.0);
+                runs += 1;
+            }
+        }
+        (bounds, runs)
+    }
+
+    #[inline(always)]
+    fn point(&self, t: f64) -> Point {
+        self.pf.point(t)
+    }
+
+    #[inline(always)]
+    fn roots(&self, axis: usize, ascending: bool) -> QuadRoots {
+        self.roots[axis].oriented(ascending)
+    }
+
+    /// `G` at the cut point.
+    type At = f64;
+
+    #[inline(always)]
+    fn at(&self, t: f64) -> f64 {
+        self.expansion.g_quadratic(t)
+    }
+
+    #[inline(always)]
+    fn value(&mut self, (_, g): (f64, f64), (start, p): (Point, Point), corner: Point) -> f64 {
+        (g - self.g0) + (self.expansion.o[0] - corner[0]) * (p[1] - start[1])
+    }
+
+    /// A new expansion at `t` if `raw` is out of reach, else `G` there is the last.
+    #[inline(always)]
+    fn advance(&mut self, (t, g): (f64, f64), raw: Point) {
         if self.expansion.out_of_reach(raw) {
-            self.expansion = Expansion::at::<false>((Some(pf), None), t, raw, antiderivative);
+            let powers = (Some(self.pf), None);
+            self.expansion = Expansion::at::<false>(powers, t, raw, self.antiderivative);
             self.g0 = 0.0;
         } else {
             self.g0 = g;
         }
-        (self.start, self.cell, self.open) = (p, cell, true);
+    }
+}
+
+/// A conic walked ([`walk`]) on the area path ([`Cutter::walk_conic`]): each piece built as
+/// a sub-conic ([`Curve::conic_part_into`]) from the last cut point to the next and valued by the
+/// filter's conic kernel.
+struct ConicWalk<'a, V> {
+    seg: &'a Curve,
+    turns: &'a Turns,
+    /// The weight.
+    w: f64,
+    value: V,
+    /// The parameter of the last cut point.
+    t0: f64,
+}
+
+impl<V: FnMut(&[Point; 3], f64) -> f64> Walked for ConicWalk<'_, V> {
+    type Roots = ConicRoots;
+
+    fn curve(&self) -> &Curve {
+        self.seg
+    }
+
+    #[inline(always)]
+    fn runs(&self) -> ([f64; 6], usize) {
+        // Between the turning points of `x` and `y` (up to two each), merged.
+        let [x, y] = &self.turns.0;
+        let (mut bounds, mut runs) = ([0.0, 1.0, 1.0, 1.0, 1.0, 1.0], 1);
+        let (mut i, mut j) = (0, 0);
+        while i < x.len() || j < y.len() {
+            let t = if j == y.len() || (i < x.len() && x[i] <= y[j]) {
+                i += 1;
+                x[i - 1]
+            } else {
+                j += 1;
+                y[j - 1]
+            };
+            if t > bounds[runs - 1] && t < 1.0 && runs < 5 {
+                (bounds[runs], bounds[runs + 1]) = (t, 1.0);
+                runs += 1;
+            }
+        }
+        (bounds, runs)
+    }
+
+    #[inline(always)]
+    fn point(&self, t: f64) -> Point {
+        let (p, w) = (self.seg.points(), self.w);
+        let (b0, b1, b2) = ((1.0 - t) * (1.0 - t), 2.0 * w * t * (1.0 - t), t * t);
+        let r = 1.0 / (b0 + b1 + b2);
+        [
+            (b0 * p[0][0] + b1 * p[1][0] + b2 * p[2][0]) * r,
+            (b0 * p[0][1] + b1 * p[1][1] + b2 * p[2][1]) * r,
+        ]
+    }
+
+    #[inline(always)]
+    fn roots(&self, axis: usize, ascending: bool) -> ConicRoots {
+        let p = self.seg.points();
+        ConicRoots {
+            b: [p[0][axis], p[1][axis], p[2][axis]],
+            w: self.w,
+            ascending,
+        }
+    }
+
+    type At = ();
+
+    #[inline(always)]
+    fn at(&self, _: f64) {}
+
+    #[inline(always)]
+    fn value(&mut self, (t, _): (f64, ()), ends: (Point, Point), corner: Point) -> f64 {
+        let (p, w) = self.seg.conic_part_into((self.t0, t), ends, corner);
+        (self.value)(&p, w)
+    }
+
+    #[inline(always)]
+    fn advance(&mut self, (t, _): (f64, ()), _: Point) {
+        self.t0 = t;
+    }
+}
+
+/// One coordinate of a conic, `X / D` with the Bernstein coefficients `(b₀, w b₁, b₂)` and `(1,
+/// w, 1)`, for the roots of its crossings with grid lines where it rises (`ascending`) or falls
+/// ([`ConicWalk`]): the crossing of `v` is a root of the quadratic `X − v D`, whose Bernstein
+/// coefficients `(b₀ − v, w (b₁ − v), b₂ − v)` are formed from the differences (exact where
+/// the line is near the control points, as the grid lines a conic far from the origin crosses
+/// are). The coordinate's derivative has the sign of `X′ − v D′` at a crossing (`D > 0`), so the
+/// root sought is the one where the quadratic rises or falls as the coordinate does, chosen as
+/// [`QuadRoots::oriented`] chooses it, here per line (the quadratic's `b` depends on `v`).
+#[derive(Clone, Copy)]
+struct ConicRoots {
+    b: [f64; 3],
+    w: f64,
+    ascending: bool,
+}
+
+impl Root for ConicRoots {
+    #[inline(always)]
+    fn root(&self, v: f64, (lo, hi): (f64, f64)) -> f64 {
+        let (e0, e1, e2) = (self.b[0] - v, self.w * (self.b[1] - v), self.b[2] - v);
+        let (a, b) = ((e0 - e1) + (e2 - e1), 2.0 * (e1 - e0));
+        let d = b * b - 4.0 * a * e0;
+        let d = if d > 0.0 { d } else { 0.0 };
+        let q = -0.5 * (b + d.sqrt().copysign(b));
+        let t = if self.ascending == b.is_sign_positive() {
+            e0 / q
+        } else {
+            q / a
+        };
+        let t = if t > lo { t } else { lo };
+        if t < hi { t } else { hi }
     }
 }
 
@@ -1829,9 +2061,9 @@ impl QuadRoots {
             ..self
         }
     }
+}
 
-    /// The parameter in `(lo, hi)` where the coordinate is `v`, known to lie there where the
-    /// coordinate is monotone (clamped into it against rounding).
+impl Root for QuadRoots {
     #[inline(always)]
     fn root(&self, v: f64, (lo, hi): (f64, f64)) -> f64 {
         let c = self.c - v;
@@ -2124,17 +2356,20 @@ mod tests {
         }
     }
 
-    /// The quadratics' walk ([`walk_quadratic`]) against the general cutting of the area path
-    /// (`Cutter::cut_pieces`, which finds every crossing first, merges them and finds cells
-    /// from the pieces' middles), cell by cell: the sums of the pieces' values and of their
-    /// `Δy` in each cell agree to the rounding of the cut points (`8 ε X n` per piece, as in
-    /// `area_path_values_are_the_box_kernel_on_the_parts`), for 3000 quadratics, a third of
-    /// their coordinates on grid lines or half-way (ends, turning points and tangencies on
-    /// lines), in random windows (clipped rows, a left column inside the curve, parts right of
-    /// the window), with both grid offsets; and for degenerate ones: collinear control points,
-    /// a control point on an end, closed, horizontal, vertical, far from the origin.
+    /// The walk ([`walk`]) against the general cutting, cell by cell: the sums of the pieces'
+    /// values and of their `Δy` in each cell agree to the rounding of the cut points (`8 ε X n`
+    /// per piece, as in `area_path_values_are_the_box_kernel_on_the_parts`). Quadratics are
+    /// checked against the general area path (`Cutter::cut_pieces`, which finds every crossing
+    /// first, merges them and finds cells from the pieces' middles), conics against the
+    /// general cut's pieces ([`Cutter::cut_turning`]) valued by the box filter's conic kernel.
+    /// For 3000 control polygons, a third of their coordinates on grid lines or half-way (ends,
+    /// turning points and tangencies on lines), each as a quadratic and as a conic of a random
+    /// weight (ellipses, parabolas, hyperbolas, from `0.02` to `20`), in random windows (clipped
+    /// rows, a left column inside the curve, parts right of the window), with both grid
+    /// offsets; and for degenerate ones: collinear control points, a control point on an end,
+    /// closed, horizontal, vertical, far from the origin, quarter circles.
     #[test]
-    fn quadratic_walk_matches_the_general_cut() {
+    fn the_walk_matches_the_general_cut() {
         let kernels = crate::filters::BOX;
         let antiderivative =
             |a: &[f64], b: &[f64], c: &mut [f64]| kernels.solid_antiderivative(a, b, c);
@@ -2153,6 +2388,7 @@ mod tests {
             vec![[3.0, 0.5], [3.0, 6.0], [3.0, 11.0]],
             vec![[3.5, 0.5], [3.5, 6.0], [3.5, 11.0]],
             vec![[0.0, 0.0], [4.0, 8.0], [8.0, 0.0]],
+            vec![[9.0, 5.0], [9.0, 1.0], [5.0, 1.0]],
             vec![[3000.3, 2000.2], [3009.7, 2013.1], [3017.2, 2001.4]],
         ]
         .into_iter()
@@ -2192,20 +2428,37 @@ mod tests {
             cases.push((pts, offset, window));
         }
         let mut cutter = Cutter::new();
+        type Sums = std::collections::BTreeMap<(i64, i64), (f64, f64, usize)>;
+        let add = |sums: &mut Sums, cell, v: f64, y0: f64, y1: f64| {
+            let s = sums.entry(cell).or_default();
+            *s = (s.0 + v, s.1 + (y1 - y0), s.2 + 1);
+        };
         for (pts, offset, window) in cases {
+            let x = pts.iter().flatten().fold(1.0f64, |m, v| m.max(v.abs()));
+            let per_piece = 8.0 * f64::EPSILON * x * 2.0;
+            let compare = |walked: &Sums, general: &Sums, what: &str| {
+                for cell in walked.keys().chain(general.keys()) {
+                    let (a, b) = (walked.get(cell), general.get(cell));
+                    let (a, b) = (
+                        a.copied().unwrap_or_default(),
+                        b.copied().unwrap_or_default(),
+                    );
+                    let tolerance = per_piece * (a.2 + b.2) as f64;
+                    assert!(
+                        (a.0 - b.0).abs() <= tolerance && (a.1 - b.1).abs() <= tolerance,
+                        "{what} {pts:?} offset {offset} {window:?}, cell {cell:?}: walked \
+                         {a:?}, general {b:?}"
+                    );
+                }
+            };
+            // As a quadratic.
             let seg = Curve::of(&Segment::Bezier(pts.clone()));
             let pf = PowerForm::of(&seg).unwrap();
-            type Sums = std::collections::BTreeMap<(i64, i64), (f64, f64, usize)>;
-            let add = |sums: &mut Sums, cell, v: f64, y0: f64, y1: f64| {
-                let s = sums.entry(cell).or_default();
-                *s = (s.0 + v, s.1 + (y1 - y0), s.2 + 1);
-            };
             let (mut walked, mut general) = (Sums::new(), Sums::new());
-            walk_quadratic(
-                (&seg, &pf),
+            walk(
+                QuadraticWalk::new(&seg, &pf, &antiderivative),
                 offset,
                 &window,
-                &antiderivative,
                 &mut |cell, v, y0, y1| add(&mut walked, cell, v, y0, y1),
             );
             cutter.cut_pieces::<true, false>(
@@ -2214,21 +2467,37 @@ mod tests {
                 |_, _: &Curve| {},
                 &mut |cell, v, y0, y1| add(&mut general, cell, v, y0, y1),
             );
-            let x = pts.iter().flatten().fold(1.0f64, |m, v| m.max(v.abs()));
-            let per_piece = 8.0 * f64::EPSILON * x * 2.0;
-            for cell in walked.keys().chain(general.keys()) {
-                let (a, b) = (walked.get(cell), general.get(cell));
-                let (a, b) = (
-                    a.copied().unwrap_or_default(),
-                    b.copied().unwrap_or_default(),
-                );
-                let tolerance = per_piece * (a.2 + b.2) as f64;
-                assert!(
-                    (a.0 - b.0).abs() <= tolerance && (a.1 - b.1).abs() <= tolerance,
-                    "{pts:?} offset {offset} {window:?}, cell {cell:?}: walked {a:?}, \
-                     general {b:?}"
-                );
-            }
+            compare(&walked, &general, "quadratic");
+            // As a conic.
+            let w = match (rand() * 4.0) as u32 {
+                0 => std::f64::consts::FRAC_1_SQRT_2,
+                1 => 1.0,
+                _ => (40.0 * rand() - 20.0f64).exp2().clamp(0.02, 20.0),
+            };
+            let p = [pts[0], pts[1], pts[2]];
+            let seg = Curve::of(&Segment::Conic(p, w));
+            let turns = Turns::of(&seg);
+            let (mut walked, mut general) = (Sums::new(), Sums::new());
+            let value = |p: &[Point; 3], w: f64| {
+                let mut v = [0.0];
+                kernels.conic_solid(p, w, &mut v);
+                v[0]
+            };
+            Cutter::walk_conic(&seg, &turns, offset, &window, value, |cell, v, y0, y1| {
+                add(&mut walked, cell, v, y0, y1)
+            });
+            cutter.cut_turning(&seg, Some(&turns), offset, &window, |cell, piece| {
+                let mut v = [0.0];
+                match piece.weight() {
+                    Some(w) => {
+                        let q = piece.points();
+                        kernels.conic_solid(&[q[0], q[1], q[2]], w, &mut v);
+                    }
+                    None => kernels.line_solid(&[piece.start(), piece.end()], &mut v),
+                }
+                add(&mut general, cell, v[0], piece.start()[1], piece.end()[1]);
+            });
+            compare(&walked, &general, &format!("conic w {w}"));
         }
     }
 

@@ -289,11 +289,18 @@ impl Prepared {
                 if c.points().len() == 3 && c.weight().is_none() && area[3] {
                     // Quadratics take the cubic's kernel (`Expansion`).
                     Cutter::walk_area(c, offset, &window, antiderivative, sink);
+                } else if c.weight().is_some() {
+                    // Conics take their kernel, piece by piece.
+                    let value = |p: &[Point; 3], w: f64| {
+                        let mut v = [0.0];
+                        kernels.conic_solid(p, w, &mut v);
+                        v[0]
+                    };
+                    Cutter::walk_conic(c, turns, offset, &window, value, sink);
                 } else if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] {
                     cutter.cut_area(c, Some(turns), offset, &window, antiderivative, sink);
                 } else {
-                    // Lines, conics (and Béziers above degree 7): each piece's value from its
-                    // kernel.
+                    // Lines (and Béziers above degree 7): each piece's value from its kernel.
                     cut_curve(cutter, (c, turns), offset, &window, |cell, piece| {
                         let (mut v, (y0, y1)) = ([0.0], piece.ys());
                         piece.solid(kernels, &mut v);
