@@ -642,15 +642,15 @@ fn turning_points(seg: &Curve, axis: usize, out: &mut Vec<f64>) {
             sign_changes(&d[..p.len() - 1], out);
         }
         Some(w) => {
-            // x = N/D with N = a0 + a1 t + a2 t², D = 1 + d1 t + d2 t²: the sign of x' is that
-            // of N'D − N D' = (a1 − a0 d1) + 2 (a2 − a0 d2) t + (a2 d1 − a1 d2) t².
+            // x = N/D (Bernstein coefficients `(x₀, w x₁, x₂)` and `(1, w, 1)`): the sign of
+            // x′ is that of N′D − N D′ = 2 (w (x₁ − x₀) B₀ + (x₂ − x₀) B₁ / 2 + w (x₂ − x₁) B₂)
+            // in the Bernstein basis of degree 2 (the numerator of a rational quadratic's
+            // derivative, `w₀w₁ Δ₀`, `w₀w₂ (x₂ − x₀) / 2`, `w₁w₂ Δ₁` for weights `w₀, w₁, w₂`;
+            // checked against sampling in the tests): from the control points' differences, so
+            // that an end's tangent along an axis (a circular arc's quarter ends) gives
+            // exactly no turning point there rather than one an ulp inside.
             let (x0, x1, x2) = (p[0][axis], p[1][axis], p[2][axis]);
-            let (a0, a1, a2) = (x0, 2.0 * (w * x1 - x0), x0 - 2.0 * w * x1 + x2);
-            let (d1, d2) = (2.0 * (w - 1.0), 2.0 - 2.0 * w);
-            let c = [a1 - a0 * d1, 2.0 * (a2 - a0 * d2), a2 * d1 - a1 * d2];
-            // To the Bernstein basis of degree 2: b0 = c0, b1 = c0 + c1/2, b2 = c0 + c1 + c2.
-            let b = [c[0], c[0] + 0.5 * c[1], c[0] + c[1] + c[2]];
-            quadratic_bernstein_roots(b, out);
+            quadratic_bernstein_roots([w * (x1 - x0), 0.5 * (x2 - x0), w * (x2 - x1)], out);
         }
     }
     out.sort_by(f64::total_cmp);
@@ -2498,6 +2498,63 @@ mod tests {
                 add(&mut general, cell, v[0], piece.start()[1], piece.end()[1]);
             });
             compare(&walked, &general, &format!("conic w {w}"));
+        }
+    }
+
+    /// A conic's turning points ([`Turns::of`]) against its points sampled by the rational
+    /// form ([`Curve::eval`]): between them each coordinate is monotone at 4000 samples, and
+    /// each is an extremum (the points a little before and after lie on the same side), for
+    /// 2000 random conics of weights 0.02 to 20; and a quarter circle, whose ends' tangents lie
+    /// along the axes, has none.
+    #[test]
+    fn conic_turning_points_are_the_extrema() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rand = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let quarter = [[72.0, 56.0], [72.0, 48.0], [64.0, 48.0]];
+        let seg = Curve::of(&Segment::Conic(quarter, std::f64::consts::FRAC_1_SQRT_2));
+        assert_eq!(Turns::of(&seg), Turns::default());
+        for _ in 0..2000 {
+            let p: [Point; 3] = std::array::from_fn(|_| [20.0 * rand() - 10.0, 20.0 * rand()]);
+            let w = (12.0 * rand() - 6.0f64).exp2().clamp(0.02, 20.0);
+            let seg = Curve::of(&Segment::Conic(p, w));
+            let turns = Turns::of(&seg);
+            for axis in 0..2 {
+                let v = |t: f64| seg.eval(t)[axis];
+                let ts = &turns.0[axis];
+                let bounds: Vec<f64> = [0.0].iter().chain(ts).chain(&[1.0]).copied().collect();
+                for run in bounds.windows(2) {
+                    let n = 4000;
+                    let vs: Vec<f64> = (0..=n)
+                        .map(|k| v(run[0] + (run[1] - run[0]) * k as f64 / n as f64))
+                        .collect();
+                    let rising = vs[n] >= vs[0];
+                    for pair in vs.windows(2) {
+                        let step = if rising {
+                            pair[1] - pair[0]
+                        } else {
+                            pair[0] - pair[1]
+                        };
+                        assert!(
+                            step >= -1e-12,
+                            "{p:?} {w} axis {axis}: not monotone in {run:?}"
+                        );
+                    }
+                }
+                for (k, &t) in ts.iter().enumerate() {
+                    // A quarter of the way to the nearest turning point or end.
+                    let h = 0.25 * (t - bounds[k]).min(bounds[k + 2] - t);
+                    let (before, after) = (v(t - h) - v(t), v(t + h) - v(t));
+                    assert!(
+                        before * after > 0.0,
+                        "{p:?} {w} axis {axis}: {t} is no extremum ({before}, {after})"
+                    );
+                }
+            }
         }
     }
 

@@ -286,7 +286,13 @@ impl Prepared {
                 }
                 // The box filter's kernels: each piece's value added as it is.
                 let mut sink = Weighted(&mut *coverage, w);
-                if c.points().len() == 3 && c.weight().is_none() && area[3] {
+                if c.is_line() {
+                    Cutter::cut_line_ends(c, offset, &window, |cell, a, b| {
+                        let mut v = [0.0];
+                        kernels.line_solid(&[a, b], &mut v);
+                        sink.piece(cell, v[0], a[1], b[1])
+                    });
+                } else if c.points().len() == 3 && c.weight().is_none() && area[3] {
                     // Quadratics take the cubic's kernel (`Expansion`).
                     Cutter::walk_area(c, offset, &window, antiderivative, sink);
                 } else if c.weight().is_some() {
@@ -300,7 +306,7 @@ impl Prepared {
                 } else if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] {
                     cutter.cut_area(c, Some(turns), offset, &window, antiderivative, sink);
                 } else {
-                    // Lines (and Béziers above degree 7): each piece's value from its kernel.
+                    // Béziers above degree 7: each piece's value from its kernel.
                     cut_curve(cutter, (c, turns), offset, &window, |cell, piece| {
                         let (mut v, (y0, y1)) = ([0.0], piece.ys());
                         piece.solid(kernels, &mut v);
