@@ -292,24 +292,13 @@ impl Curve {
         match (self.weight, self.len) {
             (None, n) => out.pts = local(bezier_part(self.pts, n, ab.0, ab.1), n, ends, origin),
             (Some(w), _) => {
-                let (q, w) = conic_part_local(&self.fixed::<3>(), w, ab, ends, origin);
-                out.pts[..3].copy_from_slice(&q);
-                out.weight = Some(w);
+                // The ends are replaced: only the middle point and the weight are needed.
+                let h = conic_part_homogeneous(&self.fixed::<3>(), w, ab.0, ab.1);
+                let q = [ends.0, projected(h[1]), ends.1];
+                out.pts[..3].copy_from_slice(&local(q, 3, ends, origin));
+                out.weight = Some(standard_weight(&h));
             }
         }
-    }
-
-    /// [`Curve::part_into`] for a conic (`self.weight()` is `Some`), as its control points and
-    /// weight.
-    #[inline(always)]
-    pub fn conic_part_into(
-        &self,
-        ab: (f64, f64),
-        ends: (Point, Point),
-        origin: Point,
-    ) -> ([Point; 3], f64) {
-        let w = self.weight.expect("a conic");
-        conic_part_local(&self.fixed::<3>(), w, ab, ends, origin)
     }
 
     /// [`Curve::part_into`] for consecutive parts of a Bézier of 5 to 8 control points, with
@@ -402,6 +391,58 @@ impl Rest {
         t: f64::NAN,
         pts: [[0.0; 2]; 8],
     };
+}
+
+/// A conic in homogeneous power form, for its consecutive parts (the conics' walk,
+/// [`crate::cut::Cutter::walk_conic`]): the homogeneous control points `Hᵢ = (wᵢ xᵢ, wᵢ yᵢ,
+/// wᵢ)` (weights `1, w, 1`) as `H₀`, `H₁ − H₀`, `H₀ − 2 H₁ + H₂`, so that the blossom `B(a, b)
+/// = H₀ + (a + b) (H₁ − H₀) + a b (H₀ − 2 H₁ + H₂)` — the part on `[a, b]` has control points
+/// `B(a, a)`, `B(a, b)`, `B(b, b)` — and the weight `D(t) = B(t, t)₂` at a cut point cost a
+/// few multiply-adds. The differences are exact where the control points are close, as they
+/// are far from the origin.
+#[derive(Clone, Copy, Debug)]
+pub struct ConicPower {
+    h: [[f64; 3]; 3],
+}
+
+impl ConicPower {
+    /// The power form of a conic (`c.weight()` is `Some`).
+    pub fn of(c: &Curve) -> ConicPower {
+        let (p, w) = (&c.pts, c.weight.expect("a conic"));
+        let d1 = |a: usize| w * p[1][a] - p[0][a];
+        let d2 = |a: usize| (p[0][a] - w * p[1][a]) + (p[2][a] - w * p[1][a]);
+        ConicPower {
+            h: [
+                [p[0][0], p[0][1], 1.0],
+                [d1(0), d1(1), w - 1.0],
+                [d2(0), d2(1), 2.0 - 2.0 * w],
+            ],
+        }
+    }
+
+    /// The homogeneous weight `D(t) = B(t, t)₂` at `t` (`1` at the ends, exactly).
+    #[inline(always)]
+    pub fn weight_at(&self, t: f64) -> f64 {
+        1.0 + t * (2.0 * self.h[1][2] + t * self.h[2][2])
+    }
+
+    /// The part on `[a, b]` with its ends' weights `D(a)`, `D(b)` ([`ConicPower::weight_at`]),
+    /// its end points replaced by `ends` and relative to `origin` ([`Curve::part_into`]): its
+    /// control points and standard-form weight `B(a, b)₂ / √(D(a) D(b))`.
+    #[inline(always)]
+    pub fn part(
+        &self,
+        (a, b): (f64, f64),
+        (da, db): (f64, f64),
+        ends: (Point, Point),
+        origin: Point,
+    ) -> ([Point; 3], f64) {
+        let (sum, product) = (a + b, a * b);
+        let h = |k: usize| self.h[0][k] + sum * self.h[1][k] + product * self.h[2][k];
+        let r = 1.0 / h(2);
+        let q = [ends.0, [h(0) * r, h(1) * r], ends.1];
+        (local(q, 3, ends, origin), h(2) / (da * db).sqrt())
+    }
 }
 
 /// A quadratic or cubic Bézier in power form, `p(t) = k₀ + k₁ t + k₂ t² + k₃ t³`, for cutting:
@@ -552,21 +593,6 @@ fn local<const N: usize>(
 fn conic_part(p: &[Point; 3], w: f64, a: f64, b: f64) -> ([Point; 3], f64) {
     let h = conic_part_homogeneous(p, w, a, b);
     (h.map(projected), standard_weight(&h))
-}
-
-/// The part on `[a, b]` of the conic `p`, `w` with its ends replaced by `ends`, relative to
-/// `origin` ([`Curve::part_into`]): only the middle point and the weight are computed.
-#[inline(always)]
-fn conic_part_local(
-    p: &[Point; 3],
-    w: f64,
-    (a, b): (f64, f64),
-    ends: (Point, Point),
-    origin: Point,
-) -> ([Point; 3], f64) {
-    let h = conic_part_homogeneous(p, w, a, b);
-    let q = [ends.0, projected(h[1]), ends.1];
-    (local(q, 3, ends, origin), standard_weight(&h))
 }
 
 /// The homogeneous control points `(w x, w y, w)` of the part on `[a, b]` of the conic `p`,

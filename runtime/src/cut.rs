@@ -16,7 +16,7 @@
 //! builds each part from its ends and tangents and runs the kernel on it. `G` is expanded about
 //! a recent cut point ([`Expansion`], [`EXPANSION_REACH`]) to keep its rounding that of a piece.
 
-use crate::curve::{Curve, Point, PowerForm, Rest, Segment};
+use crate::curve::{ConicPower, Curve, Point, PowerForm, Rest, Segment};
 
 /// A piece of a segment inside one cell, in that cell's local coordinates (`[0,1]²`).
 #[derive(Clone, Debug, PartialEq)]
@@ -740,7 +740,12 @@ impl Window {
 /// point, sorted: between them it is monotone. Found once for a segment cut many times
 /// ([`Cutter::cut_turning`]).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Turns([Vec<f64>; 2]);
+pub struct Turns([Vec<f64>; 2], Runs);
+
+/// For a conic, the bounds of the runs between its turning points, merged in order: `0`, up
+/// to four turning points, `1`, and how many runs ([`walk`]); for other curves none.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Runs([f64; 6], usize);
 
 impl Turns {
     /// The turning points of `seg` (none for lines).
@@ -748,6 +753,18 @@ impl Turns {
         let mut turns = Turns::default();
         for (axis, t) in turns.0.iter_mut().enumerate() {
             turning_points(seg, axis, t);
+        }
+        if seg.weight().is_some() {
+            let mut all: Vec<f64> = turns.0.iter().flatten().copied().collect();
+            all.sort_by(f64::total_cmp);
+            let (mut bounds, mut runs) = ([0.0, 1.0, 1.0, 1.0, 1.0, 1.0], 1);
+            for t in all {
+                if t > bounds[runs - 1] && t < 1.0 && runs < 5 {
+                    (bounds[runs], bounds[runs + 1]) = (t, 1.0);
+                    runs += 1;
+                }
+            }
+            turns.1 = Runs(bounds, runs);
         }
         turns
     }
@@ -933,7 +950,7 @@ impl Cutter {
 
     /// The box filter's values for a conic (`seg.weight()` is `Some`), walked as
     /// [`Cutter::walk_area`] walks quadratics: each piece built as a sub-conic in its cell's
-    /// coordinates ([`Curve::conic_part_into`]) and handed to `value(points, weight)` (the
+    /// coordinates ([`ConicPower::part`]) and handed to `value(points, weight)` (the
     /// filter's conic kernel),
     /// whose value goes to `emit` as [`Cutter::cut_area`]'s do. `turns` are the conic's
     /// ([`Turns::of`]).
@@ -950,8 +967,9 @@ impl Cutter {
             seg,
             turns,
             w,
+            power: ConicPower::of(seg),
             value,
-            t0: 0.0,
+            t0: (0.0, 1.0),
         };
         walk(curve, offset, window, &mut emit)
     }
@@ -1643,13 +1661,13 @@ fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaS
         return;
     }
     let last_x = window.x.1 + 1;
-    let (bounds, runs) = curve.runs();
     let mut walk = Walk {
         curve,
         cell: (0, 0),
         start: first,
         open: false,
     };
+    let (bounds, runs) = walk.curve.runs();
     let point = |walk: &Walk<W>, t: f64| {
         if t == 0.0 {
             first
@@ -1915,16 +1933,17 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for QuadraticWalk<'_, A> 
 }
 
 /// A conic walked ([`walk`]) on the area path ([`Cutter::walk_conic`]): each piece built as
-/// a sub-conic ([`Curve::conic_part_into`]) from the last cut point to the next and valued by the
+/// a sub-conic ([`ConicPower::part`]) from the last cut point to the next and valued by the
 /// filter's conic kernel.
 struct ConicWalk<'a, V> {
     seg: &'a Curve,
     turns: &'a Turns,
     /// The weight.
     w: f64,
+    power: ConicPower,
     value: V,
-    /// The parameter of the last cut point.
-    t0: f64,
+    /// The parameter of the last cut point and the homogeneous weight there.
+    t0: (f64, f64),
 }
 
 impl<V: FnMut(&[Point; 3], f64) -> f64> Walked for ConicWalk<'_, V> {
@@ -1936,23 +1955,8 @@ impl<V: FnMut(&[Point; 3], f64) -> f64> Walked for ConicWalk<'_, V> {
 
     #[inline(always)]
     fn runs(&self) -> ([f64; 6], usize) {
-        // Between the turning points of `x` and `y` (up to two each), merged.
-        let [x, y] = &self.turns.0;
-        let (mut bounds, mut runs) = ([0.0, 1.0, 1.0, 1.0, 1.0, 1.0], 1);
-        let (mut i, mut j) = (0, 0);
-        while i < x.len() || j < y.len() {
-            let t = if j == y.len() || (i < x.len() && x[i] <= y[j]) {
-                i += 1;
-                x[i - 1]
-            } else {
-                j += 1;
-                y[j - 1]
-            };
-            if t > bounds[runs - 1] && t < 1.0 && runs < 5 {
-                (bounds[runs], bounds[runs + 1]) = (t, 1.0);
-                runs += 1;
-            }
-        }
+        // Between the turning points of `x` and `y` (up to two each), merged beforehand.
+        let Runs(bounds, runs) = self.turns.1;
         (bounds, runs)
     }
 
@@ -1977,20 +1981,24 @@ impl<V: FnMut(&[Point; 3], f64) -> f64> Walked for ConicWalk<'_, V> {
         }
     }
 
-    type At = ();
+    /// The homogeneous weight at the cut point.
+    type At = f64;
 
     #[inline(always)]
-    fn at(&self, _: f64) {}
+    fn at(&self, t: f64) -> f64 {
+        self.power.weight_at(t)
+    }
 
     #[inline(always)]
-    fn value(&mut self, (t, _): (f64, ()), ends: (Point, Point), corner: Point) -> f64 {
-        let (p, w) = self.seg.conic_part_into((self.t0, t), ends, corner);
+    fn value(&mut self, (t, d): (f64, f64), ends: (Point, Point), corner: Point) -> f64 {
+        let (t0, d0) = self.t0;
+        let (p, w) = self.power.part((t0, t), (d0, d), ends, corner);
         (self.value)(&p, w)
     }
 
     #[inline(always)]
-    fn advance(&mut self, (t, _): (f64, ()), _: Point) {
-        self.t0 = t;
+    fn advance(&mut self, at: (f64, f64), _: Point) {
+        self.t0 = at;
     }
 }
 
@@ -2517,7 +2525,7 @@ mod tests {
         };
         let quarter = [[72.0, 56.0], [72.0, 48.0], [64.0, 48.0]];
         let seg = Curve::of(&Segment::Conic(quarter, std::f64::consts::FRAC_1_SQRT_2));
-        assert_eq!(Turns::of(&seg), Turns::default());
+        assert!(Turns::of(&seg).0.iter().all(Vec::is_empty));
         for _ in 0..2000 {
             let p: [Point; 3] = std::array::from_fn(|_| [20.0 * rand() - 10.0, 20.0 * rand()]);
             let w = (12.0 * rand() - 6.0f64).exp2().clamp(0.02, 20.0);
