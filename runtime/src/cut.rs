@@ -1681,38 +1681,22 @@ fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaS
         let (ta, tb) = (bounds[r], bounds[r + 1]);
         let (pa, pb) = (point(&walk, ta), point(&walk, tb));
         // Clipped to the rows, then to the right of the first column; clipped ends snapped.
+        // Only where a run crosses a border (few do) are its roots there found.
+        let (ya, yb) = (pa[1], pb[1]);
+        let (y_lo, y_hi) = (min_of(ya, yb), max_of(ya, yb));
         let (mut t0, mut t1, mut a, mut b) = (ta, tb, pa, pb);
-        let skip = 'clip: {
-            let (ya, yb) = (pa[1], pb[1]);
-            if ya.max(yb) <= top || ya.min(yb) >= bottom {
-                break 'clip true;
+        let skip = if y_hi <= top || y_lo >= bottom {
+            true
+        } else if y_lo < top || y_hi > bottom || min_of(pa[0], pb[0]) < left {
+            match clip_run(&walk.curve, ((ta, tb), (pa, pb)), (top, bottom, left)) {
+                Some(clipped) => {
+                    (t0, t1, a, b) = clipped;
+                    false
+                }
+                None => true,
             }
-            let (enter, leave, before, after) = if yb > ya {
-                (top, bottom, ya < top, yb > bottom)
-            } else {
-                (bottom, top, ya > bottom, yb < top)
-            };
-            let y = walk.curve.roots(1, yb > ya);
-            if before {
-                t0 = y.root(enter, (ta, tb));
-                a = [point(&walk, t0)[0], enter];
-            }
-            if after {
-                t1 = y.root(leave, (t0, tb));
-                b = [point(&walk, t1)[0], leave];
-            }
-            if a[0] < left && b[0] < left {
-                break 'clip true;
-            }
-            let x = walk.curve.roots(0, b[0] > a[0]);
-            if b[0] > a[0] && a[0] < left {
-                t0 = x.root(left, (t0, t1));
-                a = [left, point(&walk, t0)[1]];
-            } else if b[0] < a[0] && b[0] < left {
-                t1 = x.root(left, (t0, t1));
-                b = [left, point(&walk, t1)[1]];
-            }
-            t0 >= t1
+        } else {
+            false
         };
         // The lines crossed, in parameter order, and the cell at the start (as `walk_line`).
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
@@ -1804,6 +1788,49 @@ fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaS
             walk.open = false;
         }
     }
+}
+
+/// A run of [`walk`] from `ta` to `tb` (the points `pa`, `pb`, on both axes monotone) clipped
+/// to the rows between `top` and `bottom`, then to the right of `left`, by the roots of those
+/// lines: the clipped run's parameters and ends, snapped onto the lines; `None` if nothing is
+/// left.
+#[inline(always)]
+fn clip_run<W: Walked>(
+    curve: &W,
+    ((ta, tb), (pa, pb)): ((f64, f64), (Point, Point)),
+    (top, bottom, left): (f64, f64, f64),
+) -> Option<(f64, f64, Point, Point)> {
+    let (mut t0, mut t1, mut a, mut b) = (ta, tb, pa, pb);
+    let (ya, yb) = (pa[1], pb[1]);
+    // (The borders through `black_box`: their roots, the same for every run, would otherwise
+    // be hoisted out of the runs' loop, and found for every curve whether clipped or not.)
+    let (top, bottom, left) = std::hint::black_box((top, bottom, left));
+    let (enter, leave, before, after) = if yb > ya {
+        (top, bottom, ya < top, yb > bottom)
+    } else {
+        (bottom, top, ya > bottom, yb < top)
+    };
+    let y = curve.roots(1, yb > ya);
+    if before {
+        t0 = y.root(enter, (ta, tb));
+        a = [curve.point(t0)[0], enter];
+    }
+    if after {
+        t1 = y.root(leave, (t0, tb));
+        b = [curve.point(t1)[0], leave];
+    }
+    if a[0] < left && b[0] < left {
+        return None;
+    }
+    let x = curve.roots(0, b[0] > a[0]);
+    if b[0] > a[0] && a[0] < left {
+        t0 = x.root(left, (t0, t1));
+        a = [left, curve.point(t0)[1]];
+    } else if b[0] < a[0] && b[0] < left {
+        t1 = x.root(left, (t0, t1));
+        b = [left, curve.point(t1)[1]];
+    }
+    (t0 < t1).then_some((t0, t1, a, b))
 }
 
 /// The state of [`walk`]: the curve, the piece being walked (its cell and start), whether
