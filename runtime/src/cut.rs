@@ -35,6 +35,17 @@ pub(crate) fn floor_i64(x: f64) -> i64 {
     i.saturating_sub(((i as f64) > x) as i64)
 }
 
+/// The index of the cell holding the coordinate `v` on a grid of lines `offset + k`:
+/// `⌊v − offset⌋`, clamped to `±10¹⁷` (cells that far out are all outside any window, and the
+/// walks' steps from them cannot overflow). Comparisons rather than `f64::clamp` and a plain
+/// subtraction rather than [`floor_i64`]'s saturating one: the walks find several per run.
+#[inline(always)]
+fn cell_index(v: f64, offset: f64) -> i64 {
+    let x = clamp_to(v - offset, -1e17, 1e17);
+    let i = x as i64;
+    i - ((i as f64) > x) as i64
+}
+
 /// `⌈x⌉` as an integer, saturating like `x.ceil() as i64` (see [`floor_i64`]).
 #[inline(always)]
 fn ceil_i64(x: f64) -> i64 {
@@ -1647,7 +1658,7 @@ fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaS
     let seg = curve.curve();
     let (pts, first, last) = (seg.points(), seg.start(), seg.end());
     let edge = |i: i64| offset + i as f64;
-    let cell_of = |v: f64| floor_i64((v - offset).clamp(-1e17, 1e17));
+    let cell_of = |v: f64| cell_index(v, offset);
     let (top, bottom, left) = (edge(window.y.0), edge(window.y.1 + 1), edge(window.x.0));
     let ys = [pts[0][1], pts[1][1], pts[2][1]];
     let (lo, hi) = (
@@ -2121,13 +2132,13 @@ impl Root for QuadRoots {
 /// cell at `a` is `first − 1` going up, `first` going down.
 #[inline(always)]
 fn crossed_lines((a, b): (f64, f64), up: bool, offset: f64, cap: i64) -> (i64, i64, i64) {
-    let cell_of = |v: f64| floor_i64((v - offset).clamp(-1e17, 1e17));
-    let on_line = |v: f64| offset + cell_of(v) as f64 == v;
+    let (ca, cb) = (cell_index(a, offset), cell_index(b, offset));
+    let on_line = |v: f64, cell: i64| offset + cell as f64 == v;
     if up {
-        let end = cell_of(b) + !on_line(b) as i64;
-        (cell_of(a) + 1, end.min(cap + 1), 1)
+        let end = cb + !on_line(b, cb) as i64;
+        (ca + 1, end.min(cap + 1), 1)
     } else {
-        ((cell_of(a) - on_line(a) as i64).min(cap), cell_of(b), -1)
+        ((ca - on_line(a, ca) as i64).min(cap), cb, -1)
     }
 }
 
@@ -2210,7 +2221,7 @@ fn walk_line(
     }
     // The lines crossed, in parameter order: x lines between a and b up to the right border
     // (line window.x.1 + 1) included, y lines between a and b.
-    let cell_of = |v: f64| floor_i64((v - offset).clamp(-1e17, 1e17));
+    let cell_of = |v: f64| cell_index(v, offset);
     let last_x = window.x.1 + 1;
     let (xa, xb) = (a[0], b[0]);
     let (mut kx, kx_end, sx) = crossed_lines((xa, xb), dx > 0.0, offset, last_x);
