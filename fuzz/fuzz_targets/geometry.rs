@@ -12,7 +12,7 @@ use num_rational::BigRational;
 use num_traits::{ToPrimitive, Zero};
 use polyraster::accumulate::Accumulator;
 use polyraster::curve::{Curve, Point, Segment};
-use polyraster::cut::{Cutter, Window};
+use polyraster::cut::{Cutter, Turns, Window};
 use polyraster::filters;
 
 const SIZE: usize = 64;
@@ -138,8 +138,8 @@ fuzz_target!(|input: Input| {
     assert!(image.iter().all(|v| v.is_finite()));
     let total: f64 = image.iter().sum();
 
-    // The box filter's area paths as rendering takes them (the quadratics' walk, the cut by
-    // antiderivative for degrees 3 to 7; lines and conics as above), to the same total.
+    // The box filter's area paths as rendering takes them (the quadratics' and the conics'
+    // walks, the cut by antiderivative for degrees 3 to 7; lines as above), to the same total.
     let kernels = filters::BOX;
     let (mut area, mut cutter) = (Accumulator::new(SIZE, SIZE), Cutter::new());
     let (offset, window) = (
@@ -158,6 +158,16 @@ fuzz_target!(|input: Input| {
             Segment::Bezier(p) if p.len() > 3 => {
                 let sink = |cell, v, y0: f64, y1: f64| area.add_area(cell, v, y1 - y0, 1.0);
                 cutter.cut_area(&curve, None, offset, &window, antiderivative, sink)
+            }
+            Segment::Conic(..) => {
+                let sink = |cell, v, y0: f64, y1: f64| area.add_area(cell, v, y1 - y0, 1.0);
+                let value = |p: &[[f64; 2]; 3], w: f64| {
+                    let mut v = [0.0];
+                    kernels.conic_solid(p, w, &mut v);
+                    v[0]
+                };
+                let turns = Turns::of(&curve);
+                Cutter::walk_conic(&curve, &turns, offset, &window, value, sink)
             }
             _ => area.add_segment(kernels, seg, 1.0),
         }

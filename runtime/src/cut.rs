@@ -943,10 +943,10 @@ impl Cutter {
     /// between its turning points clipped to the window, each crossing a closed-form root found
     /// when the walk reaches it, each cell stepped by the crossing's direction. The pieces'
     /// values agree with [`Cutter::cut_area`]'s to the rounding of the cut points (a turning
-    /// point on a grid line may split a piece the other does not), in about 0.55 of its
-    /// instructions (Fig. 6 bottom, whose rings are quadratics: 2.19 → 1.20 M a render).
-    /// Rendering takes this way; [`Cutter::cut_area`] keeps the general one for quadratics,
-    /// against which this is tested.
+    /// point on a grid line may split a piece the other does not), in about half of its
+    /// instructions (Fig. 6 bottom, whose rings are quadratics: 2.19 → 1.16 M a render).
+    /// Rendering takes this way ([`walk`]); [`Cutter::cut_area`] keeps the general one for
+    /// quadratics, against which this is tested.
     pub fn walk_area(
         seg: &Curve,
         offset: f64,
@@ -961,10 +961,11 @@ impl Cutter {
 
     /// The box filter's values for a conic (`seg.weight()` is `Some`), walked as
     /// [`Cutter::walk_area`] walks quadratics: each piece built as a sub-conic in its cell's
-    /// coordinates ([`ConicPower::part`]) and handed to `value(points, weight)` (the
-    /// filter's conic kernel),
-    /// whose value goes to `emit` as [`Cutter::cut_area`]'s do. `turns` are the conic's
-    /// ([`Turns::of`]).
+    /// coordinates ([`ConicPower::part`]) and handed to `value(points, weight)` (the filter's
+    /// conic kernel), whose value goes to `emit` as [`Cutter::cut_area`]'s do. `turns` are the
+    /// conic's ([`Turns::of`]). The values agree with the kernel's on [`Cutter::cut_turning`]'s
+    /// pieces to the rounding of the cut points, in 0.6 of the instructions at scale 8 (Fig. 7,
+    /// whose circles are conics: 14.64 → 8.9 M a render; 2.96 → 1.76 M at scale 1).
     pub fn walk_conic(
         seg: &Curve,
         turns: &Turns,
@@ -1627,7 +1628,8 @@ trait Walked {
     fn roots(&self, axis: usize, ascending: bool) -> Self::Roots;
     /// What the curve keeps of a cut point ([`Walked::at`]).
     type At: Copy;
-    /// A cut point at `t`.
+    /// What the curve keeps of the cut point at `t` (the quadratic's `G`, the conic's
+    /// homogeneous weight): found once, for the piece it ends and the one it starts.
     fn at(&self, t: f64) -> Self::At;
     /// The value `∫ (x − corner_x) dy` of the piece from the last cut point (snapped to
     /// `start`) to the cut point `at` at `t` (snapped to `p`).
