@@ -398,8 +398,8 @@ impl Rest {
 /// wᵢ)` (weights `1, w, 1`) as `H₀`, `H₁ − H₀`, `H₀ − 2 H₁ + H₂`, so that the blossom `B(a, b)
 /// = H₀ + (a + b) (H₁ − H₀) + a b (H₀ − 2 H₁ + H₂)` — the part on `[a, b]` has control points
 /// `B(a, a)`, `B(a, b)`, `B(b, b)` — and the weight `D(t) = B(t, t)₂` at a cut point cost a
-/// few multiply-adds. The differences are exact where the control points are close, as they
-/// are far from the origin.
+/// few multiply-adds. (The points themselves are evaluated in the Bernstein form, which stays
+/// accurate for large weights where this one loses a few bits: the walk's test at `w = 20`.)
 #[derive(Clone, Copy, Debug)]
 pub struct ConicPower {
     h: [[f64; 3]; 3],

@@ -945,7 +945,7 @@ impl Cutter {
     /// values agree with [`Cutter::cut_area`]'s to the rounding of the cut points (a turning
     /// point on a grid line may split a piece the other does not), in about half of its
     /// instructions (Fig. 6 bottom, whose rings are quadratics: 2.19 → 1.16 M a render).
-    /// Rendering takes this way ([`walk`]); [`Cutter::cut_area`] keeps the general one for
+    /// Rendering takes this way; [`Cutter::cut_area`] keeps the general one for
     /// quadratics, against which this is tested.
     pub fn walk_area(
         seg: &Curve,
@@ -2404,6 +2404,16 @@ mod tests {
         }
     }
 
+    /// Uniform numbers in `[0, 1)` from a xorshift generator seeded with `state`.
+    fn uniform(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// The walk ([`walk`]) against the general cutting, cell by cell: the sums of the pieces'
     /// values and of their `Δy` in each cell agree to the rounding of the cut points (`8 ε X n`
     /// per piece, as in `area_path_values_are_the_box_kernel_on_the_parts`). Quadratics are
@@ -2421,13 +2431,7 @@ mod tests {
         let kernels = crate::filters::BOX;
         let antiderivative =
             |a: &[f64], b: &[f64], c: &mut [f64]| kernels.solid_antiderivative(a, b, c);
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut rand = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rand = uniform(0x2545_f491_4f6c_dd1d_u64);
         let mut cases: Vec<(Vec<Point>, f64, Window)> = [
             vec![[1.0, 1.0], [5.0, 5.0], [9.0, 9.0]],
             vec![[1.5, 2.0], [1.5, 2.0], [7.25, 9.5]],
@@ -2556,13 +2560,7 @@ mod tests {
     /// along the axes, has none.
     #[test]
     fn conic_turning_points_are_the_extrema() {
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut rand = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rand = uniform(0x9e37_79b9_7f4a_7c15_u64);
         let quarter = [[72.0, 56.0], [72.0, 48.0], [64.0, 48.0]];
         let seg = Curve::of(&Segment::Conic(quarter, std::f64::consts::FRAC_1_SQRT_2));
         assert!(Turns::of(&seg).0.iter().all(Vec::is_empty));

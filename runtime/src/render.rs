@@ -306,7 +306,8 @@ impl Prepared {
                 } else if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] {
                     cutter.cut_area(c, Some(turns), offset, &window, antiderivative, sink);
                 } else {
-                    // Béziers above degree 7: each piece's value from its kernel.
+                    // Béziers above degree 7 (or without the area form): each piece's value
+                    // from its kernel.
                     cut_curve(cutter, (c, turns), offset, &window, |cell, piece| {
                         let (mut v, (y0, y1)) = ([0.0], piece.ys());
                         piece.solid(kernels, &mut v);
