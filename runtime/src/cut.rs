@@ -2059,19 +2059,10 @@ struct ConicRoots {
 
 impl Root for ConicRoots {
     #[inline(always)]
-    fn root(&self, v: f64, (lo, hi): (f64, f64)) -> f64 {
+    fn root(&self, v: f64, bracket: (f64, f64)) -> f64 {
         let (e0, e1, e2) = (self.b[0] - v, self.w * (self.b[1] - v), self.b[2] - v);
         let (a, b) = ((e0 - e1) + (e2 - e1), 2.0 * (e1 - e0));
-        let d = b * b - 4.0 * a * e0;
-        let d = if d > 0.0 { d } else { 0.0 };
-        let q = -0.5 * (b + d.sqrt().copysign(b));
-        let t = if self.ascending == b.is_sign_positive() {
-            e0 / q
-        } else {
-            q / a
-        };
-        let t = if t > lo { t } else { lo };
-        if t < hi { t } else { hi }
+        monotone_root((a, b, e0), self.ascending == b.is_sign_positive(), bracket)
     }
 }
 
@@ -2113,18 +2104,24 @@ impl QuadRoots {
 
 impl Root for QuadRoots {
     #[inline(always)]
-    fn root(&self, v: f64, (lo, hi): (f64, f64)) -> f64 {
-        let c = self.c - v;
-        let d = self.b * self.b - 4.0 * self.a * c;
-        // Comparisons rather than `f64::max` and `min`, whose NaN rules cost six instructions
-        // each: a negative `d` (rounding at a turning point) gives 0, a NaN `t` (`q = 0`, a
-        // double root at `lo`) gives `lo`.
-        let d = if d > 0.0 { d } else { 0.0 };
-        let q = -0.5 * (self.b + d.sqrt().copysign(self.b));
-        let t = if self.over_q { c / q } else { q / self.a };
-        let t = if t > lo { t } else { lo };
-        if t < hi { t } else { hi }
+    fn root(&self, v: f64, bracket: (f64, f64)) -> f64 {
+        monotone_root((self.a, self.b, self.c - v), self.over_q, bracket)
     }
+}
+
+/// The root in `(lo, hi)` of `a t² + b t + c` chosen by `over_q` ([`QuadRoots::oriented`]):
+/// `c / q` or `q / a` with `q = −(b + sgn(b) √D) / 2`, clamped into the bracket against
+/// rounding. Comparisons rather than `f64::max` and `min`, whose NaN rules cost six
+/// instructions each: a negative `D` (rounding at a turning point) gives 0, a NaN root (`q =
+/// 0`, a double root at `lo`) gives `lo`.
+#[inline(always)]
+fn monotone_root((a, b, c): (f64, f64, f64), over_q: bool, (lo, hi): (f64, f64)) -> f64 {
+    let d = b * b - 4.0 * a * c;
+    let d = if d > 0.0 { d } else { 0.0 };
+    let q = -0.5 * (b + d.sqrt().copysign(b));
+    let t = if over_q { c / q } else { q / a };
+    let t = if t > lo { t } else { lo };
+    if t < hi { t } else { hi }
 }
 
 /// The grid lines `offset + k` that a walk crosses on one axis going monotonely from `a` to `b`
