@@ -138,8 +138,8 @@ fuzz_target!(|input: Input| {
     assert!(image.iter().all(|v| v.is_finite()));
     let total: f64 = image.iter().sum();
 
-    // The box filter's area paths as rendering takes them (the quadratics' and the conics'
-    // walks, the cut by antiderivative for degrees 3 to 7; lines as above), to the same total.
+    // The box filter's area paths as rendering takes them (the walks of quadratics, conics
+    // and degrees 4 to 7, the cut by antiderivative for cubics; lines as above), to the same total.
     let kernels = filters::BOX;
     let (mut area, mut cutter) = (Accumulator::new(SIZE, SIZE), Cutter::new());
     let (offset, window) = (
@@ -155,9 +155,14 @@ fuzz_target!(|input: Input| {
                 let sink = |cell, v, y0: f64, y1: f64| area.add_area(cell, v, y1 - y0, 1.0);
                 Cutter::walk_area(&curve, offset, &window, antiderivative, sink)
             }
-            Segment::Bezier(p) if p.len() > 3 => {
+            Segment::Bezier(p) if p.len() == 4 => {
                 let sink = |cell, v, y0: f64, y1: f64| area.add_area(cell, v, y1 - y0, 1.0);
                 cutter.cut_area(&curve, None, offset, &window, antiderivative, sink)
+            }
+            Segment::Bezier(p) if p.len() > 4 => {
+                let sink = |cell, v, y0: f64, y1: f64| area.add_area(cell, v, y1 - y0, 1.0);
+                let turns = Turns::of(&curve);
+                Cutter::walk_high(&curve, &turns, offset, &window, antiderivative, sink)
             }
             Segment::Conic(..) => {
                 let sink = |cell, v, y0: f64, y1: f64| area.add_area(cell, v, y1 - y0, 1.0);

@@ -463,15 +463,7 @@ impl AxisPoly {
             return AxisPoly::Cubic(pf.axis(axis));
         }
         if let Some(high) = high {
-            let power = high.k[axis];
-            let mut derivs = [[0.0; POWER_MAX]; 3];
-            let mut prev = power;
-            for d in &mut derivs {
-                for j in 0..POWER_MAX - 1 {
-                    d[j] = (j + 1) as f64 * prev[j + 1];
-                }
-                prev = *d;
-            }
+            let HighAxis { power, derivs } = HighAxis::of(high, axis);
             return AxisPoly::High { power, derivs, n };
         }
         let mut b = [0.0; MAX_COEFFS];
@@ -984,6 +976,51 @@ impl Cutter {
             t0: (0.0, 1.0),
         };
         walk(curve, offset, window, &mut emit)
+    }
+
+    /// [`Cutter::cut_area`] for a Bézier of degree 4 to 7, walked cell by cell as
+    /// [`Cutter::walk_area`] walks quadratics: the runs between the turning points in `turns`
+    /// ([`Turns::of`]) of both axes, each crossing's root found when the walk reaches it, by a
+    /// chain from the run's start like [`Cutter::cut_area`]'s, nothing stored, merged or found
+    /// from a piece's middle. The high-degree scene at scale 8: 2.77 → 2.41 M instructions a
+    /// render, 0.345 → 0.29 ms; at scale 1, 0.299 → 0.268 M. The values agree with
+    /// [`Cutter::cut_area`]'s to the rounding of the power forms (tested).
+    pub fn walk_high(
+        seg: &Curve,
+        turns: &Turns,
+        offset: f64,
+        window: &Window,
+        antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
+        mut emit: impl AreaSink,
+    ) {
+        let a = &antiderivative;
+        match seg.points().len() {
+            5 => walk(
+                HighWalk::<_, 5>::new(seg, turns, a),
+                offset,
+                window,
+                &mut emit,
+            ),
+            6 => walk(
+                HighWalk::<_, 6>::new(seg, turns, a),
+                offset,
+                window,
+                &mut emit,
+            ),
+            7 => walk(
+                HighWalk::<_, 7>::new(seg, turns, a),
+                offset,
+                window,
+                &mut emit,
+            ),
+            8 => walk(
+                HighWalk::<_, 8>::new(seg, turns, a),
+                offset,
+                window,
+                &mut emit,
+            ),
+            _ => panic!("walk_high takes Béziers of degree 4 to 7"),
+        }
     }
 
     /// [`Cutter::cut_turning`] (`AREA` false: pieces to `emit`) and [`Cutter::cut_area`]
@@ -1611,21 +1648,37 @@ fn estrin_g<const M: usize>(c: &[f64; 13], s: f64) -> f64 {
     s2 * sum
 }
 
-/// A curve walked cell by cell ([`walk`]): a quadratic Bézier ([`QuadraticWalk`]) or a conic
-/// ([`ConicWalk`]). It gives the runs on which it is monotone on both axes, its points, the
-/// closed-form roots of its crossings with grid lines, and each piece's value.
+/// A curve walked cell by cell ([`walk`]): a quadratic Bézier ([`QuadraticWalk`]), a conic
+/// ([`ConicWalk`]) or a Bézier of degree 4 to 7 ([`HighWalk`]). It gives the runs on which it
+/// is monotone on both axes, its points, the roots of its crossings with grid lines (closed
+/// forms, or a chain for the high degrees), and each piece's value.
 trait Walked {
     /// The crossings of one axis on the runs where that coordinate rises or falls.
     type Roots: Root;
     /// The curve.
     fn curve(&self) -> &Curve;
+    /// The runs' bounds (an array).
+    type Bounds: Copy + std::ops::Index<usize, Output = f64>;
     /// The runs' bounds: `0`, the turning points of `x` and `y` in `(0, 1)` in order, `1`;
     /// and how many runs there are.
-    fn runs(&self) -> ([f64; 6], usize);
+    fn runs(&self) -> (Self::Bounds, usize);
+    /// The range of `y` and the largest `x` of the control points, whose hull holds the
+    /// curve (conics too: positive weights).
+    #[inline(always)]
+    fn hull(&self) -> ((f64, f64), f64) {
+        let pts = self.curve().points();
+        let ys = [pts[0][1], pts[1][1], pts[2][1]];
+        let (lo, hi) = (
+            min_of(min_of(ys[0], ys[1]), ys[2]),
+            max_of(max_of(ys[0], ys[1]), ys[2]),
+        );
+        ((lo, hi), max_of(max_of(pts[0][0], pts[1][0]), pts[2][0]))
+    }
     /// The point at `t` inside `(0, 1)`.
     fn point(&self, t: f64) -> Point;
-    /// The roots on `axis` where that coordinate rises (`ascending`) or falls.
-    fn roots(&self, axis: usize, ascending: bool) -> Self::Roots;
+    /// The roots on `axis` where that coordinate rises (`ascending`) or falls, on the run
+    /// `from` one parameter and coordinate `to` another (the roots are asked for in order).
+    fn roots(&self, axis: usize, ascending: bool, run: RunEnds) -> Self::Roots;
     /// What the curve keeps of a cut point ([`Walked::at`]).
     type At: Copy;
     /// What the curve keeps of the cut point at `t` (the quadratic's `G`, the conic's
@@ -1639,17 +1692,21 @@ trait Walked {
 }
 
 /// The parameter where a coordinate monotone on a run crosses a line ([`Walked::roots`]).
-trait Root: Copy {
+trait Root {
     /// The parameter in `(lo, hi)` where the coordinate is `v`, known to lie there (clamped
-    /// into it against rounding).
-    fn root(&self, v: f64, bracket: (f64, f64)) -> f64;
+    /// into it against rounding); `lo` is the last root asked for (or the run's start).
+    fn root(&mut self, v: f64, bracket: (f64, f64)) -> f64;
 }
 
-/// The box filter's area path for a curve cut in closed form (quadratic Béziers and conics), as
-/// [`walk_line`] walks lines: the curve is split at its turning points into runs monotone on
+/// A run's ends for [`Walked::roots`]: `((t₀, v₀), (t₁, v₁))`, their parameters and the
+/// coordinate there.
+type RunEnds = ((f64, f64), (f64, f64));
+
+/// The box filter's area path for a curve of [`Walked`] (quadratic Béziers, conics, Béziers of
+/// degree 4 to 7), as [`walk_line`] walks lines: the curve is split at its turning points into runs monotone on
 /// both axes, each run clipped to the window's rows and to the right of its first column by
 /// the roots of those border lines, then walked cell by cell, merging its crossings with
-/// vertical and horizontal grid lines in parameter order. Each crossing is a closed-form root
+/// vertical and horizontal grid lines in parameter order. Each crossing is a root
 /// ([`Walked::roots`]) found only when the walk reaches it, and each cell's step is the
 /// crossing's direction, so nothing is stored, sorted or found again from a piece's middle.
 /// Each piece's value is the curve's ([`Walked::value`]) in its cell (right of the window,
@@ -1658,18 +1715,13 @@ trait Root: Copy {
 #[inline(always)]
 fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaSink) {
     let seg = curve.curve();
-    let (pts, first, last) = (seg.points(), seg.start(), seg.end());
+    let (first, last) = (seg.start(), seg.end());
     let edge = |i: i64| offset + i as f64;
     let cell_of = |v: f64| cell_index(v, offset);
     let (top, bottom, left) = (edge(window.y.0), edge(window.y.1 + 1), edge(window.x.0));
-    let ys = [pts[0][1], pts[1][1], pts[2][1]];
-    let (lo, hi) = (
-        min_of(min_of(ys[0], ys[1]), ys[2]),
-        max_of(max_of(ys[0], ys[1]), ys[2]),
-    );
-    let right = max_of(max_of(pts[0][0], pts[1][0]), pts[2][0]);
-    // The curve lies in its control points' hull (conics too: positive weights); where `y`
-    // is constant, every piece's value and `Δy` vanish.
+    let ((lo, hi), right) = curve.hull();
+    // The curve lies in its control points' hull; where `y` is constant, every piece's value
+    // and `Δy` vanish.
     if hi <= top || lo >= bottom || right < left || lo == hi {
         return;
     }
@@ -1743,18 +1795,21 @@ fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaS
             let raw = point(&walk, t0);
             walk.cut((offset, window), area, t0, (raw, a), cell);
         }
-        let (x, y) = (walk.curve.roots(0, dx > 0.0), walk.curve.roots(1, dy > 0.0));
+        let (mut x, mut y) = (
+            walk.curve.roots(0, dx > 0.0, ((t0, xa), (t1, xb))),
+            walk.curve.roots(1, dy > 0.0, ((t0, ya), (t1, yb))),
+        );
         let x_done = |k: i64| dx == 0.0 || if sx > 0 { k >= kx_end } else { k <= kx_end };
         let y_done = |k: i64| dy == 0.0 || if sy > 0 { k >= ky_end } else { k <= ky_end };
         // Each root bracketed by the last on its axis: in order, however close.
-        let next_x_at = |k: i64, lo: f64| {
+        let mut next_x_at = |k: i64, lo: f64| {
             if x_done(k) {
                 f64::INFINITY
             } else {
                 x.root(edge(k), (lo, t1))
             }
         };
-        let next_y_at = |k: i64, lo: f64| {
+        let mut next_y_at = |k: i64, lo: f64| {
             if y_done(k) {
                 f64::INFINITY
             } else {
@@ -1823,7 +1878,7 @@ fn clip_run<W: Walked>(
     } else {
         (bottom, top, ya > bottom, yb < top)
     };
-    let y = curve.roots(1, yb > ya);
+    let mut y = curve.roots(1, yb > ya, ((ta, ya), (tb, yb)));
     if before {
         t0 = y.root(enter, (ta, tb));
         a = [curve.point(t0)[0], enter];
@@ -1835,7 +1890,7 @@ fn clip_run<W: Walked>(
     if a[0] < left && b[0] < left {
         return None;
     }
-    let x = curve.roots(0, b[0] > a[0]);
+    let mut x = curve.roots(0, b[0] > a[0], ((t0, a[0]), (t1, b[0])));
     if b[0] > a[0] && a[0] < left {
         t0 = x.root(left, (t0, t1));
         a = [left, curve.point(t0)[1]];
@@ -1919,6 +1974,8 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for QuadraticWalk<'_, A> 
         self.seg
     }
 
+    type Bounds = [f64; 6];
+
     #[inline(always)]
     fn runs(&self) -> ([f64; 6], usize) {
         // Between the turning points of `x` and `y` (where `2 a t + b = 0`).
@@ -1942,7 +1999,7 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for QuadraticWalk<'_, A> 
     }
 
     #[inline(always)]
-    fn roots(&self, axis: usize, ascending: bool) -> QuadRoots {
+    fn roots(&self, axis: usize, ascending: bool, _: RunEnds) -> QuadRoots {
         self.roots[axis].oriented(ascending)
     }
 
@@ -1993,6 +2050,8 @@ impl<V: FnMut(&[Point; 3], f64) -> f64> Walked for ConicWalk<'_, V> {
         self.seg
     }
 
+    type Bounds = [f64; 6];
+
     #[inline(always)]
     fn runs(&self) -> ([f64; 6], usize) {
         // Between the turning points of `x` and `y` (up to two each), merged beforehand.
@@ -2012,7 +2071,7 @@ impl<V: FnMut(&[Point; 3], f64) -> f64> Walked for ConicWalk<'_, V> {
     }
 
     #[inline(always)]
-    fn roots(&self, axis: usize, ascending: bool) -> ConicRoots {
+    fn roots(&self, axis: usize, ascending: bool, _: RunEnds) -> ConicRoots {
         let p = self.seg.points();
         ConicRoots {
             b: [p[0][axis], p[1][axis], p[2][axis]],
@@ -2042,6 +2101,169 @@ impl<V: FnMut(&[Point; 3], f64) -> f64> Walked for ConicWalk<'_, V> {
     }
 }
 
+/// A Bézier of degree 4 to 7 (`N` control points) walked ([`walk`]) on the area path
+/// ([`Cutter::walk_high`]): as [`QuadraticWalk`], each piece's value from one `G` of the
+/// [`Expansion`] in use per cut point; the crossings' roots from [`HighRoots`].
+struct HighWalk<'a, A, const N: usize> {
+    seg: &'a Curve,
+    high: HighPower,
+    /// Each coordinate's power form and its first three derivatives'.
+    axes: [HighAxis; 2],
+    /// The runs' bounds, merged from the turning points of both axes.
+    runs: ([f64; RUNS_MAX + 1], usize),
+    antiderivative: &'a A,
+    expansion: Expansion,
+    /// `G` at the last cut point.
+    g0: f64,
+}
+
+/// Most runs of a curve of degree 7, whose coordinates have up to 6 turning points each.
+const RUNS_MAX: usize = 2 * (POWER_MAX - 2) + 1;
+
+impl<'a, A: Fn(&[f64], &[f64], &mut [f64]) -> bool, const N: usize> HighWalk<'a, A, N> {
+    fn new(seg: &'a Curve, turns: &Turns, antiderivative: &'a A) -> Self {
+        debug_assert_eq!(seg.points().len(), N);
+        let high = HighPower::of_n::<N>(seg.points());
+        let mut all = [1.0; 2 * (POWER_MAX - 2)];
+        let n = turns.0[0].len() + turns.0[1].len();
+        for (slot, &t) in all.iter_mut().zip(turns.0[0].iter().chain(&turns.0[1])) {
+            *slot = t;
+        }
+        let n = n.min(all.len());
+        all[..n].sort_unstable_by(f64::total_cmp);
+        let (mut bounds, mut runs) = ([1.0; RUNS_MAX + 1], 1);
+        bounds[0] = 0.0;
+        for t in all {
+            if t > bounds[runs - 1] && t < 1.0 && runs < RUNS_MAX {
+                (bounds[runs], bounds[runs + 1]) = (t, 1.0);
+                runs += 1;
+            }
+        }
+        HighWalk {
+            seg,
+            high,
+            axes: [0, 1].map(|axis| HighAxis::of(&high, axis)),
+            runs: (bounds, runs),
+            antiderivative,
+            expansion: Expansion::at::<true>((None, Some(&high)), 0.0, seg.start(), antiderivative),
+            g0: 0.0,
+        }
+    }
+}
+
+impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool, const N: usize> Walked for HighWalk<'_, A, N> {
+    type Roots = HighRoots<N>;
+
+    fn curve(&self) -> &Curve {
+        self.seg
+    }
+
+    type Bounds = [f64; RUNS_MAX + 1];
+
+    #[inline(always)]
+    fn runs(&self) -> ([f64; RUNS_MAX + 1], usize) {
+        self.runs
+    }
+
+    #[inline(always)]
+    fn hull(&self) -> ((f64, f64), f64) {
+        let (mut lo, mut hi, mut right) = (f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for p in &self.seg.points()[..N] {
+            (lo, hi, right) = (min_of(lo, p[1]), max_of(hi, p[1]), max_of(right, p[0]));
+        }
+        ((lo, hi), right)
+    }
+
+    #[inline(always)]
+    fn point(&self, t: f64) -> Point {
+        let k = &self.high.k;
+        [horner::<N>(&k[0], t), horner::<N>(&k[1], t)]
+    }
+
+    #[inline(always)]
+    fn roots(&self, axis: usize, _: bool, (from, to): RunEnds) -> HighRoots<N> {
+        let axis = self.axes[axis];
+        let link = Link::at(&|t| axis.taylor::<N>(t), from);
+        HighRoots { axis, link, to }
+    }
+
+    /// `G` at the cut point.
+    type At = f64;
+
+    #[inline(always)]
+    fn at(&self, t: f64) -> f64 {
+        self.expansion.g::<true>(t)
+    }
+
+    #[inline(always)]
+    fn value(&mut self, (_, g): (f64, f64), (start, p): (Point, Point), corner: Point) -> f64 {
+        (g - self.g0) + (self.expansion.o[0] - corner[0]) * (p[1] - start[1])
+    }
+
+    /// A new expansion at `t` if `raw` is out of reach, else `G` there is the last.
+    #[inline(always)]
+    fn advance(&mut self, (t, g): (f64, f64), raw: Point) {
+        if self.expansion.out_of_reach(raw) {
+            let powers = (None, Some(&self.high));
+            self.expansion = Expansion::at::<true>(powers, t, raw, self.antiderivative);
+            self.g0 = 0.0;
+        } else {
+            self.g0 = g;
+        }
+    }
+}
+
+/// One coordinate of a Bézier of degree 4 to 7 in power form ([`HighPower`]) with the
+/// coefficients of its first three derivatives, for [`estrin_d3`].
+#[derive(Clone, Copy)]
+struct HighAxis {
+    power: [f64; POWER_MAX],
+    derivs: [[f64; POWER_MAX]; 3],
+}
+
+impl HighAxis {
+    fn of(high: &HighPower, axis: usize) -> HighAxis {
+        let power = high.k[axis];
+        let mut derivs = [[0.0; POWER_MAX]; 3];
+        let mut prev = power;
+        for d in &mut derivs {
+            for j in 0..POWER_MAX - 1 {
+                d[j] = (j + 1) as f64 * prev[j + 1];
+            }
+            prev = *d;
+        }
+        HighAxis { power, derivs }
+    }
+
+    /// The coordinate's [`Taylor`] coefficients at `t` (`N` coefficients), by Estrin's scheme
+    /// ([`estrin_d3`]). (Horner's rule with the derivatives carried along, the synthetic
+    /// divisions, took 2 % fewer instructions on the high-degree scene but 7 % more time: a
+    /// chain waits on each evaluation, and Estrin's levels are shorter.)
+    #[inline(always)]
+    fn taylor<const N: usize>(&self, t: f64) -> Taylor {
+        taylor(estrin_d3::<N>(&self.power, &self.derivs, t))
+    }
+}
+
+/// The crossings of one coordinate of a [`HighWalk`] on a run, in order: one chain of
+/// [`Cutter::chain`] ([`Link`], its Taylor coefficients by [`estrin_d3`]) from the run's start
+/// `Link::at` towards its end `to` (parameter, coordinate), one link a line as the walk reaches
+/// it. The walk's two axes are two independent chains, which the processor overlaps as it does
+/// [`Cutter::chain`]'s two from both ends of a run.
+struct HighRoots<const N: usize> {
+    axis: HighAxis,
+    link: Link,
+    to: (f64, f64),
+}
+
+impl<const N: usize> Root for HighRoots<N> {
+    #[inline(always)]
+    fn root(&mut self, c: f64, _: (f64, f64)) -> f64 {
+        let HighRoots { axis, link, to } = self;
+        link.next::<false, true>(&|t| axis.taylor::<N>(t), c, *to)
+    }
+}
+
 /// One coordinate of a conic, `X / D` with the Bernstein coefficients `(b₀, w b₁, b₂)` and `(1,
 /// w, 1)`, for the roots of its crossings with grid lines where it rises (`ascending`) or falls
 /// ([`ConicWalk`]): the crossing of `v` is a root of the quadratic `X − v D`, whose Bernstein
@@ -2059,7 +2281,7 @@ struct ConicRoots {
 
 impl Root for ConicRoots {
     #[inline(always)]
-    fn root(&self, v: f64, bracket: (f64, f64)) -> f64 {
+    fn root(&mut self, v: f64, bracket: (f64, f64)) -> f64 {
         let (e0, e1, e2) = (self.b[0] - v, self.w * (self.b[1] - v), self.b[2] - v);
         let (a, b) = ((e0 - e1) + (e2 - e1), 2.0 * (e1 - e0));
         monotone_root((a, b, e0), self.ascending == b.is_sign_positive(), bracket)
@@ -2104,7 +2326,7 @@ impl QuadRoots {
 
 impl Root for QuadRoots {
     #[inline(always)]
-    fn root(&self, v: f64, bracket: (f64, f64)) -> f64 {
+    fn root(&mut self, v: f64, bracket: (f64, f64)) -> f64 {
         monotone_root((self.a, self.b, self.c - v), self.over_q, bracket)
     }
 }
@@ -2411,9 +2633,72 @@ mod tests {
         }
     }
 
+    /// Per cell, the sums of the pieces' values and of their `Δy`, and how many pieces.
+    type Sums = std::collections::BTreeMap<(i64, i64), (f64, f64, usize)>;
+
+    /// Adds a piece to `sums`.
+    fn add(sums: &mut Sums, cell: (i64, i64), v: f64, y0: f64, y1: f64) {
+        let s = sums.entry(cell).or_default();
+        *s = (s.0 + v, s.1 + (y1 - y0), s.2 + 1);
+    }
+
+    /// Asserts that two cuttings of the curve with control points `pts` agree cell by cell,
+    /// to the rounding of the cut points: `8 ε X n` per piece (`X` the largest coordinate, `n`
+    /// the degree), as in `area_path_values_are_the_box_kernel_on_the_parts`, and `g` more
+    /// per piece for the values and for `Δy` (the rounding of the power forms' evaluations,
+    /// [`power_rounding`]).
+    fn sums_agree(walked: &Sums, general: &Sums, (pts, g): (&[Point], (f64, f64)), what: &str) {
+        let x = pts.iter().flatten().fold(1.0f64, |m, v| m.max(v.abs()));
+        let per_piece = 8.0 * f64::EPSILON * x * (pts.len() - 1).max(2) as f64;
+        for cell in walked.keys().chain(general.keys()) {
+            let (a, b) = (walked.get(cell), general.get(cell));
+            let (a, b) = (
+                a.copied().unwrap_or_default(),
+                b.copied().unwrap_or_default(),
+            );
+            let tolerance = per_piece * (a.2 + b.2) as f64;
+            let pieces = (a.2 + b.2) as f64;
+            assert!(
+                (a.0 - b.0).abs() <= (tolerance + g.0 * pieces)
+                    && (a.1 - b.1).abs() <= (tolerance + g.1 * pieces),
+                "{what}, cell {cell:?}: walked {a:?}, general {b:?}"
+            );
+        }
+    }
+
+    /// Bounds on the differences that rounding makes to a piece's value and to its `Δy` on the
+    /// area path of a Bézier of degree `n` from 4 to 7 between two cuttings whose cut points
+    /// differ in their last bits. The cut points are evaluations of the power forms `Σ kⱼ tʲ`,
+    /// the values differences `G(b) − G(a)` of polynomials of degree `2n` in `s ∈ [−1, 1]`
+    /// ([`Expansion`]); a polynomial `Σ cⱼ sʲ` of degree `m` evaluates with an error below `m
+    /// ε Σ |cⱼ|` (Higham, *Accuracy and Stability of Numerical Algorithms*, §5.1), twice that
+    /// for a piece's two ends and twice again for the two cuttings. For `G`, the largest `Σ
+    /// |cⱼ|` of the expansions about 65 points of the curve, doubled for the points between.
+    /// Where a curve's high differences are large against its coordinates these sums are
+    /// much larger than the values (3e-13 on a piece of value 0.33 of a closed quartic
+    /// through 2 to 10, against an independent 40-digit quadrature, for both cuttings).
+    fn power_rounding(
+        seg: &Curve,
+        antiderivative: &impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
+    ) -> (f64, f64) {
+        let high = HighPower::of(seg).unwrap();
+        let n = seg.points().len() - 1;
+        let g = (0..=64)
+            .map(|k| {
+                let t = k as f64 / 64.0;
+                let e =
+                    Expansion::at::<true>((None, Some(&high)), t, high.point(t), antiderivative);
+                e.c.iter().map(|c| c.abs()).sum::<f64>()
+            })
+            .fold(0.0, f64::max);
+        let k = high.k.map(|k| k.iter().map(|k| k.abs()).sum::<f64>());
+        let bound = |degree: usize, sum: f64| 4.0 * degree as f64 * f64::EPSILON * sum;
+        (bound(2 * n, 2.0 * g), bound(n, k[0].max(k[1])))
+    }
+
     /// The walk ([`walk`]) against the general cutting, cell by cell: the sums of the pieces'
-    /// values and of their `Δy` in each cell agree to the rounding of the cut points (`8 ε X n`
-    /// per piece, as in `area_path_values_are_the_box_kernel_on_the_parts`). Quadratics are
+    /// values and of their `Δy` in each cell agree to the rounding of the cut points
+    /// ([`sums_agree`]). Quadratics are
     /// checked against the general area path (`Cutter::cut_pieces`, which finds every crossing
     /// first, merges them and finds cells from the pieces' middles), conics against the
     /// general cut's pieces ([`Cutter::cut_turning`]) valued by the box filter's conic kernel.
@@ -2477,28 +2762,10 @@ mod tests {
             cases.push((pts, offset, window));
         }
         let mut cutter = Cutter::new();
-        type Sums = std::collections::BTreeMap<(i64, i64), (f64, f64, usize)>;
-        let add = |sums: &mut Sums, cell, v: f64, y0: f64, y1: f64| {
-            let s = sums.entry(cell).or_default();
-            *s = (s.0 + v, s.1 + (y1 - y0), s.2 + 1);
-        };
         for (pts, offset, window) in cases {
-            let x = pts.iter().flatten().fold(1.0f64, |m, v| m.max(v.abs()));
-            let per_piece = 8.0 * f64::EPSILON * x * 2.0;
             let compare = |walked: &Sums, general: &Sums, what: &str| {
-                for cell in walked.keys().chain(general.keys()) {
-                    let (a, b) = (walked.get(cell), general.get(cell));
-                    let (a, b) = (
-                        a.copied().unwrap_or_default(),
-                        b.copied().unwrap_or_default(),
-                    );
-                    let tolerance = per_piece * (a.2 + b.2) as f64;
-                    assert!(
-                        (a.0 - b.0).abs() <= tolerance && (a.1 - b.1).abs() <= tolerance,
-                        "{what} {pts:?} offset {offset} {window:?}, cell {cell:?}: walked \
-                         {a:?}, general {b:?}"
-                    );
-                }
+                let what = format!("{what} {pts:?} offset {offset} {window:?}");
+                sums_agree(walked, general, (&pts, (0.0, 0.0)), &what)
             };
             // As a quadratic.
             let seg = Curve::of(&Segment::Bezier(pts.clone()));
@@ -2547,6 +2814,130 @@ mod tests {
                 add(&mut general, cell, v[0], piece.start()[1], piece.end()[1]);
             });
             compare(&walked, &general, &format!("conic w {w}"));
+        }
+    }
+
+    /// The walk of Béziers of degree 4 to 7 ([`Cutter::walk_high`]) against the general area
+    /// path ([`Cutter::cut_area`], which finds every crossing first, merges them and finds cells
+    /// from the pieces' middles), cell by cell ([`sums_agree`]): for 600 control polygons of
+    /// each degree, a third of their coordinates on grid lines or half-way (ends, turning
+    /// points and tangencies on lines, up to six turning points an axis), in random windows
+    /// (clipped rows, a left column inside the curve, parts right of the window), with both
+    /// grid offsets; and for degenerate ones: collinear control points, repeated points,
+    /// closed, horizontal, vertical, far from the origin, a cusp on a grid corner.
+    #[test]
+    fn the_high_degree_walk_matches_the_general_cut() {
+        let kernels = crate::filters::BOX;
+        let antiderivative =
+            |a: &[f64], b: &[f64], c: &mut [f64]| kernels.solid_antiderivative(a, b, c);
+        let mut rand = uniform(0x6a09_e667_f3bc_c908_u64);
+        let mut cases: Vec<(Vec<Point>, f64, Window)> = Vec::new();
+        let clipped = Window {
+            x: (3, 6),
+            y: (2, 5),
+        };
+        for n in 5..=8 {
+            let line = |a: Point, b: Point| -> Vec<Point> {
+                (0..n)
+                    .map(|k| {
+                        let t = k as f64 / (n - 1) as f64;
+                        [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+                    })
+                    .collect()
+            };
+            let mut repeated = vec![[1.5, 2.0]; n - 1];
+            repeated.push([9.25, 10.5]);
+            let mut closed = line([2.0, 3.0], [8.0, 11.0]);
+            closed[n - 1] = closed[0];
+            closed[n / 2] = [10.0, 1.0];
+            let zigzag: Vec<Point> = (0..n)
+                .map(|k| [1.0 + 1.5 * k as f64, if k % 2 == 0 { 1.0 } else { 9.0 }])
+                .collect();
+            // Symmetric about x = 5 with the middle control points on it: a cusp at (5, 5).
+            let mut cusp: Vec<Point> = (0..n)
+                .map(|k| {
+                    let u = k as f64 / (n - 1) as f64;
+                    [1.0 + 8.0 * u, 1.0 + 16.0 * u * (1.0 - u)]
+                })
+                .collect();
+            for k in 1..n - 1 {
+                cusp[k] = [10.0 - cusp[n - 1 - k][0], cusp[k][1]];
+            }
+            let far: Vec<Point> = zigzag
+                .iter()
+                .map(|p| [p[0] + 3000.3, p[1] + 2000.2])
+                .collect();
+            for pts in [
+                line([1.0, 1.0], [9.0, 9.0]),
+                line([0.5, 4.0], [11.0, 4.0]),
+                line([3.0, 0.5], [3.0, 11.0]),
+                line([3.5, 0.5], [3.5, 11.0]),
+                repeated,
+                closed,
+                zigzag,
+                cusp,
+                far,
+            ] {
+                for (offset, window) in [(0.0, Window::ALL), (0.5, Window::ALL), (0.0, clipped)] {
+                    cases.push((pts.clone(), offset, window));
+                }
+            }
+            for _ in 0..600 {
+                // A cubic across 24 cells raised to degree `n − 1`, each control point moved
+                // by up to 1.5 (up to six turning points an axis), a third of the coordinates
+                // then put on a grid line or half-way.
+                let cubic: Vec<Point> = (0..4)
+                    .map(|_| [24.0 * rand() - 4.0, 24.0 * rand() - 4.0])
+                    .collect();
+                let cubic = Curve::of(&Segment::Bezier(cubic));
+                let pts = (0..n)
+                    .map(|k| {
+                        let p = cubic.eval(k as f64 / (n - 1) as f64);
+                        [p[0] + 3.0 * rand() - 1.5, p[1] + 3.0 * rand() - 1.5].map(|v| {
+                            match (rand() * 6.0) as u32 {
+                                0 => v.round(),
+                                1 => v.round() + 0.5,
+                                _ => v,
+                            }
+                        })
+                    })
+                    .collect();
+                let offset = if rand() < 0.5 { 0.0 } else { 0.5 };
+                let (x0, y0) = ((rand() * 14.0) as i64 - 2, (rand() * 14.0) as i64 - 2);
+                let window = Window {
+                    x: (x0, x0 + (rand() * 12.0) as i64),
+                    y: (y0, y0 + (rand() * 12.0) as i64),
+                };
+                cases.push((pts, offset, window));
+            }
+        }
+        let mut cutter = Cutter::new();
+        for (pts, offset, window) in cases {
+            let seg = Curve::of(&Segment::Bezier(pts.clone()));
+            let turns = Turns::of(&seg);
+            let (mut walked, mut general) = (Sums::new(), Sums::new());
+            Cutter::walk_high(
+                &seg,
+                &turns,
+                offset,
+                &window,
+                antiderivative,
+                |cell, v, y0, y1| add(&mut walked, cell, v, y0, y1),
+            );
+            cutter.cut_area(
+                &seg,
+                Some(&turns),
+                offset,
+                &window,
+                antiderivative,
+                |cell, v, y0, y1| add(&mut general, cell, v, y0, y1),
+            );
+            let what = format!(
+                "degree {} {pts:?} offset {offset} {window:?}",
+                pts.len() - 1
+            );
+            let g = power_rounding(&seg, &antiderivative);
+            sums_agree(&walked, &general, (&pts, g), &what);
         }
     }
 

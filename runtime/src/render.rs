@@ -303,6 +303,10 @@ impl Prepared {
                         v[0]
                     };
                     Cutter::walk_conic(c, turns, offset, &window, value, sink);
+                } else if Cutter::area_path(c) && c.points().len() > 4 && area[c.points().len() - 1]
+                {
+                    // Degrees 4 to 7.
+                    Cutter::walk_high(c, turns, offset, &window, antiderivative, sink);
                 } else if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] {
                     cutter.cut_area(c, Some(turns), offset, &window, antiderivative, sink);
                 } else {
