@@ -369,11 +369,17 @@ impl HighPower {
     #[inline(always)]
     fn point(&self, t: f64) -> Point {
         match self.n {
-            5 => [horner::<5>(&self.k[0], t), horner::<5>(&self.k[1], t)],
-            6 => [horner::<6>(&self.k[0], t), horner::<6>(&self.k[1], t)],
-            7 => [horner::<7>(&self.k[0], t), horner::<7>(&self.k[1], t)],
-            _ => [horner::<8>(&self.k[0], t), horner::<8>(&self.k[1], t)],
+            5 => self.point_n::<5>(t),
+            6 => self.point_n::<6>(t),
+            7 => self.point_n::<7>(t),
+            _ => self.point_n::<8>(t),
         }
+    }
+
+    /// [`HighPower::point`] for `N` coefficients.
+    #[inline(always)]
+    fn point_n<const N: usize>(&self, t: f64) -> Point {
+        [horner::<N>(&self.k[0], t), horner::<N>(&self.k[1], t)]
     }
 }
 
@@ -436,13 +442,9 @@ enum AxisPoly {
     Closed { b: [f64; 3], n: usize, weight: f64 },
     /// Cubics: `((k3 t + k2) t + k1) t + k0`.
     Cubic([f64; 4]),
-    /// Degrees 4 to 7: [`HighPower`]'s coefficients and those of their first three
-    /// derivatives, for [`estrin_d3`]; `n` coefficients.
-    High {
-        power: [f64; POWER_MAX],
-        derivs: [[f64; POWER_MAX]; 3],
-        n: usize,
-    },
+    /// Degrees 4 to 7: the coordinate's power form and its derivatives' ([`HighAxis`]); `n`
+    /// coefficients.
+    High { axis: HighAxis, n: usize },
     /// Higher degrees: the Bernstein coefficients.
     Bernstein { b: [f64; MAX_COEFFS], n: usize },
 }
@@ -463,8 +465,8 @@ impl AxisPoly {
             return AxisPoly::Cubic(pf.axis(axis));
         }
         if let Some(high) = high {
-            let HighAxis { power, derivs } = HighAxis::of(high, axis);
-            return AxisPoly::High { power, derivs, n };
+            let axis = HighAxis::of(high, axis);
+            return AxisPoly::High { axis, n };
         }
         let mut b = [0.0; MAX_COEFFS];
         for (b, q) in b.iter_mut().zip(p) {
@@ -981,8 +983,8 @@ impl Cutter {
     /// [`Cutter::cut_area`] for a Bézier of degree 4 to 7, walked cell by cell as
     /// [`Cutter::walk_area`] walks quadratics: the runs between the turning points in `turns`
     /// ([`Turns::of`]) of both axes, each crossing's root found when the walk reaches it, by a
-    /// chain from the run's start like [`Cutter::cut_area`]'s, nothing stored, merged or found
-    /// from a piece's middle. The high-degree scene at scale 8: 2.77 → 2.41 M instructions a
+    /// chain from the run's start like [`Cutter::cut_area`]'s, nothing stored, sorted or found
+    /// again from a piece's middle. The high-degree scene at scale 8: 2.77 → 2.41 M instructions a
     /// render, 0.345 → 0.29 ms; at scale 1, 0.299 → 0.268 M. The values agree with
     /// [`Cutter::cut_area`]'s to the rounding of the power forms (tested).
     pub fn walk_high(
@@ -1327,15 +1329,11 @@ impl Cutter {
         }
     }
 
-    /// [`Cutter::chain`] for a coordinate of degree 4 to 7 in power form (`N` coefficients and
-    /// its derivatives', [`AxisPoly::High`]).
+    /// [`Cutter::chain`] for a coordinate of degree 4 to 7 in power form (`N` coefficients,
+    /// [`AxisPoly::High`]).
     #[inline(always)]
-    fn chain_high<const N: usize>(
-        &mut self,
-        (power, derivs): (&[f64; POWER_MAX], &[[f64; POWER_MAX]; 3]),
-        run: Monotone,
-    ) {
-        self.chain::<false>(|t| taylor(estrin_d3::<N>(power, derivs, t)), run)
+    fn chain_high<const N: usize>(&mut self, axis: &HighAxis, run: Monotone) {
+        self.chain::<false>(|t| axis.taylor::<N>(t), run)
     }
 
     /// Appends the crossings of `seg` with the lines `offset + k` of `axis`, `k` in
@@ -1406,11 +1404,11 @@ impl Cutter {
                         }
                     }
                     AxisPoly::Cubic(k) => self.chain::<true>(|t| AxisPoly::cubic_taylor(k, t), run),
-                    AxisPoly::High { power, derivs, n } => match n {
-                        5 => self.chain_high::<5>((power, derivs), run),
-                        6 => self.chain_high::<6>((power, derivs), run),
-                        7 => self.chain_high::<7>((power, derivs), run),
-                        _ => self.chain_high::<8>((power, derivs), run),
+                    AxisPoly::High { axis, n } => match n {
+                        5 => self.chain_high::<5>(axis, run),
+                        6 => self.chain_high::<6>(axis, run),
+                        7 => self.chain_high::<7>(axis, run),
+                        _ => self.chain_high::<8>(axis, run),
                     },
                     &AxisPoly::Bernstein { ref b, n } => {
                         self.chain::<false>(|t| taylor(bernstein_eval_d3(&b[..n], t)), run)
@@ -1681,7 +1679,7 @@ trait Walked {
     fn roots(&self, axis: usize, ascending: bool, run: RunEnds) -> Self::Roots;
     /// What the curve keeps of a cut point ([`Walked::at`]).
     type At: Copy;
-    /// What the curve keeps of the cut point at `t` (the quadratic's `G`, the conic's
+    /// What the curve keeps of the cut point at `t` (the Béziers' `G`, the conic's
     /// homogeneous weight): found once, for the piece it ends and the one it starts.
     fn at(&self, t: f64) -> Self::At;
     /// The value `∫ (x − corner_x) dy` of the piece from the last cut point (snapped to
@@ -1702,8 +1700,8 @@ trait Root {
 /// coordinate there.
 type RunEnds = ((f64, f64), (f64, f64));
 
-/// The box filter's area path for a curve of [`Walked`] (quadratic Béziers, conics, Béziers of
-/// degree 4 to 7), as [`walk_line`] walks lines: the curve is split at its turning points into runs monotone on
+/// The box filter's area path for a [`Walked`] curve (quadratic Béziers, conics, Béziers
+/// of degree 4 to 7), as [`walk_line`] walks lines: the curve is split at its turning points into runs monotone on
 /// both axes, each run clipped to the window's rows and to the right of its first column by
 /// the roots of those border lines, then walked cell by cell, merging its crossings with
 /// vertical and horizontal grid lines in parameter order. Each crossing is a root
@@ -2126,6 +2124,7 @@ impl<'a, A: Fn(&[f64], &[f64], &mut [f64]) -> bool, const N: usize> HighWalk<'a,
         let high = HighPower::of_n::<N>(seg.points());
         let mut all = [1.0; 2 * (POWER_MAX - 2)];
         let n = turns.0[0].len() + turns.0[1].len();
+        debug_assert!(n <= all.len(), "{n} turning points");
         for (slot, &t) in all.iter_mut().zip(turns.0[0].iter().chain(&turns.0[1])) {
             *slot = t;
         }
@@ -2176,8 +2175,7 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool, const N: usize> Walked for HighW
 
     #[inline(always)]
     fn point(&self, t: f64) -> Point {
-        let k = &self.high.k;
-        [horner::<N>(&k[0], t), horner::<N>(&k[1], t)]
+        self.high.point_n::<N>(t)
     }
 
     #[inline(always)]
@@ -2248,8 +2246,8 @@ impl HighAxis {
 /// The crossings of one coordinate of a [`HighWalk`] on a run, in order: one chain of
 /// [`Cutter::chain`] ([`Link`], its Taylor coefficients by [`estrin_d3`]) from the run's start
 /// `Link::at` towards its end `to` (parameter, coordinate), one link a line as the walk reaches
-/// it. The walk's two axes are two independent chains, which the processor overlaps as it does
-/// [`Cutter::chain`]'s two from both ends of a run.
+/// it. The walk's two axes are two independent chains: the processor can overlap one's links
+/// with the other's (which is asked next depends on both roots).
 struct HighRoots<const N: usize> {
     axis: HighAxis,
     link: Link,
@@ -2666,17 +2664,81 @@ mod tests {
         }
     }
 
+    /// The cubic (0, 0), (1, 1), (0, 1), (1, 0), which has a cusp at `t = ½`, `(½, ¾)`, scaled
+    /// by 4, moved to put the cusp at `at`, and raised to degree `n − 1` (the same curve).
+    fn cusp_at(at: Point, n: usize) -> Vec<Point> {
+        let mut cusp: Vec<Point> = [[0.0, 0.0], [1.0, 1.0], [0.0, 1.0], [1.0, 0.0]]
+            .map(|p| [at[0] - 2.0 + 4.0 * p[0], at[1] - 3.0 + 4.0 * p[1]])
+            .to_vec();
+        while cusp.len() < n {
+            // Degree elevation: `q_k = (k p_{k−1} + (m − k) p_k) / m`, `m` the new degree.
+            let m = cusp.len() as f64;
+            cusp = (0..=cusp.len())
+                .map(|k| {
+                    let (a, b) = (cusp[k.saturating_sub(1)], cusp[k.min(cusp.len() - 1)]);
+                    let (u, v) = (k as f64 / m, 1.0 - k as f64 / m);
+                    [u * a[0] + v * b[0], u * a[1] + v * b[1]]
+                })
+                .collect();
+        }
+        cusp
+    }
+
+    /// A cusp on a grid corner ([`cusp_at`] (6, 7), degrees 4 to 7), where the curve's `x`
+    /// has a triple root on the line `x = 6` and its `y` a double one on `y = 7`: the walk
+    /// ends the run there (a turning point of `y`) and cuts nothing else at the corner, so the
+    /// cells either side get the branches whole, `Δy = ±1` exactly, with values against a
+    /// 40-digit quadrature (mpmath, from `y = 6` to the cusp and back) within `8 ε X n`. (The
+    /// general cut finds the triple root `x = 6` to its conditioning, `δt ≈ 2e-6`, and moves
+    /// 8e-11 of `Δy` across the line.)
+    #[test]
+    fn a_cusp_on_a_grid_corner_is_cut_there() {
+        let kernels = crate::filters::BOX;
+        let antiderivative =
+            |a: &[f64], b: &[f64], c: &mut [f64]| kernels.solid_antiderivative(a, b, c);
+        for n in 5..=8 {
+            let pts = cusp_at([6.0, 7.0], n);
+            let seg = Curve::of(&Segment::Bezier(pts));
+            let turns = Turns::of(&seg);
+            let mut sums = Sums::new();
+            Cutter::walk_high(
+                &seg,
+                &turns,
+                0.0,
+                &Window::ALL,
+                antiderivative,
+                |cell, v, y0, y1| add(&mut sums, cell, v, y0, y1),
+            );
+            let tolerance = 8.0 * f64::EPSILON * 8.0 * (n - 1) as f64;
+            for (cell, value, dy) in [
+                ((5, 6), 0.846_039_928_216_099_8, 1.0),
+                ((6, 6), -0.153_960_071_783_900_2, -1.0),
+            ] {
+                let (v, d, _) = sums[&cell];
+                assert_eq!(d, dy, "degree {}, cell {cell:?}", n - 1);
+                assert!(
+                    (v - value).abs() < tolerance,
+                    "degree {}, cell {cell:?}: {v} against {value}",
+                    n - 1
+                );
+            }
+        }
+    }
+
     /// Bounds on the differences that rounding makes to a piece's value and to its `Δy` on the
     /// area path of a Bézier of degree `n` from 4 to 7 between two cuttings whose cut points
-    /// differ in their last bits. The cut points are evaluations of the power forms `Σ kⱼ tʲ`,
-    /// the values differences `G(b) − G(a)` of polynomials of degree `2n` in `s ∈ [−1, 1]`
-    /// ([`Expansion`]); a polynomial `Σ cⱼ sʲ` of degree `m` evaluates with an error below `m
-    /// ε Σ |cⱼ|` (Higham, *Accuracy and Stability of Numerical Algorithms*, §5.1), twice that
-    /// for a piece's two ends and twice again for the two cuttings. For `G`, the largest `Σ
-    /// |cⱼ|` of the expansions about 65 points of the curve, doubled for the points between.
-    /// Where a curve's high differences are large against its coordinates these sums are
-    /// much larger than the values (3e-13 on a piece of value 0.33 of a closed quartic
-    /// through 2 to 10, against an independent 40-digit quadrature, for both cuttings).
+    /// differ in their last bits. The cut points are evaluations of the power forms `Σ kⱼ tʲ`
+    /// by Horner's rule, the values differences `G(b) − G(a)` of polynomials of degree `2n` in
+    /// `s ∈ [−1, 1]` ([`Expansion`]) by Estrin's scheme. A polynomial `Σ cⱼ sʲ` of degree `m`
+    /// evaluates with an error below `γ₂ₘ Σ |cⱼ| ≈ 2m ε Σ |cⱼ|` by Horner's rule (Higham,
+    /// *Accuracy and Stability of Numerical Algorithms*, §5.1), below that by Estrin's (fewer
+    /// levels); twice that for a piece's two ends, twice again for the two cuttings. For `G`,
+    /// the largest `Σ |cⱼ|` of the expansions about 65 points of the curve, doubled for the
+    /// points between. (`G`'s slope times the roots' own differences, an ulp or two, is within
+    /// [`sums_agree`]'s `8 ε X n`.) Where a curve's high differences are large against its
+    /// coordinates, these bounds are much larger than the values: on a closed quartic through
+    /// 2 to 10, both cuttings' values differ from an independent 40-digit quadrature by up to
+    /// 3e-13 on pieces of about 0.3.
     fn power_rounding(
         seg: &Curve,
         antiderivative: &impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
@@ -2692,7 +2754,7 @@ mod tests {
             })
             .fold(0.0, f64::max);
         let k = high.k.map(|k| k.iter().map(|k| k.abs()).sum::<f64>());
-        let bound = |degree: usize, sum: f64| 4.0 * degree as f64 * f64::EPSILON * sum;
+        let bound = |degree: usize, sum: f64| 4.0 * (2 * degree) as f64 * f64::EPSILON * sum;
         (bound(2 * n, 2.0 * g), bound(n, k[0].max(k[1])))
     }
 
@@ -2820,11 +2882,13 @@ mod tests {
     /// The walk of Béziers of degree 4 to 7 ([`Cutter::walk_high`]) against the general area
     /// path ([`Cutter::cut_area`], which finds every crossing first, merges them and finds cells
     /// from the pieces' middles), cell by cell ([`sums_agree`]): for 600 control polygons of
-    /// each degree, a third of their coordinates on grid lines or half-way (ends, turning
-    /// points and tangencies on lines, up to six turning points an axis), in random windows
+    /// each degree (points of a random cubic across 24 cells, each moved by up to 1.5: curves
+    /// with up to six turning points an axis whose high differences stay moderate), a third of
+    /// their coordinates on grid lines or half-way (ends, turning points and tangencies on
+    /// lines), in random windows
     /// (clipped rows, a left column inside the curve, parts right of the window), with both
     /// grid offsets; and for degenerate ones: collinear control points, repeated points,
-    /// closed, horizontal, vertical, far from the origin, a cusp on a grid corner.
+    /// closed, horizontal, vertical, far from the origin, a cusp.
     #[test]
     fn the_high_degree_walk_matches_the_general_cut() {
         let kernels = crate::filters::BOX;
@@ -2853,16 +2917,8 @@ mod tests {
             let zigzag: Vec<Point> = (0..n)
                 .map(|k| [1.0 + 1.5 * k as f64, if k % 2 == 0 { 1.0 } else { 9.0 }])
                 .collect();
-            // Symmetric about x = 5 with the middle control points on it: a cusp at (5, 5).
-            let mut cusp: Vec<Point> = (0..n)
-                .map(|k| {
-                    let u = k as f64 / (n - 1) as f64;
-                    [1.0 + 8.0 * u, 1.0 + 16.0 * u * (1.0 - u)]
-                })
-                .collect();
-            for k in 1..n - 1 {
-                cusp[k] = [10.0 - cusp[n - 1 - k][0], cusp[k][1]];
-            }
+            // A cusp inside a cell, at (6.3, 7.4) (on a grid corner: below).
+            let cusp = cusp_at([6.3, 7.4], n);
             let far: Vec<Point> = zigzag
                 .iter()
                 .map(|p| [p[0] + 3000.3, p[1] + 2000.2])
@@ -2911,7 +2967,8 @@ mod tests {
                 cases.push((pts, offset, window));
             }
         }
-        let mut cutter = Cutter::new();
+        let (mut cutter, mut cut) = (Cutter::new(), 0);
+        let count = cases.len();
         for (pts, offset, window) in cases {
             let seg = Curve::of(&Segment::Bezier(pts.clone()));
             let turns = Turns::of(&seg);
@@ -2938,7 +2995,10 @@ mod tests {
             );
             let g = power_rounding(&seg, &antiderivative);
             sums_agree(&walked, &general, (&pts, g), &what);
+            cut += !general.is_empty() as usize;
         }
+        // Not vacuous: most curves have pieces in their windows.
+        assert!(cut > count / 2, "{cut} of {count} curves cut");
     }
 
     /// A conic's turning points ([`Turns::of`]) against its points sampled by the rational
@@ -3214,12 +3274,15 @@ mod tests {
             assert_eq!(high.is_some(), (5..=8).contains(&c.len()));
             let poly = AxisPoly::new(&curve, 0, (None, high.as_ref()));
             let high_at = |t: f64| match &poly {
-                AxisPoly::High { power, derivs, n } => match n {
-                    5 => estrin_d3::<5>(power, derivs, t),
-                    6 => estrin_d3::<6>(power, derivs, t),
-                    7 => estrin_d3::<7>(power, derivs, t),
-                    _ => estrin_d3::<8>(power, derivs, t),
-                },
+                AxisPoly::High { axis, n } => {
+                    let (power, derivs) = (&axis.power, &axis.derivs);
+                    match n {
+                        5 => estrin_d3::<5>(power, derivs, t),
+                        6 => estrin_d3::<6>(power, derivs, t),
+                        7 => estrin_d3::<7>(power, derivs, t),
+                        _ => estrin_d3::<8>(power, derivs, t),
+                    }
+                }
                 _ => unreachable!("degrees 4 to 7 take the power form"),
             };
             for t in [0.0, 0.1, 0.37, 0.5, 0.9, 1.0] {

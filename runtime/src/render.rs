@@ -257,11 +257,11 @@ impl Prepared {
     /// weighted by its contour's weight times `alpha`. With the box filter's kernels (`area[3]`,
     /// see [`area_degrees`]: one filter piece, in-cell value `∫ (x − x_c) dy`, propagated value
     /// `Δy`) each piece is added as its value ([`Accumulator::add_area`]): quadratic Béziers
-    /// are walked cell by cell ([`Cutter::walk_area`]), Béziers of degree 3 to 7 take the area
-    /// path ([`Cutter::cut_area`]), both with their pieces' values from the
-    /// antiderivative (those of degree `n` where `area[n]`), lines theirs from the line kernel
-    /// without building the pieces ([`Cutter::cut_line_ends`]), conics from the conic kernel on
-    /// each piece. Other filters' pieces go through [`Accumulator::add_curve`]'s way (lines'
+    /// and those of degree 4 to 7 are walked cell by cell ([`Cutter::walk_area`],
+    /// [`Cutter::walk_high`]), cubics take the area path ([`Cutter::cut_area`]), all with their
+    /// pieces' values from the antiderivative (those of degree `n` where `area[n]`), lines
+    /// theirs from the line kernel without building the pieces ([`Cutter::cut_line_ends`]),
+    /// conics walked with the conic kernel's values ([`Cutter::walk_conic`]). Other filters' pieces go through [`Accumulator::add_curve`]'s way (lines'
     /// unbuilt, [`cut_curve`]).
     fn cut_coverage<K: FilterKernels + ?Sized>(
         &self,
