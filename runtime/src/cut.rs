@@ -995,32 +995,12 @@ impl Cutter {
         antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
         mut emit: impl AreaSink,
     ) {
-        let a = &antiderivative;
+        let (a, e) = (&antiderivative, &mut emit);
         match seg.points().len() {
-            5 => walk(
-                HighWalk::<_, 5>::new(seg, turns, a),
-                offset,
-                window,
-                &mut emit,
-            ),
-            6 => walk(
-                HighWalk::<_, 6>::new(seg, turns, a),
-                offset,
-                window,
-                &mut emit,
-            ),
-            7 => walk(
-                HighWalk::<_, 7>::new(seg, turns, a),
-                offset,
-                window,
-                &mut emit,
-            ),
-            8 => walk(
-                HighWalk::<_, 8>::new(seg, turns, a),
-                offset,
-                window,
-                &mut emit,
-            ),
+            5 => walk(HighWalk::<_, 5>::new(seg, turns, a), offset, window, e),
+            6 => walk(HighWalk::<_, 6>::new(seg, turns, a), offset, window, e),
+            7 => walk(HighWalk::<_, 7>::new(seg, turns, a), offset, window, e),
+            8 => walk(HighWalk::<_, 8>::new(seg, turns, a), offset, window, e),
             _ => panic!("walk_high takes Béziers of degree 4 to 7"),
         }
     }
@@ -1598,6 +1578,33 @@ impl Expansion {
         Expansion { t, o, c, degree }
     }
 
+    /// The value `G(b) − G(a) + (o_x − corner_x) Δy` of a walked piece ([`Walked::value`]):
+    /// from the cut point whose `G` is `g0` to the one whose `G` is `g`, its ends snapped to
+    /// `(start, p)`.
+    #[inline(always)]
+    fn piece(&self, g0: f64, g: f64, (start, p): (Point, Point), corner: Point) -> f64 {
+        (g - g0) + (self.o[0] - corner[0]) * (p[1] - start[1])
+    }
+
+    /// The walk's cut point at `t` (the curve's point `raw`, whose `G` is `g`) is the last
+    /// ([`Walked::advance`]): a new expansion there if `raw` is out of reach (`G` there is 0
+    /// in it), else `G` there is `g`; returns `G` there.
+    #[inline(always)]
+    fn advance<const HIGH: bool>(
+        &mut self,
+        g: f64,
+        (t, raw): (f64, Point),
+        powers: Powers,
+        antiderivative: &impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
+    ) -> f64 {
+        if self.out_of_reach(raw) {
+            *self = Expansion::at::<HIGH>(powers, t, raw, antiderivative);
+            0.0
+        } else {
+            g
+        }
+    }
+
     /// Whether the point `p` of the curve lies more than [`EXPANSION_REACH`] from the origin
     /// (`|Δx| + |Δy|`), so that a new expansion starts there.
     #[inline(always)]
@@ -2010,20 +2017,16 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for QuadraticWalk<'_, A> 
     }
 
     #[inline(always)]
-    fn value(&mut self, (_, g): (f64, f64), (start, p): (Point, Point), corner: Point) -> f64 {
-        (g - self.g0) + (self.expansion.o[0] - corner[0]) * (p[1] - start[1])
+    fn value(&mut self, (_, g): (f64, f64), ends: (Point, Point), corner: Point) -> f64 {
+        self.expansion.piece(self.g0, g, ends, corner)
     }
 
-    /// A new expansion at `t` if `raw` is out of reach, else `G` there is the last.
     #[inline(always)]
     fn advance(&mut self, (t, g): (f64, f64), raw: Point) {
-        if self.expansion.out_of_reach(raw) {
-            let powers = (Some(self.pf), None);
-            self.expansion = Expansion::at::<false>(powers, t, raw, self.antiderivative);
-            self.g0 = 0.0;
-        } else {
-            self.g0 = g;
-        }
+        let powers = (Some(self.pf), None);
+        self.g0 = self
+            .expansion
+            .advance::<false>(g, (t, raw), powers, self.antiderivative);
     }
 }
 
@@ -2194,20 +2197,16 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool, const N: usize> Walked for HighW
     }
 
     #[inline(always)]
-    fn value(&mut self, (_, g): (f64, f64), (start, p): (Point, Point), corner: Point) -> f64 {
-        (g - self.g0) + (self.expansion.o[0] - corner[0]) * (p[1] - start[1])
+    fn value(&mut self, (_, g): (f64, f64), ends: (Point, Point), corner: Point) -> f64 {
+        self.expansion.piece(self.g0, g, ends, corner)
     }
 
-    /// A new expansion at `t` if `raw` is out of reach, else `G` there is the last.
     #[inline(always)]
     fn advance(&mut self, (t, g): (f64, f64), raw: Point) {
-        if self.expansion.out_of_reach(raw) {
-            let powers = (None, Some(&self.high));
-            self.expansion = Expansion::at::<true>(powers, t, raw, self.antiderivative);
-            self.g0 = 0.0;
-        } else {
-            self.g0 = g;
-        }
+        let powers = (None, Some(&self.high));
+        self.g0 = self
+            .expansion
+            .advance::<true>(g, (t, raw), powers, self.antiderivative);
     }
 }
 
@@ -2631,6 +2630,27 @@ mod tests {
         }
     }
 
+    /// `v`, or for a third of the uniform numbers `r`, put on a grid line or half-way.
+    fn snapped(v: f64, r: f64) -> f64 {
+        match (r * 6.0) as u32 {
+            0 => v.round(),
+            1 => v.round() + 0.5,
+            _ => v,
+        }
+    }
+
+    /// A random grid offset and window of up to 13 × 13 cells near the origin, from the
+    /// uniform numbers of `rand`.
+    fn random_window(rand: &mut impl FnMut() -> f64) -> (f64, Window) {
+        let offset = if rand() < 0.5 { 0.0 } else { 0.5 };
+        let (x0, y0) = ((rand() * 14.0) as i64 - 2, (rand() * 14.0) as i64 - 2);
+        let window = Window {
+            x: (x0, x0 + (rand() * 12.0) as i64),
+            y: (y0, y0 + (rand() * 12.0) as i64),
+        };
+        (offset, window)
+    }
+
     /// Per cell, the sums of the pieces' values and of their `Δy`, and how many pieces.
     type Sums = std::collections::BTreeMap<(i64, i64), (f64, f64, usize)>;
 
@@ -2654,8 +2674,8 @@ mod tests {
                 a.copied().unwrap_or_default(),
                 b.copied().unwrap_or_default(),
             );
-            let tolerance = per_piece * (a.2 + b.2) as f64;
             let pieces = (a.2 + b.2) as f64;
+            let tolerance = per_piece * pieces;
             assert!(
                 (a.0 - b.0).abs() <= (tolerance + g.0 * pieces)
                     && (a.1 - b.1).abs() <= (tolerance + g.1 * pieces),
@@ -2806,21 +2826,12 @@ mod tests {
         for _ in 0..3000 {
             let mut coordinate = |span: f64| {
                 let v = span * rand() - 4.0;
-                match (rand() * 6.0) as u32 {
-                    0 => v.round(),
-                    1 => v.round() + 0.5,
-                    _ => v,
-                }
+                snapped(v, rand())
             };
             let pts = (0..3)
                 .map(|_| [coordinate(24.0), coordinate(24.0)])
                 .collect();
-            let offset = if rand() < 0.5 { 0.0 } else { 0.5 };
-            let (x0, y0) = ((rand() * 14.0) as i64 - 2, (rand() * 14.0) as i64 - 2);
-            let window = Window {
-                x: (x0, x0 + (rand() * 12.0) as i64),
-                y: (y0, y0 + (rand() * 12.0) as i64),
-            };
+            let (offset, window) = random_window(&mut rand);
             cases.push((pts, offset, window));
         }
         let mut cutter = Cutter::new();
@@ -2949,21 +2960,11 @@ mod tests {
                 let pts = (0..n)
                     .map(|k| {
                         let p = cubic.eval(k as f64 / (n - 1) as f64);
-                        [p[0] + 3.0 * rand() - 1.5, p[1] + 3.0 * rand() - 1.5].map(|v| {
-                            match (rand() * 6.0) as u32 {
-                                0 => v.round(),
-                                1 => v.round() + 0.5,
-                                _ => v,
-                            }
-                        })
+                        [p[0] + 3.0 * rand() - 1.5, p[1] + 3.0 * rand() - 1.5]
+                            .map(|v| snapped(v, rand()))
                     })
                     .collect();
-                let offset = if rand() < 0.5 { 0.0 } else { 0.5 };
-                let (x0, y0) = ((rand() * 14.0) as i64 - 2, (rand() * 14.0) as i64 - 2);
-                let window = Window {
-                    x: (x0, x0 + (rand() * 12.0) as i64),
-                    y: (y0, y0 + (rand() * 12.0) as i64),
-                };
+                let (offset, window) = random_window(&mut rand);
                 cases.push((pts, offset, window));
             }
         }
