@@ -189,6 +189,7 @@ impl TinySkia {
 }
 
 /// Source-over of 8-bit coverage `m` with premultiplied colour `c` onto RGBA8 `d`.
+#[inline(always)]
 fn blend(d: &mut [u8], m: u8, c: [u8; 4]) {
     let a = u32::from(m);
     for k in 0..4 {
@@ -335,11 +336,17 @@ impl Vello {
         vello_common::strip_generator::StripGenerator::new(self.width, self.height, level)
     }
 
+    /// Every path's strips composited into a target by `blit`: its alpha tiles pixel by
+    /// pixel, its solid spans ([`Blit::span`]) row by row. The per-pixel work is a trait's
+    /// method inlined into the loops here, not a closure handed through vello_common's generic
+    /// visitor: with `put` a closure called per pixel from inside the visitor's callbacks, the
+    /// icon at scale 8 took 0.38 ms in one build of this binary and 0.07 ms in another, as the
+    /// inliner chose.
     fn each(
         &self,
         generator: &mut vello_common::strip_generator::StripGenerator,
         storage: &mut vello_common::strip_generator::StripStorage,
-        mut put: impl FnMut(usize, usize, u8, [u8; 4]),
+        blit: &mut impl Blit,
     ) {
         use vello_common::strip::visit_strip_fill_segments;
         use vello_common::tile::Tile;
@@ -365,8 +372,8 @@ impl Vello {
             visit_strip_fill_segments(
                 &storage.strips,
                 bounds,
-                &mut put,
-                |put, seg| {
+                &mut *blit,
+                |blit, seg| {
                     let mut idx = seg.alpha_idx as usize;
                     for tx in seg.fill.tile_x0..seg.fill.tile_x1 {
                         for cx in 0..tw {
@@ -376,13 +383,13 @@ impl Vello {
                                 let m = alphas[idx];
                                 idx += 1;
                                 if m != 0 && x < w && y < h {
-                                    put(x, y, m, *color);
+                                    blit.pixel(x, y, m, *color);
                                 }
                             }
                         }
                     }
                 },
-                |put, seg| {
+                |blit, seg| {
                     for cy in 0..th {
                         let y = usize::from(seg.tile_y) * th + cy;
                         if y >= h {
@@ -390,8 +397,8 @@ impl Vello {
                         }
                         let x0 = usize::from(seg.tile_x0) * tw;
                         let x1 = (usize::from(seg.tile_x1) * tw).min(w);
-                        for x in x0..x1 {
-                            put(x, y, 255, *color);
+                        if x0 < x1 {
+                            blit.span(y, (x0, x1), *color);
                         }
                     }
                 },
@@ -407,11 +414,8 @@ impl Vello {
         storage: &mut vello_common::strip_generator::StripStorage,
     ) {
         target.fill(0);
-        let w = usize::from(self.width);
-        self.each(generator, storage, |x, y, m, _| {
-            let d = &mut target[y * w + x];
-            *d = (u32::from(m) + (u32::from(*d) * (255 - u32::from(m)) + 127) / 255) as u8;
-        });
+        let width = usize::from(self.width);
+        self.each(generator, storage, &mut CoverageBlit { target, width });
     }
 
     /// Clears an RGBA8 target and composites every path source-over.
@@ -422,10 +426,63 @@ impl Vello {
         storage: &mut vello_common::strip_generator::StripStorage,
     ) {
         target.fill(0);
-        let w = usize::from(self.width);
-        self.each(generator, storage, |x, y, m, c| {
-            let at = (y * w + x) * 4;
-            blend(&mut target[at..at + 4], m, c);
-        });
+        let width = usize::from(self.width);
+        self.each(generator, storage, &mut RgbaBlit { target, width });
+    }
+}
+
+/// Where [`Vello::each`] composites: a pixel of coverage `m` in colour `c`, and a span of
+/// full coverage, whose value is what `pixel` gives for `m = 255`.
+trait Blit {
+    fn pixel(&mut self, x: usize, y: usize, m: u8, c: [u8; 4]);
+    fn span(&mut self, y: usize, xs: (usize, usize), c: [u8; 4]);
+}
+
+/// An 8-bit coverage target, `width` pixels a row: coverages composited source-over.
+struct CoverageBlit<'a> {
+    target: &'a mut [u8],
+    width: usize,
+}
+
+impl Blit for CoverageBlit<'_> {
+    #[inline(always)]
+    fn pixel(&mut self, x: usize, y: usize, m: u8, _: [u8; 4]) {
+        let d = &mut self.target[y * self.width + x];
+        *d = (u32::from(m) + (u32::from(*d) * (255 - u32::from(m)) + 127) / 255) as u8;
+    }
+
+    /// `m + (d (255 − m) + 127) / 255` is 255 for `m = 255`.
+    #[inline(always)]
+    fn span(&mut self, y: usize, (x0, x1): (usize, usize), _: [u8; 4]) {
+        self.target[y * self.width..][x0..x1].fill(255);
+    }
+}
+
+/// An RGBA8 target, `width` pixels a row: colours composited source-over ([`blend`]).
+struct RgbaBlit<'a> {
+    target: &'a mut [u8],
+    width: usize,
+}
+
+impl Blit for RgbaBlit<'_> {
+    #[inline(always)]
+    fn pixel(&mut self, x: usize, y: usize, m: u8, c: [u8; 4]) {
+        let at = (y * self.width + x) * 4;
+        blend(&mut self.target[at..at + 4], m, c);
+    }
+
+    /// An opaque colour at full coverage replaces the pixel ([`blend`]'s `keep` is 0).
+    #[inline(always)]
+    fn span(&mut self, y: usize, (x0, x1): (usize, usize), c: [u8; 4]) {
+        let row = &mut self.target[(y * self.width + x0) * 4..(y * self.width + x1) * 4];
+        if c[3] == 255 {
+            for d in row.chunks_exact_mut(4) {
+                d.copy_from_slice(&c);
+            }
+        } else {
+            for d in row.chunks_exact_mut(4) {
+                blend(d, 255, c);
+            }
+        }
     }
 }

@@ -1309,6 +1309,66 @@ mod tests {
         }
     }
 
+    /// A target holding NaNs gives the same bits as a fresh one: every value of an `over`
+    /// render written, none read before. Scenes: a first shape across the image's left edge
+    /// (the run left of its pieces open) and not reaching the right, shapes stacked over it,
+    /// bands no shape reaches (the lower rows of a tall image), and the icon (a gradient first
+    /// in RGBA, constant alphas in the mask), with and without a background.
+    #[test]
+    fn an_over_band_writes_every_value_whatever_the_target_held() {
+        let solid = |contours: Vec<Vec<Segment>>, c: [f64; 4]| Shape {
+            fill: Fill::Solid(c),
+            fill_rule: FillRule::NonZero,
+            contours,
+        };
+        let tall = Scene {
+            width: 48,
+            height: 300,
+            background: [0.0; 4],
+            compose: Compose::Over,
+            shapes: vec![
+                solid(
+                    vec![rect(-5.5, 3.25, 30.5, 90.0, true)],
+                    [0.2, 0.3, 0.4, 1.0],
+                ),
+                solid(
+                    vec![crate::paper::circle([20.0, 40.0], 9.3)],
+                    [0.5, 0.1, 0.1, 0.6],
+                ),
+                solid(
+                    vec![rect(25.0, 60.5, 47.0, 120.0, false)],
+                    [0.1, 0.6, 0.2, 0.8],
+                ),
+            ],
+        };
+        let mut with_bg = crate::paper::gradient_icon().scaled(3.0);
+        with_bg.background = [0.2, 0.4, 0.6, 0.5];
+        let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        for scene in [tall, crate::paper::gradient_icon().scaled(3.0), with_bg] {
+            let prepared = PreparedScene::new(&scene).unwrap();
+            let n = scene.width * scene.height;
+            for k in [
+                crate::filters::BOX,
+                crate::filters::by_name("mitchell").unwrap(),
+            ] {
+                let mut mask = vec![f64::NAN; n];
+                render_mask_prepared_into(&prepared, k, &mut mask);
+                assert_eq!(bits(&mask), bits(&render_mask(&scene, k).unwrap()));
+                let mut image = Image {
+                    width: scene.width,
+                    height: scene.height,
+                    pixels: vec![[f64::NAN; 4]; n],
+                };
+                render_prepared_into(&prepared, k, &mut image);
+                let fresh = render(&scene, k).unwrap();
+                assert_eq!(
+                    bits(image.pixels.as_flattened()),
+                    bits(fresh.pixels.as_flattened())
+                );
+            }
+        }
+    }
+
     #[test]
     fn rendering_into_a_used_target_is_a_fresh_render() {
         let a = crate::paper::fig6_star();
