@@ -242,7 +242,9 @@ impl Zeno {
         }
     }
 
-    fn each(&self, scratch: &mut Vec<u8>, mut put: impl FnMut(usize, usize, u8, [u8; 4])) {
+    /// Every path's mask, rendered by zeno, composited into a target by `blit` row by row
+    /// ([`Blit::row`]: loops the compiler vectorises).
+    fn each(&self, scratch: &mut Vec<u8>, blit: &mut impl Blit) {
         for (cmds, fill, color) in &self.paths {
             let mut mask = zeno::Mask::new(&cmds[..]);
             mask.style(*fill);
@@ -251,18 +253,20 @@ impl Zeno {
             scratch.clear();
             scratch.resize(size.0 * size.1, 0);
             let place = mask.render_into(scratch, None);
+            let (left, pw) = (i64::from(place.left), place.width as usize);
+            // The mask's columns inside the target.
+            let (x0, x1) = (left.max(0), (left + pw as i64).min(self.width as i64));
+            if x0 >= x1 {
+                continue;
+            }
+            let (from, len) = ((x0 - left) as usize, (x1 - x0) as usize);
             for y in 0..place.height as usize {
-                let gy = place.top as i64 + y as i64;
+                let gy = i64::from(place.top) + y as i64;
                 if gy < 0 || gy >= self.height as i64 {
                     continue;
                 }
-                for x in 0..place.width as usize {
-                    let gx = place.left as i64 + x as i64;
-                    let m = scratch[y * place.width as usize + x];
-                    if m != 0 && gx >= 0 && gx < self.width as i64 {
-                        put(gx as usize, gy as usize, m, *color);
-                    }
-                }
+                let masks = &scratch[y * pw + from..][..len];
+                blit.row(gy as usize, x0 as usize, masks, *color);
             }
         }
     }
@@ -270,21 +274,15 @@ impl Zeno {
     /// Clears an 8-bit coverage target and composites every path's mask into it.
     pub fn coverage(&self, target: &mut [u8], scratch: &mut Vec<u8>) {
         target.fill(0);
-        let w = self.width;
-        self.each(scratch, |x, y, m, _| {
-            let d = &mut target[y * w + x];
-            *d = (u32::from(m) + (u32::from(*d) * (255 - u32::from(m)) + 127) / 255) as u8;
-        });
+        let width = self.width;
+        self.each(scratch, &mut CoverageBlit { target, width });
     }
 
     /// Clears an RGBA8 target and composites every path source-over.
     pub fn rgba(&self, target: &mut [u8], scratch: &mut Vec<u8>) {
         target.fill(0);
-        let w = self.width;
-        self.each(scratch, |x, y, m, c| {
-            let at = (y * w + x) * 4;
-            blend(&mut target[at..at + 4], m, c);
-        });
+        let width = self.width;
+        self.each(scratch, &mut RgbaBlit { target, width });
     }
 }
 
@@ -431,11 +429,14 @@ impl Vello {
     }
 }
 
-/// Where [`Vello::each`] composites: a pixel of coverage `m` in colour `c`, and a span of
-/// full coverage, whose value is what `pixel` gives for `m = 255`.
+/// Where the peers' coverage is composited ([`Vello::each`], [`Zeno::each`]): a pixel of
+/// coverage `m` in colour `c`, a span of full coverage (what `pixel` gives for `m = 255`), and
+/// a row of coverages from column `x0` (what `pixel` gives for each; a coverage of 0 leaves a
+/// pixel as it is).
 trait Blit {
     fn pixel(&mut self, x: usize, y: usize, m: u8, c: [u8; 4]);
     fn span(&mut self, y: usize, xs: (usize, usize), c: [u8; 4]);
+    fn row(&mut self, y: usize, x0: usize, masks: &[u8], c: [u8; 4]);
 }
 
 /// An 8-bit coverage target, `width` pixels a row: coverages composited source-over.
@@ -455,6 +456,16 @@ impl Blit for CoverageBlit<'_> {
     #[inline(always)]
     fn span(&mut self, y: usize, (x0, x1): (usize, usize), _: [u8; 4]) {
         self.target[y * self.width..][x0..x1].fill(255);
+    }
+
+    /// [`CoverageBlit::pixel`] for each, without a branch (`m = 0` gives `d`).
+    #[inline(always)]
+    fn row(&mut self, y: usize, x0: usize, masks: &[u8], _: [u8; 4]) {
+        let row = &mut self.target[y * self.width + x0..][..masks.len()];
+        for (d, &m) in row.iter_mut().zip(masks) {
+            let (m, e) = (u32::from(m), u32::from(*d));
+            *d = (m + (e * (255 - m) + 127) / 255) as u8;
+        }
     }
 }
 
@@ -482,6 +493,17 @@ impl Blit for RgbaBlit<'_> {
         } else {
             for d in row.chunks_exact_mut(4) {
                 blend(d, 255, c);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn row(&mut self, y: usize, x0: usize, masks: &[u8], c: [u8; 4]) {
+        let at = (y * self.width + x0) * 4;
+        let row = &mut self.target[at..at + 4 * masks.len()];
+        for (d, &m) in row.chunks_exact_mut(4).zip(masks) {
+            if m != 0 {
+                blend(d, m, c);
             }
         }
     }
