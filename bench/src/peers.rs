@@ -449,7 +449,7 @@ impl Blit for CoverageBlit<'_> {
     #[inline(always)]
     fn pixel(&mut self, x: usize, y: usize, m: u8, _: [u8; 4]) {
         let d = &mut self.target[y * self.width + x];
-        *d = (u32::from(m) + (u32::from(*d) * (255 - u32::from(m)) + 127) / 255) as u8;
+        *d = over(*d, m);
     }
 
     /// `m + (d (255 − m) + 127) / 255` is 255 for `m = 255`.
@@ -463,10 +463,16 @@ impl Blit for CoverageBlit<'_> {
     fn row(&mut self, y: usize, x0: usize, masks: &[u8], _: [u8; 4]) {
         let row = &mut self.target[y * self.width + x0..][..masks.len()];
         for (d, &m) in row.iter_mut().zip(masks) {
-            let (m, e) = (u32::from(m), u32::from(*d));
-            *d = (m + (e * (255 - m) + 127) / 255) as u8;
+            *d = over(*d, m);
         }
     }
+}
+
+/// Coverage `m` source-over coverage `d`, in 8 bits: `m + (d (255 − m) + 127) / 255`.
+#[inline(always)]
+fn over(d: u8, m: u8) -> u8 {
+    let (m, d) = (u32::from(m), u32::from(d));
+    (m + (d * (255 - m) + 127) / 255) as u8
 }
 
 /// An RGBA8 target, `width` pixels a row: colours composited source-over ([`blend`]).

@@ -1170,6 +1170,15 @@ mod tests {
             .collect()
     }
 
+    /// A shape of the solid colour `c` (premultiplied), non-zero rule.
+    fn solid(contours: Vec<Vec<Segment>>, c: [f64; 4]) -> Shape {
+        Shape {
+            fill: Fill::Solid(c),
+            fill_rule: FillRule::NonZero,
+            contours,
+        }
+    }
+
     #[test]
     fn winding_numbers_including_vertices_on_the_ray() {
         let r = rect(0.0, 0.0, 4.0, 4.0, true);
@@ -1265,11 +1274,7 @@ mod tests {
         // in part (a square across the tile's edge): the mask, which skips the rows its
         // shapes find already covered (`unsettled_rows`), against each shape's own mask
         // composited source-over here, none skipped. Negative lobes (Mitchell) too.
-        let solid = |contours: Vec<Vec<Segment>>, a: f64| Shape {
-            fill: Fill::Solid([0.5, 0.5, 0.5, a]),
-            fill_rule: FillRule::NonZero,
-            contours,
-        };
+        let solid = |contours: Vec<Vec<Segment>>, a: f64| solid(contours, [0.5, 0.5, 0.5, a]);
         let stack = Scene {
             width: 40,
             height: 40,
@@ -1316,11 +1321,6 @@ mod tests {
     /// in RGBA, constant alphas in the mask), with and without a background.
     #[test]
     fn an_over_band_writes_every_value_whatever_the_target_held() {
-        let solid = |contours: Vec<Vec<Segment>>, c: [f64; 4]| Shape {
-            fill: Fill::Solid(c),
-            fill_rule: FillRule::NonZero,
-            contours,
-        };
         let tall = Scene {
             width: 48,
             height: 300,
