@@ -1708,11 +1708,11 @@ trait Root {
 type RunEnds = ((f64, f64), (f64, f64));
 
 /// The box filter's area path for a [`Walked`] curve (quadratic Béziers, conics, Béziers
-/// of degree 4 to 7), as [`walk_line`] walks lines: the curve is split at its turning points into runs monotone on
-/// both axes, each run clipped to the window's rows and to the right of its first column by
-/// the roots of those border lines, then walked cell by cell, merging its crossings with
-/// vertical and horizontal grid lines in parameter order. Each crossing is a root
-/// ([`Walked::roots`]) found only when the walk reaches it, and each cell's step is the
+/// of degree 4 to 7), as [`walk_line`] walks lines: the curve is split at its turning points
+/// into runs monotone on both axes, each run clipped to the window's rows and to the right of
+/// its first column by the roots of those border lines, then walked cell by cell, merging its
+/// crossings with vertical and horizontal grid lines in parameter order. Each crossing is a
+/// root ([`Walked::roots`]) found only when the walk reaches it, and each cell's step is the
 /// crossing's direction, so nothing is stored, sorted or found again from a piece's middle.
 /// Each piece's value is the curve's ([`Walked::value`]) in its cell (right of the window,
 /// `Δy / 2` in the column after it). A turning point is no cut point where the cells on both
@@ -2896,10 +2896,9 @@ mod tests {
     /// each degree (points of a random cubic across 24 cells, each moved by up to 1.5: curves
     /// with up to six turning points an axis whose high differences stay moderate), a third of
     /// their coordinates on grid lines or half-way (ends, turning points and tangencies on
-    /// lines), in random windows
-    /// (clipped rows, a left column inside the curve, parts right of the window), with both
-    /// grid offsets; and for degenerate ones: collinear control points, repeated points,
-    /// closed, horizontal, vertical, far from the origin, a cusp.
+    /// lines), in random windows (clipped rows, a left column inside the curve, parts right
+    /// of the window), with both grid offsets; and for degenerate ones: collinear control
+    /// points, repeated points, closed, horizontal, vertical, far from the origin, a cusp.
     #[test]
     fn the_high_degree_walk_matches_the_general_cut() {
         let kernels = crate::filters::BOX;
