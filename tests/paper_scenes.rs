@@ -265,10 +265,10 @@ fn overlapping_solid_shapes_composited_over() {
 
 /// The coverage masks (`polyraster render --coverage`, the benchmark's renders) against the
 /// reference, every shape made opaque so that coverage is the reference's alpha: the box
-/// filter's area paths (`Cutter::walk_area` and `Cutter::walk_high` for quadratics and degrees
-/// 4 to 7, `Cutter::cut_area` for cubics, `Cutter::cut_line_ends` for lines, `Cutter::walk_conic`
-/// for conics) and the tent's part-and-kernel path, at
-/// scale 1 and, for the scenes of lines, quadratics and cubics, 3.
+/// filter's area paths (`Cutter::walk_area`, `Cutter::walk_cubic` and `Cutter::walk_high` for
+/// quadratics, cubics and degrees 4 to 7, `Cutter::cut_line_ends` for lines, `Cutter::walk_conic`
+/// for conics) and the tent's part-and-kernel path, at scale 1 and, for the scenes of lines,
+/// quadratics and cubics, 3.
 #[test]
 fn coverage_masks_match_the_reference() {
     const COVERAGE_TOLERANCE: f64 = 1e-11;

@@ -138,10 +138,10 @@ fuzz_target!(|input: Input| {
     assert!(image.iter().all(|v| v.is_finite()));
     let total: f64 = image.iter().sum();
 
-    // The box filter's area paths as rendering takes them (the walks of quadratics, conics
-    // and degrees 4 to 7, the cut by antiderivative for cubics; lines as above), to the same total.
+    // The box filter's area paths as rendering takes them (the walks of quadratics, cubics,
+    // conics and degrees 4 to 7; lines as above), to the same total.
     let kernels = filters::BOX;
-    let (mut area, mut cutter) = (Accumulator::new(SIZE, SIZE), Cutter::new());
+    let mut area = Accumulator::new(SIZE, SIZE);
     let (offset, window) = (
         kernels.info().offset,
         Window::for_pixels((0, SIZE), (0, SIZE), kernels.info().pieces),
@@ -157,7 +157,8 @@ fuzz_target!(|input: Input| {
             }
             Segment::Bezier(p) if p.len() == 4 => {
                 let sink = |cell, v, y0: f64, y1: f64| area.add_area(cell, v, y1 - y0, 1.0);
-                cutter.cut_area(&curve, None, offset, &window, antiderivative, sink)
+                let turns = Turns::of(&curve);
+                Cutter::walk_cubic(&curve, &turns, offset, &window, antiderivative, sink)
             }
             Segment::Bezier(p) if p.len() > 4 => {
                 let sink = |cell, v, y0: f64, y1: f64| area.add_area(cell, v, y1 - y0, 1.0);

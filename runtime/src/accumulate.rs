@@ -351,10 +351,10 @@ impl Accumulator {
         }
     }
 
-    /// Adds a piece of the box filter's area path ([`crate::cut::Cutter::cut_area`]) in `cell`:
-    /// its in-cell value `value` and its propagated value `dy` (`Δy`), times `weight`. For
-    /// filters of one piece at `(0, 0)` only, where the piece's pixel is its cell: as
-    /// [`Accumulator::add_curve`] with the kernels' values given.
+    /// Adds a piece of the box filter's area path ([`crate::cut::Cutter::walk_area`] and the
+    /// other walks) in `cell`: its in-cell value `value` and its propagated value `dy` (`Δy`),
+    /// times `weight`. For filters of one piece at `(0, 0)` only, where the piece's pixel is
+    /// its cell: as [`Accumulator::add_curve`] with the kernels' values given.
     #[inline(always)]
     pub fn add_area(&mut self, cell: (i64, i64), value: f64, dy: f64, weight: f64) {
         let (w, h) = (self.width as i64, self.height as i64);

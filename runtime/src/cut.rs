@@ -747,8 +747,9 @@ impl Window {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Turns([Vec<f64>; 2], Runs);
 
-/// For a conic, the bounds of the runs between its turning points, merged in order: `0`, up
-/// to four turning points, `1`, and how many runs ([`walk`]); for other curves none.
+/// For a conic or a cubic Bézier, the bounds of the runs between its turning points, merged
+/// in order: `0`, up to four turning points, `1`, and how many runs ([`walk`]); for other
+/// curves none.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Runs([f64; 6], usize);
 
@@ -759,7 +760,7 @@ impl Turns {
         for (axis, t) in turns.0.iter_mut().enumerate() {
             turning_points(seg, axis, t);
         }
-        if seg.weight().is_some() {
+        if seg.weight().is_some() || seg.points().len() == 4 {
             let mut all: Vec<f64> = turns.0.iter().flatten().copied().collect();
             all.sort_by(f64::total_cmp);
             let (mut bounds, mut runs) = ([0.0, 1.0, 1.0, 1.0, 1.0, 1.0], 1);
@@ -940,7 +941,8 @@ impl Cutter {
     /// point on a grid line may split a piece the other does not), in about half of its
     /// instructions (Fig. 6 bottom, whose rings are quadratics: 2.19 → 1.16 M a render).
     /// Rendering takes this way; [`Cutter::cut_area`] keeps the general one for
-    /// quadratics, against which this is tested.
+    /// quadratics, against which this is tested (as for cubics, [`Cutter::walk_cubic`], and
+    /// degrees 4 to 7, [`Cutter::walk_high`]).
     pub fn walk_area(
         seg: &Curve,
         offset: f64,
@@ -976,6 +978,34 @@ impl Cutter {
             power: ConicPower::of(seg),
             value,
             t0: (0.0, 1.0),
+        };
+        walk(curve, offset, window, &mut emit)
+    }
+
+    /// [`Cutter::cut_area`] for a cubic Bézier, walked cell by cell as [`Cutter::walk_area`]
+    /// walks quadratics: the runs between the turning points in `turns` ([`Turns::of`]) of
+    /// both axes, each crossing's root found when the walk reaches it by a chain from the
+    /// run's start ([`CubicRoots`]), as [`Cutter::walk_high`] finds them. The values agree
+    /// with [`Cutter::cut_area`]'s to the rounding of the cut points (tested). The 1024² tiger,
+    /// whose paths are cubics: 45.8 → 40.0 M instructions a render, 4 to 11 % faster; the
+    /// gradient icon at scale 1 0.132 → 0.122 M.
+    pub fn walk_cubic(
+        seg: &Curve,
+        turns: &Turns,
+        offset: f64,
+        window: &Window,
+        antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
+        mut emit: impl AreaSink,
+    ) {
+        let pf = PowerForm::of(seg).expect("a cubic Bézier has a power form");
+        debug_assert_eq!(seg.points().len(), 4);
+        let curve = CubicWalk {
+            seg,
+            expansion: Expansion::at::<false>((Some(&pf), None), 0.0, seg.start(), &antiderivative),
+            pf,
+            turns,
+            antiderivative: &antiderivative,
+            g0: 0.0,
         };
         walk(curve, offset, window, &mut emit)
     }
@@ -1654,9 +1684,9 @@ fn estrin_g<const M: usize>(c: &[f64; 13], s: f64) -> f64 {
 }
 
 /// A curve walked cell by cell ([`walk`]): a quadratic Bézier ([`QuadraticWalk`]), a conic
-/// ([`ConicWalk`]) or a Bézier of degree 4 to 7 ([`HighWalk`]). It gives the runs on which it
-/// is monotone on both axes, its points, the roots of its crossings with grid lines (closed
-/// forms, or a chain for the high degrees), and each piece's value.
+/// ([`ConicWalk`]), a cubic ([`CubicWalk`]) or a Bézier of degree 4 to 7 ([`HighWalk`]). It
+/// gives the runs on which it is monotone on both axes, its points, the roots of its crossings
+/// with grid lines (closed forms, or a chain from cubics up), and each piece's value.
 trait Walked {
     /// The crossings of one axis on the runs where that coordinate rises or falls.
     type Roots: Root;
@@ -1707,8 +1737,8 @@ trait Root {
 /// coordinate there.
 type RunEnds = ((f64, f64), (f64, f64));
 
-/// The box filter's area path for a [`Walked`] curve (quadratic Béziers, conics, Béziers
-/// of degree 4 to 7), as [`walk_line`] walks lines: the curve is split at its turning points
+/// The box filter's area path for a [`Walked`] curve (conics, Béziers of degree 2 to 7), as
+/// [`walk_line`] walks lines: the curve is split at its turning points
 /// into runs monotone on both axes, each run clipped to the window's rows and to the right of
 /// its first column by the roots of those border lines, then walked cell by cell, merging its
 /// crossings with vertical and horizontal grid lines in parameter order. Each crossing is a
@@ -2210,6 +2240,105 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool, const N: usize> Walked for HighW
     }
 }
 
+/// A cubic Bézier walked ([`walk`]) on the area path ([`Cutter::walk_cubic`]): as
+/// [`QuadraticWalk`], each piece's value from one `G` of the [`Expansion`] in use per cut
+/// point; the crossings' roots from [`CubicRoots`].
+struct CubicWalk<'a, A> {
+    seg: &'a Curve,
+    pf: PowerForm,
+    /// The turning points, with the runs' bounds merged.
+    turns: &'a Turns,
+    antiderivative: &'a A,
+    expansion: Expansion,
+    /// `G` at the last cut point.
+    g0: f64,
+}
+
+impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for CubicWalk<'_, A> {
+    type Roots = CubicRoots;
+
+    fn curve(&self) -> &Curve {
+        self.seg
+    }
+
+    type Bounds = [f64; 6];
+
+    #[inline(always)]
+    fn runs(&self) -> ([f64; 6], usize) {
+        // Between the turning points of `x` and `y` (up to two each), merged beforehand.
+        let Runs(bounds, runs) = self.turns.1;
+        (bounds, runs)
+    }
+
+    #[inline(always)]
+    fn hull(&self) -> ((f64, f64), f64) {
+        let p = self.seg.points();
+        let (ys, xs) = (
+            [p[0][1], p[1][1], p[2][1], p[3][1]],
+            [p[0][0], p[1][0], p[2][0], p[3][0]],
+        );
+        (
+            (
+                min_of(min_of(ys[0], ys[1]), min_of(ys[2], ys[3])),
+                max_of(max_of(ys[0], ys[1]), max_of(ys[2], ys[3])),
+            ),
+            max_of(max_of(xs[0], xs[1]), max_of(xs[2], xs[3])),
+        )
+    }
+
+    #[inline(always)]
+    fn point(&self, t: f64) -> Point {
+        self.pf.point(t)
+    }
+
+    #[inline(always)]
+    fn roots(&self, axis: usize, _: bool, (from, to): RunEnds) -> CubicRoots {
+        let k = self.pf.axis(axis);
+        let link = Link::at(&|t| AxisPoly::cubic_taylor(&k, t), from);
+        CubicRoots { k, link, to }
+    }
+
+    /// `G` at the cut point.
+    type At = f64;
+
+    #[inline(always)]
+    fn at(&self, t: f64) -> f64 {
+        self.expansion.g::<false>(t)
+    }
+
+    #[inline(always)]
+    fn value(&mut self, (_, g): (f64, f64), ends: (Point, Point), corner: Point) -> f64 {
+        self.expansion.piece(self.g0, g, ends, corner)
+    }
+
+    #[inline(always)]
+    fn advance(&mut self, (t, g): (f64, f64), raw: Point) {
+        let powers = (Some(&self.pf), None);
+        self.g0 = self
+            .expansion
+            .advance::<false>(g, (t, raw), powers, self.antiderivative);
+    }
+}
+
+/// The crossings of one coordinate of a [`CubicWalk`] on a run, in order: one chain of
+/// [`Cutter::chain`] ([`Link`], the cubic's Taylor coefficients exact about any point, so the
+/// fourth-order step) from the run's start towards its end `to` (parameter, coordinate), one
+/// link a line as the walk reaches it, as [`HighRoots`].
+struct CubicRoots {
+    /// The coordinate's power form, `k₀ … k₃`.
+    k: [f64; 4],
+    link: Link,
+    to: (f64, f64),
+}
+
+impl Root for CubicRoots {
+    #[inline(always)]
+    fn root(&mut self, c: f64, _: (f64, f64)) -> f64 {
+        let CubicRoots { k, link, to } = self;
+        link.next::<true, true>(&|t| AxisPoly::cubic_taylor(k, t), c, *to)
+    }
+}
+
 /// One coordinate of a Bézier of degree 4 to 7 in power form ([`HighPower`]) with the
 /// coefficients of its first three derivatives, for [`estrin_d3`].
 #[derive(Clone, Copy)]
@@ -2704,7 +2833,21 @@ mod tests {
         cusp
     }
 
-    /// A cusp on a grid corner ([`cusp_at`] (6, 7), degrees 4 to 7), where the curve's `x`
+    /// The walk of a Bézier of degree 3 to 7: [`Cutter::walk_cubic`] or [`Cutter::walk_high`].
+    fn walk_bezier(
+        seg: &Curve,
+        turns: &Turns,
+        (offset, window): (f64, &Window),
+        antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
+        emit: impl AreaSink,
+    ) {
+        match seg.points().len() {
+            4 => Cutter::walk_cubic(seg, turns, offset, window, antiderivative, emit),
+            _ => Cutter::walk_high(seg, turns, offset, window, antiderivative, emit),
+        }
+    }
+
+    /// A cusp on a grid corner ([`cusp_at`] (6, 7), degrees 3 to 7), where the curve's `x`
     /// has a triple root on the line `x = 6` and its `y` a double one on `y = 7`: the walk
     /// ends the run there (a turning point of `y`) and cuts nothing else at the corner, so the
     /// cells either side get the branches whole, `Δy = ±1` exactly, with values against a
@@ -2716,16 +2859,15 @@ mod tests {
         let kernels = crate::filters::BOX;
         let antiderivative =
             |a: &[f64], b: &[f64], c: &mut [f64]| kernels.solid_antiderivative(a, b, c);
-        for n in 5..=8 {
+        for n in 4..=8 {
             let pts = cusp_at([6.0, 7.0], n);
             let seg = Curve::of(&Segment::Bezier(pts));
             let turns = Turns::of(&seg);
             let mut sums = Sums::new();
-            Cutter::walk_high(
+            walk_bezier(
                 &seg,
                 &turns,
-                0.0,
-                &Window::ALL,
+                (0.0, &Window::ALL),
                 antiderivative,
                 |cell, v, y0, y1| add(&mut sums, cell, v, y0, y1),
             );
@@ -2746,7 +2888,7 @@ mod tests {
     }
 
     /// Bounds on the differences that rounding makes to a piece's value and to its `Δy` on the
-    /// area path of a Bézier of degree `n` from 4 to 7 between two cuttings whose cut points
+    /// area path of a Bézier of degree `n` from 3 to 7 between two cuttings whose cut points
     /// differ in their last bits. The cut points are evaluations of the power forms `Σ kⱼ tʲ`
     /// by Horner's rule, the values differences `G(b) − G(a)` of polynomials of degree `2n` in
     /// `s ∈ [−1, 1]` ([`Expansion`]) by Estrin's scheme. A polynomial `Σ cⱼ sʲ` of degree `m`
@@ -2763,17 +2905,28 @@ mod tests {
         seg: &Curve,
         antiderivative: &impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
     ) -> (f64, f64) {
-        let high = HighPower::of(seg).unwrap();
         let n = seg.points().len() - 1;
+        let (high, pf) = (HighPower::of(seg), PowerForm::of(seg));
         let g = (0..=64)
             .map(|k| {
                 let t = k as f64 / 64.0;
-                let e =
-                    Expansion::at::<true>((None, Some(&high)), t, high.point(t), antiderivative);
+                let e = match (&high, &pf) {
+                    (Some(high), _) => {
+                        let powers = (None, Some(high));
+                        Expansion::at::<true>(powers, t, high.point(t), antiderivative)
+                    }
+                    (None, Some(pf)) => {
+                        Expansion::at::<false>((Some(pf), None), t, pf.point(t), antiderivative)
+                    }
+                    _ => unreachable!("Béziers of degree 3 to 7"),
+                };
                 e.c.iter().map(|c| c.abs()).sum::<f64>()
             })
             .fold(0.0, f64::max);
-        let k = high.k.map(|k| k.iter().map(|k| k.abs()).sum::<f64>());
+        let k = match (&high, &pf) {
+            (Some(high), _) => high.k.map(|k| k.iter().map(|k| k.abs()).sum::<f64>()),
+            _ => [0, 1].map(|a| pf.unwrap().axis(a).iter().map(|k| k.abs()).sum::<f64>()),
+        };
         let bound = |degree: usize, sum: f64| 4.0 * (2 * degree) as f64 * f64::EPSILON * sum;
         (bound(2 * n, 2.0 * g), bound(n, k[0].max(k[1])))
     }
@@ -2890,7 +3043,8 @@ mod tests {
         }
     }
 
-    /// The walk of Béziers of degree 4 to 7 ([`Cutter::walk_high`]) against the general area
+    /// The walk of Béziers of degree 3 to 7 ([`Cutter::walk_cubic`], [`Cutter::walk_high`])
+    /// against the general area
     /// path ([`Cutter::cut_area`], which finds every crossing first, merges them and finds cells
     /// from the pieces' middles), cell by cell ([`sums_agree`]): for 600 control polygons of
     /// each degree (points of a random cubic across 24 cells, each moved by up to 1.5: curves
@@ -2900,7 +3054,7 @@ mod tests {
     /// of the window), with both grid offsets; and for degenerate ones: collinear control
     /// points, repeated points, closed, horizontal, vertical, far from the origin, a cusp.
     #[test]
-    fn the_high_degree_walk_matches_the_general_cut() {
+    fn the_cubic_and_high_degree_walks_match_the_general_cut() {
         let kernels = crate::filters::BOX;
         let antiderivative =
             |a: &[f64], b: &[f64], c: &mut [f64]| kernels.solid_antiderivative(a, b, c);
@@ -2910,7 +3064,7 @@ mod tests {
             x: (3, 6),
             y: (2, 5),
         };
-        for n in 5..=8 {
+        for n in 4..=8 {
             let line = |a: Point, b: Point| -> Vec<Point> {
                 (0..n)
                     .map(|k| {
@@ -2973,11 +3127,10 @@ mod tests {
             let seg = Curve::of(&Segment::Bezier(pts.clone()));
             let turns = Turns::of(&seg);
             let (mut walked, mut general) = (Sums::new(), Sums::new());
-            Cutter::walk_high(
+            walk_bezier(
                 &seg,
                 &turns,
-                offset,
-                &window,
+                (offset, &window),
                 antiderivative,
                 |cell, v, y0, y1| add(&mut walked, cell, v, y0, y1),
             );

@@ -111,8 +111,8 @@ pub trait FilterKernels: Sync + Send {
     /// `x(s) = x₀ + a₁s + … + a_n sⁿ`, `y(s) = y₀ + b₁s + … + b_n sⁿ` (`a = [a₁, …, a_n]`), and
     /// returns `true`. A piece of the curve from `s_a` to `s_b` then contributes
     /// `G(s_b) − G(s_a) + (x₀ − x_c)(y(s_b) − y(s_a))` to its cell, one evaluation of `G` per cut
-    /// point (the runtime's area path, [`crate::cut::Cutter::cut_area`]). `false` (the default)
-    /// for every other filter and degree.
+    /// point (the runtime's area path, [`crate::cut::Cutter::walk_cubic`] and the other walks).
+    /// `false` (the default) for every other filter and degree.
     #[inline]
     fn solid_antiderivative(&self, a: &[f64], b: &[f64], c: &mut [f64]) -> bool {
         let _ = (a, b, c);

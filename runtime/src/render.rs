@@ -256,13 +256,13 @@ impl Prepared {
     /// Cuts every contour as [`Prepared::cut_into`] into a coverage accumulator, each piece
     /// weighted by its contour's weight times `alpha`. With the box filter's kernels (`area[3]`,
     /// see [`area_degrees`]: one filter piece, in-cell value `∫ (x − x_c) dy`, propagated value
-    /// `Δy`) each piece is added as its value ([`Accumulator::add_area`]): quadratic Béziers
-    /// and those of degree 4 to 7 are walked cell by cell ([`Cutter::walk_area`],
-    /// [`Cutter::walk_high`]), cubics take the area path ([`Cutter::cut_area`]), all with their
-    /// pieces' values from the antiderivative (those of degree `n` where `area[n]`), lines
-    /// theirs from the line kernel without building the pieces ([`Cutter::cut_line_ends`]),
-    /// conics walked with the conic kernel's values ([`Cutter::walk_conic`]). Other filters' pieces go through [`Accumulator::add_curve`]'s way (lines'
-    /// unbuilt, [`cut_curve`]).
+    /// `Δy`) each piece is added as its value ([`Accumulator::add_area`]): quadratic Béziers,
+    /// cubics and those of degree 4 to 7 are walked cell by cell ([`Cutter::walk_area`],
+    /// [`Cutter::walk_cubic`], [`Cutter::walk_high`]), all with their pieces' values from the
+    /// antiderivative (those of degree `n` where `area[n]`), lines theirs from the line kernel
+    /// without building the pieces ([`Cutter::cut_line_ends`]), conics walked with the conic
+    /// kernel's values ([`Cutter::walk_conic`]). Other filters' pieces go through
+    /// [`Accumulator::add_curve`]'s way (lines' unbuilt, [`cut_curve`]).
     fn cut_coverage<K: FilterKernels + ?Sized>(
         &self,
         (cutter, kernels, area): (&mut Cutter, &K, &[bool; 8]),
@@ -303,12 +303,11 @@ impl Prepared {
                         v[0]
                     };
                     Cutter::walk_conic(c, turns, offset, &window, value, sink);
-                } else if Cutter::area_path(c) && c.points().len() > 4 && area[c.points().len() - 1]
-                {
+                } else if c.points().len() == 4 {
+                    Cutter::walk_cubic(c, turns, offset, &window, antiderivative, sink);
+                } else if Cutter::area_path(c) && area[c.points().len() - 1] {
                     // Degrees 4 to 7.
                     Cutter::walk_high(c, turns, offset, &window, antiderivative, sink);
-                } else if Cutter::area_path(c) && area[(c.points().len() - 1).max(3)] {
-                    cutter.cut_area(c, Some(turns), offset, &window, antiderivative, sink);
                 } else {
                     // Béziers above degree 7 (or without the area form): each piece's value
                     // from its kernel.
