@@ -55,6 +55,19 @@ struct Args {
 
 /// How closely a peer's coverage matches polyraster's exact box coverage (same geometry?).
 #[derive(Clone, Debug)]
+/// The ratios of one filter's coverage renders of one scene, each the median over the rounds
+/// of the thread comparison of a ratio between blocks timed side by side in that round (so
+/// that a slow spell of the machine, longer than a round, falls on both sides of a ratio).
+pub struct Ratios {
+    pub scene: String,
+    pub scale: f64,
+    pub filter: String,
+    /// One thread's time over two threads'.
+    pub speed_up: f64,
+    /// One thread's time over the box filter's, timed in a block right after it (1 for box).
+    pub over_box: f64,
+}
+
 pub struct Agreement {
     pub scene: String,
     pub scale: f64,
@@ -194,7 +207,16 @@ fn box_mask<T: polyraster::output::Sample>(
     prepared: &polyraster::render::PreparedScene,
     mask: &mut Vec<T>,
 ) {
-    polyraster::render::render_mask_prepared_into(prepared, polyraster::filters::BOX, mask);
+    box_mask_with(prepared, polyraster::filters::BOX, mask)
+}
+
+/// [`box_mask`] with other kernels.
+fn box_mask_with<T: polyraster::output::Sample>(
+    prepared: &polyraster::render::PreparedScene,
+    kernels: &dyn FilterKernels,
+    mask: &mut Vec<T>,
+) {
+    polyraster::render::render_mask_prepared_into(prepared, kernels, mask);
     std::hint::black_box(&*mask);
 }
 
@@ -262,7 +284,7 @@ fn main() {
     // a fraction of a millisecond) shared the cores with them.
     let pool = Pool::new;
     let mut rows = Vec::new();
-    let mut agreement = Vec::new();
+    let (mut agreement, mut ratios) = (Vec::new(), Vec::new());
     for case in &cases {
         // Resolved on a pool of its own, waited out (not the global pool, whose workers
         // would spin beside the first measurements).
@@ -394,27 +416,43 @@ fn main() {
         let (mut mask, mut image) = (Vec::<f32>::new(), polyraster::render::Image::default());
         for k in &filters {
             // One thread against two in alternated blocks (`BLOCKS` rounds of a block on a fresh
-            // pool of each size), each count's time the median of all its samples: the VM's
-            // slow spells, longer than a sample, fall on both counts alike. Each block starts
-            // with 100 ms of untimed renders (`WARM_BLOCK`): with less, whole two-thread blocks
-            // ran at one-thread speed now and then.
+            // pool of each size, and for the coverage of filters other than box, a block of the
+            // box's coverage on one thread), each count's time the median of all its samples,
+            // each ratio (speed-up, time over the box's) the median over the rounds of the ratio
+            // of the blocks' medians in that round: the VM's slow spells, longer than a round,
+            // fall on both sides of a ratio alike. Each block starts with 100 ms of untimed
+            // renders (`WARM_BLOCK`): with less, whole two-thread blocks ran at one-thread
+            // speed now and then.
             for coverage in [true, false] {
-                let mut render = || {
-                    if coverage {
-                        polyraster::render::render_mask_prepared_into(&prepared, *k, &mut mask);
-                    } else {
-                        polyraster::render::render_prepared_into(&prepared, *k, &mut image);
-                    }
-                    std::hint::black_box((&mask, &image));
+                let paired = coverage && k.info().name != "box";
+                let mut block = |kernels: &dyn FilterKernels, threads: usize| {
+                    let n = args.samples.div_ceil(BLOCKS).max(2);
+                    pool(threads).install(|| {
+                        samples(n, WARM_BLOCK, || {
+                            if coverage {
+                                polyraster::render::render_mask_prepared_into(
+                                    &prepared, kernels, &mut mask,
+                                );
+                            } else {
+                                polyraster::render::render_prepared_into(
+                                    &prepared, kernels, &mut image,
+                                );
+                            }
+                            std::hint::black_box((&mask, &image));
+                        })
+                    })
                 };
                 let mut per = [Vec::new(), Vec::new()];
+                let (mut speed_ups, mut over_box) = (Vec::new(), Vec::new());
                 for _ in 0..BLOCKS {
-                    for (threads, per) in [1, 2].into_iter().zip(&mut per) {
-                        let block = args.samples.div_ceil(BLOCKS).max(2);
-                        let block =
-                            pool(threads).install(|| samples(block, WARM_BLOCK, &mut render));
-                        per.extend(block);
+                    let (one, two) = (block(*k, 1), block(*k, 2));
+                    let one_ms = median(one.clone());
+                    speed_ups.push(one_ms / median(two.clone()));
+                    if paired {
+                        over_box.push(one_ms / median(block(polyraster::filters::BOX, 1)));
                     }
+                    per[0].extend(one);
+                    per[1].extend(two);
                 }
                 for (threads, per) in [1, 2].into_iter().zip(per) {
                     rows.push(row(
@@ -425,23 +463,33 @@ fn main() {
                         median(per),
                     ));
                 }
+                if coverage {
+                    ratios.push(Ratios {
+                        scene: case.name.clone(),
+                        scale: case.scale,
+                        filter: k.info().name.into(),
+                        speed_up: median(speed_ups),
+                        over_box: if paired { median(over_box) } else { 1.0 },
+                    });
+                }
             }
             eprintln!("  {:<18} done", k.info().name);
         }
-        // The interpreted (run-time) path, for Fig. 5.
+        // The interpreted (run-time) path, for Fig. 5, in interleaved rounds with the
+        // generated kernels of the same filter.
         if case.name == "fig5_fan" {
             for name in ["box", "mitchell"] {
                 let f = polyraster::library::standard_filter(name).expect("filter");
                 let interp = polyraster::interp::Interpreted::new(&f);
+                let generated = polyraster::filters::by_name(name).expect("a standard filter");
+                let mut other = Vec::<f32>::new();
                 let ms = pool(1).install(|| {
-                    time(args.samples, || {
-                        polyraster::render::render_mask_prepared_into(
-                            &prepared, &interp, &mut mask,
-                        );
-                        std::hint::black_box(&mask);
-                    })
+                    let mut g = || box_mask_with(&prepared, generated, &mut mask);
+                    let mut i = || box_mask_with(&prepared, &interp, &mut other);
+                    time_interleaved(args.samples, &mut [&mut g, &mut i])
                 });
-                rows.push(row("polyraster (interpreted)", name, true, 1, ms));
+                rows.push(row("polyraster (generated)", name, true, 1, ms[0]));
+                rows.push(row("polyraster (interpreted)", name, true, 1, ms[1]));
             }
         }
     }
@@ -469,7 +517,7 @@ fn main() {
         let tms = time(args.samples.min(5), || ts.coverage(&mut mask));
         by_pixels.push((s.width * s.height, ms, tms));
     }
-    let report = plots::report(&rows, &agreement, &by_pixels);
+    let report = plots::report(&rows, &ratios, &agreement, &by_pixels);
     std::fs::create_dir_all(&args.out).expect("output directory");
     std::fs::write(args.out.join("report.md"), &report).expect("write report");
     plots::write_all(&rows, &by_pixels, &args.out).expect("plots");

@@ -1,6 +1,6 @@
 //! The report: a markdown table and SVG plots (plotters).
 
-use crate::{Agreement, Row};
+use crate::{Agreement, Ratios, Row};
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 use std::fmt::Write;
@@ -38,26 +38,13 @@ fn find<'a>(
     })
 }
 
-fn poly<'a>(
-    rows: &'a [Row],
-    scene: &str,
-    scale: f64,
-    filter: &str,
-    coverage: bool,
-    threads: usize,
-) -> Option<&'a Row> {
-    rows.iter().find(|r| {
-        r.scene == scene
-            && r.scale == scale
-            && r.renderer == "polyraster"
-            && r.filter == filter
-            && r.coverage == coverage
-            && r.threads == threads
-    })
-}
-
 /// The markdown report.
-pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f64)]) -> String {
+pub fn report(
+    rows: &[Row],
+    ratios: &[Ratios],
+    agreement: &[Agreement],
+    by_pixels: &[(usize, f64, f64)],
+) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# polyraster benchmark report\n");
     let _ = writeln!(s, "Machine: {}.\n", machine());
@@ -80,8 +67,11 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
          below 1 is faster). The box coverage against the peers is timed in interleaved rounds \
          with them (`polyraster (with peers)`); every filter's own rows, the box's too, time one \
          thread and two in alternated blocks (three rounds, each block after 100 ms of untimed \
-         renders, the median of all samples), from \
-         which the filter ratios and speed-ups are taken.\n"
+         renders, the median of all samples). The filter ratios and the speed-ups are each the \
+         median over the three rounds of a ratio between blocks timed side by side in a round \
+         (each filter's one-thread block is followed by one of the box's), so that the \
+         machine's slow spells, which last longer than a round, fall on both sides of a ratio; \
+         the interpreted kernels are timed in interleaved rounds with the generated ones.\n"
     );
     // Summary against the issue's targets.
     let mut cases: Vec<(String, f64)> = Vec::new();
@@ -145,15 +135,20 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
     }
     let _ = writeln!(s);
     let _ = writeln!(s, "|{}", " --- |".repeat(filters.len() + 2));
+    let ratio = |scene: &str, scale: f64, f: &str| {
+        ratios
+            .iter()
+            .find(|r| r.scene == scene && r.scale == scale && r.filter == f)
+    };
     for (scene, scale) in &cases {
-        let Some(b) = poly(rows, scene, *scale, "box", true, 1) else {
+        if ratio(scene, *scale, "box").is_none() {
             continue;
-        };
+        }
         let _ = write!(s, "| {scene} | {scale} |");
         for f in &filters {
-            match poly(rows, scene, *scale, f, true, 1) {
+            match ratio(scene, *scale, f) {
                 Some(r) => {
-                    let _ = write!(s, " {:.1}× |", r.ms / b.ms);
+                    let _ = write!(s, " {:.1}× |", r.over_box);
                 }
                 None => {
                     let _ = write!(s, " – |");
@@ -175,14 +170,11 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
     for (scene, scale) in &cases {
         let _ = write!(s, "| {scene} | {scale} |");
         for f in &filters {
-            match (
-                poly(rows, scene, *scale, f, true, 1),
-                poly(rows, scene, *scale, f, true, 2),
-            ) {
-                (Some(a), Some(b)) => {
-                    let _ = write!(s, " {:.2}× |", a.ms / b.ms);
+            match ratio(scene, *scale, f) {
+                Some(r) => {
+                    let _ = write!(s, " {:.2}× |", r.speed_up);
                 }
-                _ => {
+                None => {
                     let _ = write!(s, " – |");
                 }
             }
@@ -204,7 +196,13 @@ pub fn report(rows: &[Row], agreement: &[Agreement], by_pixels: &[(usize, f64, f
         );
         let _ = writeln!(s, "| --- | ---: | ---: | ---: | ---: |");
         for r in interp {
-            if let Some(g) = poly(rows, &r.scene, r.scale, &r.filter, true, 1) {
+            let generated = rows.iter().find(|g| {
+                g.renderer == "polyraster (generated)"
+                    && g.scene == r.scene
+                    && g.scale == r.scale
+                    && g.filter == r.filter
+            });
+            if let Some(g) = generated {
                 let _ = writeln!(
                     s,
                     "| {} | {} | {:.3} | {:.3} | {:.2}× |",
