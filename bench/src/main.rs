@@ -68,6 +68,15 @@ pub struct Ratios {
     pub over_box: f64,
 }
 
+/// The box coverage's time over the peers' on one scene, each ratio the median over the
+/// interleaved rounds of the ratio of the two samples in a round.
+pub struct Headline {
+    pub scene: String,
+    pub scale: f64,
+    /// Stored as f32, f64, u8 (rows) over tiny-skia's, zeno's, vello_common's (columns).
+    pub over: [[f64; 3]; 3],
+}
+
 pub struct Agreement {
     pub scene: String,
     pub scale: f64,
@@ -134,6 +143,10 @@ fn time(samples: usize, f: impl FnMut()) -> f64 {
     median(self::samples(samples, WARM, f))
 }
 
+/// The headline's interleaved rounds (box coverage against the peers) per `--samples`: each
+/// round is about 30 ms, so more of them cost little and steady the medians of the ratios.
+const HEADLINE_ROUNDS: usize = 3;
+
 /// Rounds of the thread comparison, each a block of samples on one thread, then a block on two
 /// (see the filter loop in `main`).
 const BLOCKS: usize = 3;
@@ -179,6 +192,21 @@ fn median(mut per: Vec<f64>) -> f64 {
 /// rounds (each sample of every function in turn), so that the machine's slow spells, which
 /// last longer than a round, fall on all of them alike and their ratios hold.
 fn time_interleaved(samples: usize, fs: &mut [&mut dyn FnMut()]) -> Vec<f64> {
+    samples_interleaved(samples, fs)
+        .into_iter()
+        .map(median)
+        .collect()
+}
+
+/// The median over the rounds of [`samples_interleaved`] of the ratio of `a`'s sample to `b`'s
+/// in the same round.
+fn round_ratio(a: &[f64], b: &[f64]) -> f64 {
+    median(a.iter().zip(b).map(|(a, b)| a / b).collect())
+}
+
+/// Per function, its per-call times in milliseconds in each of the interleaved rounds of
+/// [`time_interleaved`].
+fn samples_interleaved(samples: usize, fs: &mut [&mut dyn FnMut()]) -> Vec<Vec<f64>> {
     let reps: Vec<usize> = fs
         .iter_mut()
         .map(|f| {
@@ -199,7 +227,7 @@ fn time_interleaved(samples: usize, fs: &mut [&mut dyn FnMut()]) -> Vec<f64> {
             per.push(start.elapsed().as_secs_f64() * 1e3 / n as f64);
         }
     }
-    per.into_iter().map(median).collect()
+    per
 }
 
 /// polyraster's box coverage of a prepared scene into `mask`, stored as `T`.
@@ -284,7 +312,7 @@ fn main() {
     // a fraction of a millisecond) shared the cores with them.
     let pool = Pool::new;
     let mut rows = Vec::new();
-    let (mut agreement, mut ratios) = (Vec::new(), Vec::new());
+    let (mut agreement, mut ratios, mut headlines) = (Vec::new(), Vec::new(), Vec::new());
     for case in &cases {
         // Resolved on a pool of its own, waited out (not the global pool, whose workers
         // would spin beside the first measurements).
@@ -344,15 +372,23 @@ fn main() {
                 fs.push(&mut p64);
                 fs.push(&mut p8);
             }
-            time_interleaved(args.samples, &mut fs)
+            samples_interleaved(HEADLINE_ROUNDS * args.samples, &mut fs)
         });
-        rows.push(row("tiny-skia", "-", true, 1, headline[0]));
-        rows.push(row("zeno", "-", true, 1, headline[1]));
-        rows.push(row("vello_common", "-", true, 1, headline[2]));
+        let ms: Vec<f64> = headline.iter().cloned().map(median).collect();
+        rows.push(row("tiny-skia", "-", true, 1, ms[0]));
+        rows.push(row("zeno", "-", true, 1, ms[1]));
+        rows.push(row("vello_common", "-", true, 1, ms[2]));
         if with_box {
-            rows.push(row("polyraster (with peers)", "box", true, 1, headline[3]));
-            rows.push(row("polyraster (f64 mask)", "box", true, 1, headline[4]));
-            rows.push(row("polyraster (u8 mask)", "box", true, 1, headline[5]));
+            rows.push(row("polyraster (with peers)", "box", true, 1, ms[3]));
+            rows.push(row("polyraster (f64 mask)", "box", true, 1, ms[4]));
+            rows.push(row("polyraster (u8 mask)", "box", true, 1, ms[5]));
+            headlines.push(Headline {
+                scene: case.name.clone(),
+                scale: case.scale,
+                over: std::array::from_fn(|k| {
+                    std::array::from_fn(|peer| round_ratio(&headline[3 + k], &headline[peer]))
+                }),
+            });
         }
         // The peers' RGBA.
         rows.push(row(
@@ -517,7 +553,7 @@ fn main() {
         let tms = time(args.samples.min(5), || ts.coverage(&mut mask));
         by_pixels.push((s.width * s.height, ms, tms));
     }
-    let report = plots::report(&rows, &ratios, &agreement, &by_pixels);
+    let report = plots::report(&rows, (&headlines, &ratios), &agreement, &by_pixels);
     std::fs::create_dir_all(&args.out).expect("output directory");
     std::fs::write(args.out.join("report.md"), &report).expect("write report");
     plots::write_all(&rows, &by_pixels, &args.out).expect("plots");

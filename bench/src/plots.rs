@@ -1,6 +1,6 @@
 //! The report: a markdown table and SVG plots (plotters).
 
-use crate::{Agreement, Ratios, Row};
+use crate::{Agreement, Headline, Ratios, Row};
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 use std::fmt::Write;
@@ -41,7 +41,7 @@ fn find<'a>(
 /// The markdown report.
 pub fn report(
     rows: &[Row],
-    ratios: &[Ratios],
+    (headlines, ratios): (&[Headline], &[Ratios]),
     agreement: &[Agreement],
     by_pixels: &[(usize, f64, f64)],
 ) -> String {
@@ -64,7 +64,9 @@ pub fn report(
          all 1 already (`render::unsettled_rows`: source-over leaves an exact 1 at 1, so the \
          values are the same); the peers draw every path whole. `× ts` and `× vello` are \
          polyraster's time over tiny-skia's and vello_common's (same scene, scale and mode; \
-         below 1 is faster). The box coverage against the peers is timed in interleaved rounds \
+         below 1 is faster); in the first table each ratio is the median over the interleaved \
+         rounds (three times `--samples`) of the ratio of the two samples timed side by side \
+         in a round. The box coverage against the peers is timed in interleaved rounds \
          with them (`polyraster (with peers)`); every filter's own rows, the box's too, time one \
          thread and two in alternated blocks (three rounds, each block after 100 ms of untimed \
          renders, the median of all samples). The filter ratios and the speed-ups are each the \
@@ -90,36 +92,33 @@ pub fn report(
         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
     );
     for (scene, scale) in &cases {
-        let (Some(p), Some(t), Some(z), Some(v)) = (
+        let (Some(p), Some(t), Some(z), Some(v), Some(h)) = (
             find(rows, scene, *scale, "polyraster (with peers)", true),
             find(rows, scene, *scale, "tiny-skia", true),
             find(rows, scene, *scale, "zeno", true),
             find(rows, scene, *scale, "vello_common", true),
+            headlines
+                .iter()
+                .find(|h| h.scene == *scene && h.scale == *scale),
         ) else {
             continue;
         };
         // The same mask stored otherwise: its time and ratio to tiny-skia's.
-        let other = |renderer: &str| match rows
+        let other = |renderer: &str, k: usize| match rows
             .iter()
             .find(|r| r.scene == *scene && r.scale == *scale && r.renderer == renderer)
         {
-            Some(w) => format!("{:.3} | {:.2}", w.ms, w.ms / t.ms),
+            Some(w) => format!("{:.3} | {:.2}", w.ms, h.over[k][0]),
             None => "– | –".into(),
         };
         let (wide, narrow) = (
-            other("polyraster (f64 mask)"),
-            other("polyraster (u8 mask)"),
+            other("polyraster (f64 mask)", 1),
+            other("polyraster (u8 mask)", 2),
         );
         let _ = writeln!(
             s,
             "| {scene} | {scale} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} | {wide} | {narrow} |",
-            p.ms,
-            t.ms,
-            z.ms,
-            v.ms,
-            p.ms / t.ms,
-            p.ms / z.ms,
-            p.ms / v.ms
+            p.ms, t.ms, z.ms, v.ms, h.over[0][0], h.over[0][1], h.over[0][2]
         );
     }
     let _ = writeln!(s, "\n## Filters relative to box (coverage, one thread)\n");
