@@ -985,7 +985,8 @@ impl Cutter {
     /// [`Cutter::cut_area`] for a cubic Bézier, walked cell by cell as [`Cutter::walk_area`]
     /// walks quadratics: the runs between the turning points in `turns` ([`Turns::of`]) of
     /// both axes, each crossing's root found when the walk reaches it by a chain from the
-    /// run's start ([`CubicRoots`]), as [`Cutter::walk_high`] finds them. The values agree
+    /// run's start (fourth-order steps: a cubic's Taylor polynomial about any point is the
+    /// cubic itself), as [`Cutter::walk_high`] finds them. The values agree
     /// with [`Cutter::cut_area`]'s to the rounding of the cut points (tested). The 1024² tiger,
     /// whose paths are cubics: 45.8 → 40.0 M instructions a render, 4 to 11 % faster; the
     /// gradient icon at scale 1 0.132 → 0.122 M.
@@ -1738,15 +1739,14 @@ trait Root {
 type RunEnds = ((f64, f64), (f64, f64));
 
 /// The box filter's area path for a [`Walked`] curve (conics, Béziers of degree 2 to 7), as
-/// [`walk_line`] walks lines: the curve is split at its turning points
-/// into runs monotone on both axes, each run clipped to the window's rows and to the right of
-/// its first column by the roots of those border lines, then walked cell by cell, merging its
-/// crossings with vertical and horizontal grid lines in parameter order. Each crossing is a
-/// root ([`Walked::roots`]) found only when the walk reaches it, and each cell's step is the
-/// crossing's direction, so nothing is stored, sorted or found again from a piece's middle.
-/// Each piece's value is the curve's ([`Walked::value`]) in its cell (right of the window,
-/// `Δy / 2` in the column after it). A turning point is no cut point where the cells on both
-/// sides are the same.
+/// [`walk_line`] walks lines: the curve is split at its turning points into runs monotone on
+/// both axes, each run clipped to the window's rows and to the right of its first column by the
+/// roots of those border lines, then walked cell by cell, merging its crossings with vertical
+/// and horizontal grid lines in parameter order. Each crossing is a root ([`Walked::roots`])
+/// found only when the walk reaches it, and each cell's step is the crossing's direction, so
+/// nothing is stored, sorted or found again from a piece's middle. Each piece's value is the
+/// curve's ([`Walked::value`]) in its cell (right of the window, `Δy / 2` in the column after
+/// it). A turning point is no cut point where the cells on both sides are the same.
 #[inline(always)]
 fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaSink) {
     let seg = curve.curve();
@@ -3044,15 +3044,15 @@ mod tests {
     }
 
     /// The walk of Béziers of degree 3 to 7 ([`Cutter::walk_cubic`], [`Cutter::walk_high`])
-    /// against the general area
-    /// path ([`Cutter::cut_area`], which finds every crossing first, merges them and finds cells
-    /// from the pieces' middles), cell by cell ([`sums_agree`]): for 600 control polygons of
-    /// each degree (points of a random cubic across 24 cells, each moved by up to 1.5: curves
-    /// with up to six turning points an axis whose high differences stay moderate), a third of
-    /// their coordinates on grid lines or half-way (ends, turning points and tangencies on
-    /// lines), in random windows (clipped rows, a left column inside the curve, parts right
-    /// of the window), with both grid offsets; and for degenerate ones: collinear control
-    /// points, repeated points, closed, horizontal, vertical, far from the origin, a cusp.
+    /// against the general area path ([`Cutter::cut_area`], which finds every crossing first,
+    /// merges them and finds cells from the pieces' middles), cell by cell ([`sums_agree`]):
+    /// for 600 control polygons of each degree (points of a random cubic across 24 cells, each
+    /// moved by up to 1.5: curves with up to six turning points an axis whose high differences
+    /// stay moderate), a third of their coordinates on grid lines or half-way (ends, turning
+    /// points and tangencies on lines), in random windows (clipped rows, a left column inside
+    /// the curve, parts right of the window), with both grid offsets; and for degenerate ones:
+    /// collinear control points, repeated points, closed, horizontal, vertical, far from the
+    /// origin, a cusp.
     #[test]
     fn the_cubic_and_high_degree_walks_match_the_general_cut() {
         let kernels = crate::filters::BOX;
