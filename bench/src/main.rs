@@ -53,11 +53,10 @@ struct Args {
     dump_tiger: Option<std::path::PathBuf>,
 }
 
-/// How closely a peer's coverage matches polyraster's exact box coverage (same geometry?).
-#[derive(Clone, Debug)]
 /// The ratios of one filter's coverage renders of one scene, each the median over the rounds
 /// of the thread comparison of a ratio between blocks timed side by side in that round (so
 /// that a slow spell of the machine, longer than a round, falls on both sides of a ratio).
+#[derive(Clone, Debug)]
 pub struct Ratios {
     pub scene: String,
     pub scale: f64,
@@ -70,6 +69,7 @@ pub struct Ratios {
 
 /// The box coverage's time over the peers' on one scene, each ratio the median over the
 /// interleaved rounds of the ratio of the two samples in a round.
+#[derive(Clone, Debug)]
 pub struct Headline {
     pub scene: String,
     pub scale: f64,
@@ -77,6 +77,8 @@ pub struct Headline {
     pub over: [[f64; 3]; 3],
 }
 
+/// How closely a peer's coverage matches polyraster's exact box coverage (same geometry?).
+#[derive(Clone, Debug)]
 pub struct Agreement {
     pub scene: String,
     pub scale: f64,
@@ -235,11 +237,11 @@ fn box_mask<T: polyraster::output::Sample>(
     prepared: &polyraster::render::PreparedScene,
     mask: &mut Vec<T>,
 ) {
-    box_mask_with(prepared, polyraster::filters::BOX, mask)
+    mask_with(prepared, polyraster::filters::BOX, mask)
 }
 
-/// [`box_mask`] with other kernels.
-fn box_mask_with<T: polyraster::output::Sample>(
+/// [`box_mask`] with any filter's kernels.
+fn mask_with<T: polyraster::output::Sample>(
     prepared: &polyraster::render::PreparedScene,
     kernels: &dyn FilterKernels,
     mask: &mut Vec<T>,
@@ -520,8 +522,8 @@ fn main() {
                 let generated = polyraster::filters::by_name(name).expect("a standard filter");
                 let mut other = Vec::<f32>::new();
                 let ms = pool(1).install(|| {
-                    let mut g = || box_mask_with(&prepared, generated, &mut mask);
-                    let mut i = || box_mask_with(&prepared, &interp, &mut other);
+                    let mut g = || mask_with(&prepared, generated, &mut mask);
+                    let mut i = || mask_with(&prepared, &interp, &mut other);
                     time_interleaved(args.samples, &mut [&mut g, &mut i])
                 });
                 rows.push(row("polyraster (generated)", name, true, 1, ms[0]));
