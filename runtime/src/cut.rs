@@ -1893,6 +1893,17 @@ fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaS
     }
 }
 
+/// [`Walked::hull`] of the first `N` control points `pts`: the range of their `y` and their
+/// largest `x`.
+#[inline(always)]
+fn control_hull<const N: usize>(pts: &[Point]) -> ((f64, f64), f64) {
+    let (mut lo, mut hi, mut right) = (f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for p in &pts[..N] {
+        (lo, hi, right) = (min_of(lo, p[1]), max_of(hi, p[1]), max_of(right, p[0]));
+    }
+    ((lo, hi), right)
+}
+
 /// A run of [`walk`] from `ta` to `tb` (the points `pa`, `pb`, on both axes monotone) clipped
 /// to the rows between `top` and `bottom`, then to the right of `left`, by the roots of those
 /// lines: the clipped run's parameters and ends, snapped onto the lines; `None` if nothing is
@@ -2199,11 +2210,7 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool, const N: usize> Walked for HighW
 
     #[inline(always)]
     fn hull(&self) -> ((f64, f64), f64) {
-        let (mut lo, mut hi, mut right) = (f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for p in &self.seg.points()[..N] {
-            (lo, hi, right) = (min_of(lo, p[1]), max_of(hi, p[1]), max_of(right, p[0]));
-        }
-        ((lo, hi), right)
+        control_hull::<N>(self.seg.points())
     }
 
     #[inline(always)]
@@ -2272,18 +2279,7 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for CubicWalk<'_, A> {
 
     #[inline(always)]
     fn hull(&self) -> ((f64, f64), f64) {
-        let p = self.seg.points();
-        let (ys, xs) = (
-            [p[0][1], p[1][1], p[2][1], p[3][1]],
-            [p[0][0], p[1][0], p[2][0], p[3][0]],
-        );
-        (
-            (
-                min_of(min_of(ys[0], ys[1]), min_of(ys[2], ys[3])),
-                max_of(max_of(ys[0], ys[1]), max_of(ys[2], ys[3])),
-            ),
-            max_of(max_of(xs[0], xs[1]), max_of(xs[2], xs[3])),
-        )
+        control_hull::<4>(self.seg.points())
     }
 
     #[inline(always)]
