@@ -149,9 +149,19 @@ fn time(samples: usize, f: impl FnMut()) -> f64 {
 /// round is about 30 ms, so more of them cost little and steady the medians of the ratios.
 const HEADLINE_ROUNDS: usize = 3;
 
-/// Rounds of the thread comparison, each a block of samples on one thread, then a block on two
-/// (see the filter loop in `main`).
-const BLOCKS: usize = 3;
+/// Rounds of the thread comparison, each a block of samples on one thread, then a block on two,
+/// for every filter in turn (see the filter loop in `main`).
+const BLOCKS: usize = 5;
+
+/// One filter's renders of one scene in one mode over the rounds of the thread comparison:
+/// all samples on one thread and on two, and per round the speed-up and (coverage of filters
+/// other than box) the time over the box's.
+#[derive(Default)]
+struct Timed {
+    per: [Vec<f64>; 2],
+    speed_ups: Vec<f64>,
+    over_box: Vec<f64>,
+}
 
 /// Untimed calls before a measurement's samples, in seconds (at least two calls).
 const WARM: f64 = 0.02;
@@ -451,47 +461,62 @@ fn main() {
             })
         });
         rows.push(row("polyraster (preparation)", "-", true, 1, prep_ms));
+        // One thread against two in alternated blocks (`BLOCKS` rounds of a block on a fresh
+        // pool of each size, and for the coverage of filters other than box, a block of the
+        // box's coverage on one thread), each count's time the median of all its samples,
+        // each ratio (speed-up, time over the box's) the median over the rounds of the ratio
+        // of the blocks' medians in that round. Each round goes through every filter, so that
+        // a filter's rounds lie seconds apart: the VM's slow spells, which last a second or
+        // more, fall on both sides of a ratio alike or on one of its rounds, not on all of
+        // them. Each block starts with 100 ms of untimed renders (`WARM_BLOCK`): with less,
+        // whole two-thread blocks ran at one-thread speed now and then. A block has three
+        // samples at least: the median of two is the slower of the two, and a two-thread render
+        // is slowed by a hiccup of either core (Fig. 5 at scale 8, Mitchell: two threads 1.38×
+        // and 1.40× faster than one in two runs with two samples a block, 1.70–1.79× in three
+        // with three, and 1.70–1.79× from the command line).
         let (mut mask, mut image) = (Vec::<f32>::new(), polyraster::render::Image::default());
-        for k in &filters {
-            // One thread against two in alternated blocks (`BLOCKS` rounds of a block on a fresh
-            // pool of each size, and for the coverage of filters other than box, a block of the
-            // box's coverage on one thread), each count's time the median of all its samples,
-            // each ratio (speed-up, time over the box's) the median over the rounds of the ratio
-            // of the blocks' medians in that round: the VM's slow spells, longer than a round,
-            // fall on both sides of a ratio alike. Each block starts with 100 ms of untimed
-            // renders (`WARM_BLOCK`): with less, whole two-thread blocks ran at one-thread
-            // speed now and then.
-            for coverage in [true, false] {
-                let paired = coverage && k.info().name != "box";
-                let mut block = |kernels: &dyn FilterKernels, threads: usize| {
-                    let n = args.samples.div_ceil(BLOCKS).max(2);
-                    pool(threads).install(|| {
-                        samples(n, WARM_BLOCK, || {
-                            if coverage {
-                                polyraster::render::render_mask_prepared_into(
-                                    &prepared, kernels, &mut mask,
-                                );
-                            } else {
-                                polyraster::render::render_prepared_into(
-                                    &prepared, kernels, &mut image,
-                                );
-                            }
-                            std::hint::black_box((&mask, &image));
+        let mut timed: Vec<[Timed; 2]> = filters.iter().map(|_| Default::default()).collect();
+        for round in 0..BLOCKS {
+            for (k, timed) in filters.iter().zip(&mut timed) {
+                for (coverage, timed) in [true, false].into_iter().zip(timed) {
+                    let paired = coverage && k.info().name != "box";
+                    let mut block = |kernels: &dyn FilterKernels, threads: usize| {
+                        let n = args.samples.div_ceil(BLOCKS).max(3);
+                        pool(threads).install(|| {
+                            samples(n, WARM_BLOCK, || {
+                                if coverage {
+                                    polyraster::render::render_mask_prepared_into(
+                                        &prepared, kernels, &mut mask,
+                                    );
+                                } else {
+                                    polyraster::render::render_prepared_into(
+                                        &prepared, kernels, &mut image,
+                                    );
+                                }
+                                std::hint::black_box((&mask, &image));
+                            })
                         })
-                    })
-                };
-                let mut per = [Vec::new(), Vec::new()];
-                let (mut speed_ups, mut over_box) = (Vec::new(), Vec::new());
-                for _ in 0..BLOCKS {
+                    };
                     let (one, two) = (block(*k, 1), block(*k, 2));
                     let one_ms = median(one.clone());
-                    speed_ups.push(one_ms / median(two.clone()));
+                    timed.speed_ups.push(one_ms / median(two.clone()));
                     if paired {
-                        over_box.push(one_ms / median(block(polyraster::filters::BOX, 1)));
+                        let box_ms = median(block(polyraster::filters::BOX, 1));
+                        timed.over_box.push(one_ms / box_ms);
                     }
-                    per[0].extend(one);
-                    per[1].extend(two);
+                    timed.per[0].extend(one);
+                    timed.per[1].extend(two);
                 }
+            }
+            eprintln!("  round {} of {BLOCKS} done", round + 1);
+        }
+        for (k, timed) in filters.iter().zip(timed) {
+            for (coverage, timed) in [true, false].into_iter().zip(timed) {
+                let Timed {
+                    per,
+                    speed_ups,
+                    over_box,
+                } = timed;
                 for (threads, per) in [1, 2].into_iter().zip(per) {
                     rows.push(row(
                         "polyraster",
@@ -507,11 +532,14 @@ fn main() {
                         scale: case.scale,
                         filter: k.info().name.into(),
                         speed_up: median(speed_ups),
-                        over_box: if paired { median(over_box) } else { 1.0 },
+                        over_box: if over_box.is_empty() {
+                            1.0
+                        } else {
+                            median(over_box)
+                        },
                     });
                 }
             }
-            eprintln!("  {:<18} done", k.info().name);
         }
         // The interpreted (run-time) path, for Fig. 5, in interleaved rounds with the
         // generated kernels of the same filter.

@@ -68,12 +68,14 @@ pub fn report(
          rounds (three times `--samples`) of the ratio of the two samples timed side by side \
          in a round. The box coverage against the peers is timed in interleaved rounds \
          with them (`polyraster (with peers)`); every filter's own rows, the box's too, time one \
-         thread and two in alternated blocks (three rounds, each block after 100 ms of untimed \
+         thread and two in alternated blocks (five rounds, each block after 100 ms of untimed \
          renders, the median of all samples). The filter ratios and the speed-ups are each the \
-         median over the three rounds of a ratio between blocks timed side by side in a round \
-         (each filter's one-thread block is followed by one of the box's), so that the \
-         machine's slow spells, which last longer than a round, fall on both sides of a ratio; \
-         the interpreted kernels are timed in interleaved rounds with the generated ones.\n"
+         median over the five rounds of a ratio between blocks timed side by side in a round \
+         (each filter's one-thread block is followed by one of the box's), and each round goes \
+         through every filter of a scene, so that a filter's rounds lie seconds apart: the \
+         machine's slow spells fall on both sides of a ratio or on one or two of its rounds, \
+         not on all of them; the interpreted kernels are timed in interleaved rounds with the \
+         generated ones.\n"
     );
     // Summary against the issue's targets.
     let mut cases: Vec<(String, f64)> = Vec::new();
