@@ -950,6 +950,9 @@ impl Cutter {
         antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
         mut emit: impl AreaSink,
     ) {
+        if misses(seg, offset, window) {
+            return;
+        }
         let pf = PowerForm::of(seg).expect("a quadratic Bézier has a power form");
         let curve = QuadraticWalk::new(seg, &pf, &antiderivative);
         walk(curve, offset, window, &mut emit)
@@ -970,6 +973,9 @@ impl Cutter {
         value: impl FnMut(&[Point; 3], f64) -> f64,
         mut emit: impl AreaSink,
     ) {
+        if misses(seg, offset, window) {
+            return;
+        }
         let w = seg.weight().expect("a conic has a weight");
         let curve = ConicWalk {
             seg,
@@ -998,6 +1004,9 @@ impl Cutter {
         antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
         mut emit: impl AreaSink,
     ) {
+        if misses(seg, offset, window) {
+            return;
+        }
         let pf = PowerForm::of(seg).expect("a cubic Bézier has a power form");
         debug_assert_eq!(seg.points().len(), 4);
         let curve = CubicWalk {
@@ -1026,6 +1035,9 @@ impl Cutter {
         antiderivative: impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
         mut emit: impl AreaSink,
     ) {
+        if misses(seg, offset, window) {
+            return;
+        }
         let (a, e) = (&antiderivative, &mut emit);
         match seg.points().len() {
             5 => walk(HighWalk::<_, 5>::new(seg, turns, a), offset, window, e),
@@ -1698,18 +1710,6 @@ trait Walked {
     /// The runs' bounds: `0`, the turning points of `x` and `y` in `(0, 1)` in order, `1`;
     /// and how many runs there are.
     fn runs(&self) -> (Self::Bounds, usize);
-    /// The range of `y` and the largest `x` of the control points, whose hull holds the
-    /// curve (conics too: positive weights).
-    #[inline(always)]
-    fn hull(&self) -> ((f64, f64), f64) {
-        let pts = self.curve().points();
-        let ys = [pts[0][1], pts[1][1], pts[2][1]];
-        let (lo, hi) = (
-            min_of(min_of(ys[0], ys[1]), ys[2]),
-            max_of(max_of(ys[0], ys[1]), ys[2]),
-        );
-        ((lo, hi), max_of(max_of(pts[0][0], pts[1][0]), pts[2][0]))
-    }
     /// The point at `t` inside `(0, 1)`.
     fn point(&self, t: f64) -> Point;
     /// The roots on `axis` where that coordinate rises (`ascending`) or falls, on the run
@@ -1746,7 +1746,8 @@ type RunEnds = ((f64, f64), (f64, f64));
 /// found only when the walk reaches it, and each cell's step is the crossing's direction, so
 /// nothing is stored, sorted or found again from a piece's middle. Each piece's value is the
 /// curve's ([`Walked::value`]) in its cell (right of the window, `Δy / 2` in the column after
-/// it). A turning point is no cut point where the cells on both sides are the same.
+/// it). A turning point is no cut point where the cells on both sides are the same. The
+/// callers first leave out the curves that give nothing in the window ([`misses`]).
 #[inline(always)]
 fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaSink) {
     let seg = curve.curve();
@@ -1754,12 +1755,7 @@ fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaS
     let edge = |i: i64| offset + i as f64;
     let cell_of = |v: f64| cell_index(v, offset);
     let (top, bottom, left) = (edge(window.y.0), edge(window.y.1 + 1), edge(window.x.0));
-    let ((lo, hi), right) = curve.hull();
-    // The curve lies in its control points' hull; where `y` is constant, every piece's value
-    // and `Δy` vanish.
-    if hi <= top || lo >= bottom || right < left || lo == hi {
-        return;
-    }
+    debug_assert!(!misses(seg, offset, window));
     let last_x = window.x.1 + 1;
     let mut walk = Walk {
         curve,
@@ -1893,15 +1889,21 @@ fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaS
     }
 }
 
-/// [`Walked::hull`] of the first `N` control points `pts`: the range of their `y` and their
-/// largest `x`.
+/// Whether a walk ([`walk`]) of `seg` would give nothing in `window`: the curve lies in its
+/// control points' hull (conics' too: positive weights), and that lies above or below the
+/// window's rows or left of its first column; or the control points' `y` are all one, where
+/// every piece's value and `Δy` vanish. Tested before a walk's curve is prepared (power
+/// forms, the first expansion): a band cuts every curve of the shapes reaching it, and most
+/// of a shape's curves miss most of its bands.
 #[inline(always)]
-fn control_hull<const N: usize>(pts: &[Point]) -> ((f64, f64), f64) {
+fn misses(seg: &Curve, offset: f64, window: &Window) -> bool {
+    let edge = |i: i64| offset + i as f64;
+    let (top, bottom, left) = (edge(window.y.0), edge(window.y.1 + 1), edge(window.x.0));
     let (mut lo, mut hi, mut right) = (f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
-    for p in &pts[..N] {
+    for p in seg.points() {
         (lo, hi, right) = (min_of(lo, p[1]), max_of(hi, p[1]), max_of(right, p[0]));
     }
-    ((lo, hi), right)
+    hi <= top || lo >= bottom || right < left || lo == hi
 }
 
 /// A run of [`walk`] from `ta` to `tb` (the points `pa`, `pb`, on both axes monotone) clipped
@@ -2209,11 +2211,6 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool, const N: usize> Walked for HighW
     }
 
     #[inline(always)]
-    fn hull(&self) -> ((f64, f64), f64) {
-        control_hull::<N>(self.seg.points())
-    }
-
-    #[inline(always)]
     fn point(&self, t: f64) -> Point {
         self.high.point_n::<N>(t)
     }
@@ -2275,11 +2272,6 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for CubicWalk<'_, A> {
         // Between the turning points of `x` and `y` (up to two each), merged beforehand.
         let Runs(bounds, runs) = self.turns.1;
         (bounds, runs)
-    }
-
-    #[inline(always)]
-    fn hull(&self) -> ((f64, f64), f64) {
-        control_hull::<4>(self.seg.points())
     }
 
     #[inline(always)]
@@ -2991,14 +2983,10 @@ mod tests {
             };
             // As a quadratic.
             let seg = Curve::of(&Segment::Bezier(pts.clone()));
-            let pf = PowerForm::of(&seg).unwrap();
             let (mut walked, mut general) = (Sums::new(), Sums::new());
-            walk(
-                QuadraticWalk::new(&seg, &pf, &antiderivative),
-                offset,
-                &window,
-                &mut |cell, v, y0, y1| add(&mut walked, cell, v, y0, y1),
-            );
+            Cutter::walk_area(&seg, offset, &window, antiderivative, |cell, v, y0, y1| {
+                add(&mut walked, cell, v, y0, y1)
+            });
             cutter.cut_pieces::<true, false>(
                 (&seg, None, offset, &window),
                 antiderivative,
