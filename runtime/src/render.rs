@@ -375,24 +375,79 @@ fn piece_span<K: FilterKernels + ?Sized>(kernels: &K) -> ((i64, i64), (i64, i64)
 }
 
 /// Runs `band(scratch, row0, rows, out)` over bands of rows of `out` in parallel (each
-/// `rows × row_len` values) with the thread's [`Scratch`]. Every pixel sees the same additions
-/// in the same order whatever the banding, so the output is bitwise identical for every
-/// thread count.
+/// `rows × row_len` values) with the thread's [`Scratch`], on more than one thread those of
+/// the highest `cost` first (an estimate per band, [`band_costs`]; none: in image order). Every
+/// pixel sees the same additions in the same order whatever the banding and the bands' order,
+/// so the output is bitwise identical for every thread count.
 fn banded<T: Sample>(
     out: &mut [T],
     row_len: usize,
+    cost: &[f64],
     band: impl Fn(&mut Scratch, usize, usize, &mut [T]) + Sync,
 ) {
     if let Some(height) = out.len().checked_div(row_len) {
         let band_rows = band_rows(height);
-        out.par_chunks_mut(band_rows * row_len)
-            .enumerate()
-            .for_each(|(b, rows)| {
-                SCRATCH.with_borrow_mut(|scratch| {
-                    band(scratch, b * band_rows, rows.len() / row_len, rows)
-                })
-            });
+        let mut bands: Vec<(usize, &mut [T])> =
+            out.chunks_mut(band_rows * row_len).enumerate().collect();
+        if rayon::current_num_threads() > 1 && cost.len() == bands.len() {
+            // The costliest first: the bands are independent, so the order changes no value.
+            bands.sort_by(|a, b| cost[b.0].total_cmp(&cost[a.0]));
+        }
+        // Pulled one at a time by whichever thread is free ([`band_costs`]).
+        bands.into_iter().par_bridge().for_each(|(b, rows)| {
+            SCRATCH
+                .with_borrow_mut(|scratch| band(scratch, b * band_rows, rows.len() / row_len, rows))
+        });
     }
+}
+
+/// An estimate of the work of each band of [`band_rows`] rows of an image `width × height`,
+/// for [`banded`] to start the costliest bands first: the band's pixels (the accumulators'
+/// sweeps) plus the grid lines that the shapes' control polygons cross in the band's part of
+/// the image, `|Δx| + |Δy|` of each leg clipped to the band's rows and the image's columns
+/// (the cutting and the kernels), a crossing counted as 64 pixels (the legs right of the
+/// image as their `|Δy|`: pieces in the column after it). Left in image order, the parallel
+/// split gave one thread the bottom half of Fig. 5 at scale 8, where the fan's lines are dense
+/// (with Mitchell's filter the bottom band took 7.5 ms, the top one 1.7 ms, 44 ms in all), and
+/// its last bands ran on while the other thread had nothing left. Each thread now takes the
+/// costliest band left whenever it is free (greedy, the longest first): on two threads, Fig. 5
+/// at scale 8 with Mitchell's filter 24.6 → 22.6 ms, the 1024² tiger's box mask 2.59 → 2.25 ms
+/// (medians of 5 alternated runs of 10 renders). The sorted bands split in halves as rayon
+/// splits a list instead ran Fig. 7 (whose costs are symmetric about its middle, which image
+/// order halves evenly) 16 % slower.
+fn band_costs(shapes: &[Prepared], (width, height): (usize, usize)) -> Vec<f64> {
+    let band_rows = band_rows(height);
+    let bands = height.div_ceil(band_rows);
+    let mut cost: Vec<f64> = (0..bands)
+        .map(|b| (band_rows.min(height - b * band_rows) * width) as f64 / 64.0)
+        .collect();
+    let (w, rows) = (width as f64, band_rows as f64);
+    let legs = shapes
+        .iter()
+        .flat_map(|s| &s.contours)
+        .flat_map(|(_, curves)| curves)
+        .flat_map(|(c, _)| c.points().windows(2));
+    for leg in legs {
+        let ([x0, y0], [x1, y1]) = (leg[0], leg[1]);
+        let (lo, hi) = (y0.min(y1), y0.max(y1).min(height as f64));
+        if lo >= hi || x0.max(x1) < 0.0 {
+            continue;
+        }
+        let first = (lo.max(0.0) / rows) as usize;
+        for (b, cost) in cost.iter_mut().enumerate().skip(first) {
+            let (top, bottom) = (b as f64 * rows, (b + 1) as f64 * rows);
+            if top >= hi {
+                break;
+            }
+            // The leg's part in the band's rows, then its columns inside the image.
+            let (ta, tb) = ((top - y0) / (y1 - y0), (bottom - y0) / (y1 - y0));
+            let (ta, tb) = (ta.min(tb).max(0.0), ta.max(tb).min(1.0));
+            let (xa, xb) = (x0 + (x1 - x0) * ta, x0 + (x1 - x0) * tb);
+            let (xl, xr) = (xa.min(xb).max(0.0), xa.max(xb).min(w));
+            *cost += (y1 - y0).abs() * (tb - ta) + (xr - xl).max(0.0);
+        }
+    }
+    cost
 }
 
 thread_local! {
@@ -524,7 +579,7 @@ fn composite_run<const N: usize>(dst: &mut [f64], run: Run) {
 /// accumulator's sweep ([`Accumulator::drain_into`]) when nothing is to be finished, and
 /// otherwise from an `f64` band kept in the thread's scratch.
 fn accumulate_scene<T: Sample>(
-    shapes: &[Prepared],
+    (shapes, cost): (&[Prepared], &[f64]),
     colours: &[Vec<ColourPoly>],
     compose: Compose,
     kernels: &dyn FilterKernels,
@@ -548,7 +603,7 @@ fn accumulate_scene<T: Sample>(
     // A coverage sum writes every value of its band itself (`Accumulator::drain_into`): its
     // band is not cleared.
     let sum = job.coverage_sum();
-    banded(out, width * channels, |scratch, r0, rows, out| {
+    banded(out, width * channels, cost, |scratch, r0, rows, out| {
         // Through the trait: the band's work is compiled once per filter, its kernels called
         // statically. A coverage sum leaves its band in `scratch.coverage`.
         let f64s = |scratch: &mut Scratch, values: &mut [f64]| {
@@ -874,7 +929,7 @@ pub fn coverage(
     let shapes = [Prepared::new(shape)];
     let mut out = vec![0.0; width * height];
     accumulate_scene(
-        &shapes,
+        (&shapes, &[]),
         &one,
         Compose::Sum,
         kernels,
@@ -898,7 +953,7 @@ pub fn colour_fill(
     let shapes = [Prepared::new(shape)];
     let mut out = vec![0.0; width * height * colour.len()];
     accumulate_scene(
-        &shapes,
+        (&shapes, &[]),
         &c,
         Compose::Sum,
         kernels,
@@ -1010,6 +1065,8 @@ pub struct PreparedScene {
     background: [f64; 4],
     compose: Compose,
     shapes: Vec<Prepared>,
+    /// Per band, an estimate of its work ([`band_costs`]).
+    band_cost: Vec<f64>,
     /// Per shape, its four premultiplied channels.
     colours: Vec<Vec<ColourPoly>>,
     /// Per shape, its alpha alone (for masks).
@@ -1035,12 +1092,14 @@ impl PreparedScene {
             .iter()
             .map(|s| premultiplied(&s.fill).to_vec())
             .collect();
+        let shapes = prepare_scene(scene, resolve)?;
         Ok(PreparedScene {
             width: scene.width,
             height: scene.height,
             background: scene.background,
             compose: scene.compose,
-            shapes: prepare_scene(scene, resolve)?,
+            band_cost: band_costs(&shapes, (scene.width, scene.height)),
+            shapes,
             alphas: colours.iter().map(|c| vec![c[3]]).collect(),
             colours,
         })
@@ -1064,7 +1123,7 @@ pub fn render_mask_prepared_into<T: Sample>(
     out.resize(scene.width * scene.height, T::default());
     let bg = scene.background[3];
     accumulate_scene(
-        &scene.shapes,
+        (&scene.shapes, &scene.band_cost),
         &scene.alphas,
         scene.compose,
         kernels,
@@ -1169,7 +1228,7 @@ pub fn render_prepared_into(scene: &PreparedScene, kernels: &dyn FilterKernels, 
     let b = scene.background;
     let bg = [b[0] * b[3], b[1] * b[3], b[2] * b[3], b[3]];
     accumulate_scene(
-        &scene.shapes,
+        (&scene.shapes, &scene.band_cost),
         &scene.colours,
         scene.compose,
         kernels,
