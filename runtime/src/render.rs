@@ -412,9 +412,9 @@ fn banded<T: Sample>(
 /// its last bands ran on while the other thread had nothing left. Each thread now takes the
 /// costliest band left whenever it is free (greedy, the longest first): on two threads, Fig. 5
 /// at scale 8 with Mitchell's filter 24.6 → 22.8 ms, with the box filter 3.39 → 3.25 ms, the
-/// 1024² tiger's box mask 2.61 → 2.30 ms (medians of 5 or 6 alternated runs of 10 renders). The sorted bands split in halves as rayon
-/// splits a list instead ran Fig. 7 (whose costs are symmetric about its middle, which image
-/// order halves evenly) 16 % slower.
+/// 1024² tiger's box mask 2.61 → 2.30 ms (medians of 5 or 6 alternated runs of 10 renders).
+/// The sorted bands split in halves as rayon splits a list instead ran Fig. 7 (whose costs are
+/// symmetric about its middle, which image order halves evenly) 16 % slower.
 fn band_costs(shapes: &[Prepared], (width, height): (usize, usize)) -> Vec<f64> {
     let band_rows = band_rows(height);
     let bands = height.div_ceil(band_rows);
