@@ -94,19 +94,37 @@ fn quantize(v: f64, max: f64) -> u32 {
     (s + H) as u32
 }
 
-/// [`quantize`] to a byte in lane-wise operations the compiler vectorises (the
-/// float-to-integer `as` saturates, which keeps it scalar): `q = ⌊s + H⌋` is found as an
-/// integer-valued `f64` by rounding `s + H` to nearest with `M = 1.5 × 2⁵²` (`(x + M) − M`)
-/// and stepping down where that rounded up; `q ≤ 255` is exact in `f32`, whose bits in
-/// `q + 2²³` end in `q`.
+/// [`quantize`] to bytes, eight at a time: on x86-64 in SSE2 operations (the compiler
+/// vectorises the scalar form poorly: the saturating `as` keeps it scalar, and a lane-wise
+/// rewrite spilled each byte through the stack). `x = min(1, v) × 255 + H` is `quantize`'s
+/// for `v` in `[0, 1]` (the same operations) and truncated toward zero as its `as` does;
+/// the packs saturate what lies outside `0 ..= 255`: `v > 1` gives 255 (`min`), `v ≤ 0`
+/// gives at most `H` (0) or a negative (0), and NaN (`minpd` passes its second operand, `v`)
+/// the conversion's `i32::MIN` (0): bitwise the same bytes as [`quantize`] (tested).
 #[inline(always)]
-fn quantize_u8(v: f64) -> u8 {
-    const M: f64 = 6755399441055744.0;
-    let s = if v > 0.0 { v } else { 0.0 };
-    let x = if s < 1.0 { s } else { 1.0 } * 255.0 + H;
-    let r = (x + M) - M;
-    let q = (r - if r > x { 1.0 } else { 0.0 }) as f32;
-    (q + 8388608.0).to_bits() as u8
+fn quantize_u8x8(v: &[f64; 8]) -> [u8; 8] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of x86-64; the loads read the eight values of `v` and the
+        // store writes the eight bytes of `q` (unaligned forms).
+        unsafe {
+            let (one, max, h) = (_mm_set1_pd(1.0), _mm_set1_pd(255.0), _mm_set1_pd(H));
+            let p = v.as_ptr();
+            let q = |k: usize| {
+                let s = _mm_min_pd(one, _mm_loadu_pd(p.add(k)));
+                _mm_cvttpd_epi32(_mm_add_pd(_mm_mul_pd(s, max), h))
+            };
+            let lo = _mm_unpacklo_epi64(q(0), q(2));
+            let hi = _mm_unpacklo_epi64(q(4), q(6));
+            let bytes = _mm_packus_epi16(_mm_packs_epi32(lo, hi), _mm_setzero_si128());
+            let mut out = [0u8; 8];
+            _mm_storel_epi64(out.as_mut_ptr().cast(), bytes);
+            out
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    v.map(|v| quantize(v, 255.0) as u8)
 }
 
 impl Sample for u16 {
@@ -132,8 +150,15 @@ impl Sample for u8 {
     /// Quantized in operations that vectorise (see `quantize_u8`).
     #[inline(always)]
     fn from_f64s(out: &mut [u8], values: &[f64]) {
-        for (o, &v) in out.iter_mut().zip(values) {
-            *o = quantize_u8(v);
+        let n = out.len().min(values.len());
+        let (out, values) = (&mut out[..n], &values[..n]);
+        let (oc, orest) = out.as_chunks_mut::<8>();
+        let (vc, vrest) = values.as_chunks::<8>();
+        for (o, v) in oc.iter_mut().zip(vc) {
+            *o = quantize_u8x8(v);
+        }
+        for (o, &v) in orest.iter_mut().zip(vrest) {
+            *o = quantize(v, 255.0) as u8;
         }
     }
     #[inline(always)]
@@ -306,7 +331,13 @@ mod tests {
             1.0,
             1.5,
             f64::INFINITY,
+            -f64::INFINITY,
             -f64::MIN_POSITIVE,
+            // Beyond `i32` once scaled (the conversion's sentinel), either sign.
+            1e10,
+            -1e10,
+            f64::MAX,
+            f64::MIN,
         ];
         for max in [255.0, 65535.0] {
             for k in 0..=max as u32 {
