@@ -147,7 +147,7 @@ impl Sample for u8 {
     fn from_f64(v: f64) -> u8 {
         quantize(v, 255.0) as u8
     }
-    /// Quantized in operations that vectorise (see `quantize_u8`).
+    /// Quantized eight at a time (see `quantize_u8x8`).
     #[inline(always)]
     fn from_f64s(out: &mut [u8], values: &[f64]) {
         let n = out.len().min(values.len());
