@@ -107,7 +107,7 @@ fn quantize_u8x8(v: &[f64; 8]) -> [u8; 8] {
     {
         use std::arch::x86_64::*;
         // SAFETY: SSE2 is part of x86-64; the loads read the eight values of `v` and the
-        // store writes the eight bytes of `q` (unaligned forms).
+        // store writes the eight bytes of `out` (unaligned forms).
         unsafe {
             let (one, max, h) = (_mm_set1_pd(1.0), _mm_set1_pd(255.0), _mm_set1_pd(H));
             let p = v.as_ptr();
