@@ -513,7 +513,8 @@ fn composite_constant<const N: usize>(run: &mut [[f64; N]], c: &[f64; N], v: f64
 
 /// Drains `coverage` (the window at `(x0, y0)` of a band starting at row `r0`, `width` pixels
 /// wide) onto `out` (`N` channels per pixel), source-over in colour `c`. A coverage band's
-/// runs made exactly 1 (an opaque source over them) are added to `settled`.
+/// runs made exactly 1 (an opaque source over them) are added to `settled`, and not written
+/// where it takes them as lazy runs ([`Settled::add_lazy`]).
 fn composite_coverage<const N: usize>(
     coverage: &mut Accumulator,
     left_open: bool,
@@ -529,10 +530,16 @@ fn composite_coverage<const N: usize>(
         (&mut pixels[(y0 - r0) * width + x0..], width),
         |d, v| composite_pixel(d, &c, v),
         |(y, x), run, v| {
-            composite_constant(run, &c, v);
             if N == 1 && c[0] * v == 1.0 {
-                // Filled with exactly 1: known settled without reading it back.
-                settled.add(y0 - r0 + y, (x0 + x, x0 + x + run.len()));
+                // Exactly 1: known settled without reading it back, and written later if
+                // it can be (`Settled::add_lazy`).
+                let (row, span) = (y0 - r0 + y, (x0 + x, x0 + x + run.len()));
+                if !settled.add_lazy(row, span) {
+                    composite_constant(run, &c, v);
+                    settled.add(row, span);
+                }
+            } else {
+                composite_constant(run, &c, v);
             }
         },
     );
@@ -577,7 +584,8 @@ fn composite_run<const N: usize>(dst: &mut [f64], run: Run) {
 /// `finish(band)` on its rows (the background) when there is one. Values are summed in `f64`:
 /// other [`Sample`] types are written once from them, a coverage sum's straight from its
 /// accumulator's sweep ([`Accumulator::drain_into`]) when nothing is to be finished, and
-/// otherwise from an `f64` band kept in the thread's scratch.
+/// otherwise from an `f64` band kept in the thread's scratch (a source-over mask's lazy runs
+/// of 1s, [`Settled::add_lazy`], straight into the output).
 fn accumulate_scene<T: Sample>(
     (shapes, cost): (&[Prepared], &[f64]),
     colours: &[Vec<ColourPoly>],
@@ -603,6 +611,9 @@ fn accumulate_scene<T: Sample>(
     // A coverage sum writes every value of its band itself (`Accumulator::drain_into`): its
     // band is not cleared.
     let sum = job.coverage_sum();
+    // A coverage mask composited source-over: its bands may leave runs of 1s unwritten
+    // (`Settled::add_lazy`).
+    let lazy = compose == Compose::Over && channels == 1;
     banded(out, width * channels, cost, |scratch, r0, rows, out| {
         // A band no shape reaches holds zeros alone (what `render_band` would leave there):
         // written as such, with no `f64` band cleared and converted (the gradient icon's top
@@ -623,6 +634,9 @@ fn accumulate_scene<T: Sample>(
             if sum {
                 scratch.coverage.drain_into(values);
             }
+            if lazy {
+                scratch.settled.materialize_all(values, width);
+            }
             if let Some(finish) = &finish {
                 finish(values);
             }
@@ -639,8 +653,15 @@ fn accumulate_scene<T: Sample>(
                 }
                 let mut values = std::mem::take(&mut scratch.band);
                 values.resize(out.len(), 0.0);
-                f64s(scratch, &mut values);
-                T::from_f64s(out, &values);
+                if lazy && finish.is_none() {
+                    // The lazy runs' 1s straight into the output.
+                    values.fill(0.0);
+                    kernels.render_band(&job, scratch, r0, rows, &mut values);
+                    scratch.settled.convert(out, &values, width);
+                } else {
+                    f64s(scratch, &mut values);
+                    T::from_f64s(out, &values);
+                }
                 scratch.band = values;
             }
         }
@@ -794,6 +815,13 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     },
                     _ => (y0, y1),
                 };
+                if channels == 1 {
+                    // The lazy 1s this shape is composited over, into the band first.
+                    for y in y0..y1 {
+                        let values = &mut out[(y - r0) * width..][..width];
+                        settled.materialize(y - r0, values, (x0, x1));
+                    }
+                }
                 let window = ((x0 as i64, x1 - x0), (y0 as i64, y1 - y0));
                 // Drains skip the run left of a row's pieces, valid when no piece of the shape
                 // was dropped left of the window (the hull starts inside the image).
@@ -836,9 +864,23 @@ pub fn render_band<K: FilterKernels + ?Sized>(
 /// Per row of a coverage band, a run of pixels known to be all 1 (empty at first): a pixel
 /// of 1 stays 1 under source-over (see [`unsettled_rows`]), so a run once found holds for the
 /// rest of the band, and the shapes stacked over a covered area test it once, not once each.
+///
+/// A run an opaque shape fills with 1s is not written to the band where it can be kept
+/// *lazy* (`lazy[row]`: the first run of its row, or one touching its lazy run): it is
+/// written into the band only when a later shape is composited over the row across it
+/// ([`Settled::materialize`], called for every row a shape composites), and otherwise the
+/// band's conversion writes its 1s straight into the output ([`Settled::convert`]; an `f64`
+/// mask, the band itself, gets them at the band's end). A lazy run is never replaced by a
+/// disjoint one ([`Settled::add`]), so every lazy 1 is written once. The gradient icon's
+/// rounded square at scale 8, 88 % of the mask: its 1s were stored to the `f64` band, read
+/// back and converted; now they are stored to the `f32` output alone (medians 0.179 → 0.127
+/// ms a render, one thread, pinned, ten alternated runs of 20; the 1024² tiger 4.60 →
+/// 4.57 ms). Renders are bitwise the same.
 #[derive(Default)]
 struct Settled {
     runs: Vec<(usize, usize)>,
+    /// Per row, whether its run's 1s are not all in the band yet (see [`Settled::add_lazy`]).
+    lazy: Vec<bool>,
 }
 
 impl Settled {
@@ -846,20 +888,73 @@ impl Settled {
     fn reset(&mut self, rows: usize) {
         self.runs.clear();
         self.runs.resize(rows, (0, 0));
+        self.lazy.clear();
+        self.lazy.resize(rows, false);
     }
 
     /// Row `row`'s pixels `x0 .. x1` are all 1: the run known becomes their union with it
-    /// where the two touch, else the longer of the two.
+    /// where the two touch, else the longer of the two (the known one if it is lazy).
     fn add(&mut self, row: usize, (x0, x1): (usize, usize)) {
         let run = &mut self.runs[row];
         let (a, b) = *run;
         *run = if a <= x1 && b >= x0 {
             (a.min(x0), b.max(x1))
-        } else if x1 - x0 > b - a {
+        } else if x1 - x0 > b - a && !self.lazy[row] {
             (x0, x1)
         } else {
             (a, b)
         };
+    }
+
+    /// Row `row`'s pixels `x0 .. x1` are 1 but not written to the band: `true` when they join
+    /// the run known (none yet, or a lazy one they touch), which then becomes lazy; `false`
+    /// when the caller is to write them and [`Settled::add`] them.
+    fn add_lazy(&mut self, row: usize, (x0, x1): (usize, usize)) -> bool {
+        let (a, b) = self.runs[row];
+        let run = if a == b {
+            (x0, x1)
+        } else if self.lazy[row] && a <= x1 && b >= x0 {
+            (a.min(x0), b.max(x1))
+        } else {
+            return false;
+        };
+        (self.runs[row], self.lazy[row]) = (run, true);
+        true
+    }
+
+    /// Writes row `row`'s lazy run into the band row `values` if it meets `x0 .. x1`.
+    fn materialize(&mut self, row: usize, values: &mut [f64], (x0, x1): (usize, usize)) {
+        let (a, b) = self.runs[row];
+        if self.lazy[row] && a < x1 && b > x0 {
+            values[a..b].fill(1.0);
+            self.lazy[row] = false;
+        }
+    }
+
+    /// Every lazy run written into the band `values` (`width` values a row).
+    fn materialize_all(&mut self, values: &mut [f64], width: usize) {
+        for (row, values) in values
+            .chunks_exact_mut(width)
+            .enumerate()
+            .take(self.runs.len())
+        {
+            self.materialize(row, values, (0, width));
+        }
+    }
+
+    /// The band `values` (`width` values a row) converted into `out`, each lazy run as 1s.
+    fn convert<T: Sample>(&self, out: &mut [T], values: &[f64], width: usize) {
+        let rows = out.chunks_exact_mut(width).zip(values.chunks_exact(width));
+        for (row, (o, v)) in rows.enumerate() {
+            match self.runs.get(row) {
+                Some(&(a, b)) if self.lazy[row] => {
+                    T::from_f64s(&mut o[..a], &v[..a]);
+                    o[a..b].fill(T::from_f64(1.0));
+                    T::from_f64s(&mut o[b..], &v[b..]);
+                }
+                _ => T::from_f64s(o, v),
+            }
+        }
     }
 }
 
@@ -1408,6 +1503,13 @@ mod tests {
                     .map(|(a, b)| (a - b).abs())
                     .fold(0.0, f64::max);
                 assert!(worst <= 2e-15, "{} off by {worst:e}", k.info().name);
+                // Stored as f32, the runs of 1s left out of the bands (`Settled::add_lazy`)
+                // are written to the mask directly: the same values converted.
+                let mut narrow = Vec::<f32>::new();
+                render_mask_prepared_into(&PreparedScene::new(&scene).unwrap(), k, &mut narrow);
+                for (p, (&n, &m)) in narrow.iter().zip(&mask).enumerate() {
+                    assert_eq!(n.to_bits(), (m as f32).to_bits(), "pixel {p}");
+                }
             }
         }
     }
