@@ -625,8 +625,9 @@ fn accumulate_scene<T: Sample>(
             return;
         }
         // Through the trait: the band's work is compiled once per filter, its kernels called
-        // statically. A coverage sum leaves its band in `scratch.coverage`.
-        let f64s = |scratch: &mut Scratch, values: &mut [f64]| {
+        // statically. A coverage sum leaves its band in `scratch.coverage`. `keep_lazy`: a
+        // source-over mask's lazy runs left out of `values`, for `Settled::convert`.
+        let f64s = |scratch: &mut Scratch, values: &mut [f64], keep_lazy: bool| {
             if !sum {
                 values.fill(0.0);
             }
@@ -634,7 +635,7 @@ fn accumulate_scene<T: Sample>(
             if sum {
                 scratch.coverage.drain_into(values);
             }
-            if lazy {
+            if lazy && !keep_lazy {
                 scratch.settled.materialize_all(values, width);
             }
             if let Some(finish) = &finish {
@@ -642,7 +643,7 @@ fn accumulate_scene<T: Sample>(
             }
         };
         match T::as_f64s(out) {
-            Some(values) => f64s(scratch, values),
+            Some(values) => f64s(scratch, values, false),
             None if sum && finish.is_none() => {
                 kernels.render_band(&job, scratch, r0, rows, &mut []);
                 scratch.coverage.drain_into(out);
@@ -653,13 +654,12 @@ fn accumulate_scene<T: Sample>(
                 }
                 let mut values = std::mem::take(&mut scratch.band);
                 values.resize(out.len(), 0.0);
-                if lazy && finish.is_none() {
-                    // The lazy runs' 1s straight into the output.
-                    values.fill(0.0);
-                    kernels.render_band(&job, scratch, r0, rows, &mut values);
+                // With nothing to finish, the lazy runs' 1s go straight into the output.
+                let direct = lazy && finish.is_none();
+                f64s(scratch, &mut values, direct);
+                if direct {
                     scratch.settled.convert(out, &values, width);
                 } else {
-                    f64s(scratch, &mut values);
                     T::from_f64s(out, &values);
                 }
                 scratch.band = values;
