@@ -472,10 +472,11 @@ impl Accumulator {
             |row, (_, lo, hi), v| {
                 let v = T::from_f64(v);
                 if hi - lo <= 8 && hi >= 8 {
-                    // A short run as one fixed-size store of 8 values ending where it ends
-                    // (a call to `memset` for each would cost more than the run): the
-                    // pixels it also covers on its left are handed later in the sweep
-                    // (right to left, every pixel of the row) and overwritten.
+                    // A short run (or an empty one, between adjacent touched columns) as one
+                    // fixed-size store of 8 values ending where it ends (a call to `memset`
+                    // for each would cost more than the run): the pixels it also covers on
+                    // its left are handed later in the sweep (right to left, every pixel of
+                    // the row) and overwritten.
                     row[hi - 8..hi].copy_from_slice(&[v; 8]);
                 } else {
                     // Zeros (most of an empty row) and long runs by `memset` or a loop.
@@ -487,8 +488,9 @@ impl Accumulator {
 
     /// The sweep of [`Accumulator::drain_onto`] onto the rows of `out` (row `y` from element
     /// `y × stride`, `width` elements): `value(row, c, v)` for each touched column `c`,
-    /// `constant(row, (y, lo, hi), v)` for the constant runs; `DENSE`: zero runs handed too, and
-    /// a row without pieces as one zero run.
+    /// `constant(row, (y, lo, hi), v)` for the constant runs; `DENSE`: zero runs and the empty
+    /// runs between adjacent touched columns handed too, and a row without pieces as one zero
+    /// run.
     #[inline(always)]
     fn sweep<const DENSE: bool, X>(
         &mut self,
@@ -511,7 +513,9 @@ impl Accumulator {
                     bits &= !(1 << (c % 64));
                     let [in_cell, deposit] = std::mem::take(&mut cells[c]);
                     if c < width {
-                        if (DENSE || acc != 0.0) && c + 1 < next {
+                        // Dense: every gap, the empty ones too (no branch on the gap's
+                        // length, which the touched columns' spacing makes unpredictable).
+                        if DENSE || (acc != 0.0 && c + 1 < next) {
                             constant(row, (y, c + 1, next), acc);
                         }
                         value(row, c, in_cell + acc);
