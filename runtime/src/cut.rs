@@ -991,7 +991,7 @@ impl Cutter {
     /// [`Cutter::cut_area`] for a cubic Bézier, walked cell by cell as [`Cutter::walk_area`]
     /// walks quadratics: the runs between the turning points in `turns` ([`Turns::of`]) of
     /// both axes, each crossing's root found when the walk reaches it by a chain from the
-    /// run's start (fourth-order steps: a cubic's Taylor polynomial about any point is the
+    /// run's start (fourth-order starts: a cubic's Taylor polynomial about any point is the
     /// cubic itself), as [`Cutter::walk_high`] finds them. The values agree
     /// with [`Cutter::cut_area`]'s to the rounding of the cut points (tested). The 1024² tiger,
     /// whose paths are cubics: 45.8 → 40.0 M instructions a render, 4 to 11 % faster; the
@@ -1307,17 +1307,17 @@ impl Cutter {
     /// cost one evaluation and one division, and the chain's links do not wait on the roots'
     /// steps and tests. Against a chain through the roots (each root's start the series about
     /// the last root, a Chebyshev step after each evaluation), the 1024² tiger renders 3–5 %
-    /// faster, the gradient icon and the high-degree scene at scale 1 4 %; for the tiger's
-    /// cubics the fourth-order step leaves 10 % of the roots to the safeguarded way where
-    /// Chebyshev's step left 22 % to a second evaluation.
+    /// faster, the gradient icon and the high-degree scene at scale 1 4 %.
     ///
-    /// With `α = f″/(2f′)`, `β = f‴/(6f′)`, `u = −f/f′`, the series is `u − α u² + (2α² − β) u³
-    /// + 5α(β − α²) u⁴` (exact to the fourth order for cubics; the last term dropped above).
-    /// For cubics the root's step is the same series, accepted once the next term's bound
-    /// `(14α⁴ + 21α²|β| + 3β²) |u|⁵` is below an ulp of the root; above degree 3 it is
-    /// Chebyshev's step `u − α u²` with the bound `(2α² + |β|) |u|³` ([`chebyshev_unguarded`]).
-    /// A root that fails its test (about one in ten of the tiger's, just past a turning point,
-    /// where `α u` is large), or a start outside the bracket, goes the safeguarded way.
+    /// With `α = f″/(2f′)`, `β = f‴/(6f′)`, `u = −f/f′`, the series is
+    /// `u − α u² + (2α² − β) u³ + 5α(β − α²) u⁴` (exact to the fourth order for cubics; the
+    /// last term dropped above). The root's step from its start is Chebyshev's, `u − α u²`, accepted once the next term's
+    /// bound `(2α² + |β|) |u|³` is below an ulp of the root ([`chebyshev_unguarded`]). A root
+    /// that fails its test (about one in five of the tiger's, just past a turning point, where
+    /// `α u` is large), or a start outside the bracket, goes the safeguarded way. For cubics the
+    /// fourth-order step from the start, with the bound `(14α⁴ + 21α²|β| + 3β²) |u|⁵`, left one
+    /// root in ten to it, but its longer chain cost more than that saves: the tiger renders
+    /// 3–4 % faster with Chebyshev's (its instructions 39.9 → 38.7 M).
     ///
     /// A run of [`TWO_CHAINS`] lines or more is chained from both ends at once, the first half
     /// of its lines from the start up and the rest from the end down, one link of each per
@@ -1507,15 +1507,12 @@ impl Link {
         let (v, d, h, g) = self.at;
         self.r = 1.0 / d;
         let r = self.r;
+        // Chebyshev's step from the start, for cubics too: the start is close, and the
+        // fourth-order step's longer chain and bound cost more than the extra roots its
+        // test would accept.
         let (u, a, b) = ((c - v) * r, h * r, g * r);
-        let (t, bound) = if CUBIC {
-            let (aa, u2) = (a * a, u * u);
-            let bound = (14.0 * aa * aa + 21.0 * aa * b.abs() + 3.0 * b * b) * (u2 * u2 * u);
-            (start + series::<CUBIC>(u, a, b), bound.abs())
-        } else {
-            let bound = (2.0 * a * a + b.abs()) * (u * u * u).abs();
-            (start + u * (1.0 - a * u), bound)
-        };
+        let bound = (2.0 * a * a + b.abs()) * (u * u * u).abs();
+        let t = start + u * (1.0 - a * u);
         let ulp = 2.0 * f64::EPSILON * max_of(t.abs(), 1e-300);
         let t = if t > lo && t < hi && bound <= ulp {
             t
@@ -2310,7 +2307,7 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for CubicWalk<'_, A> {
 
 /// The crossings of one coordinate of a [`CubicWalk`] on a run, in order: one chain of
 /// [`Cutter::chain`] ([`Link`], the cubic's Taylor coefficients exact about any point, so the
-/// fourth-order step) from the run's start towards its end `to` (parameter, coordinate), one
+/// fourth-order start) from the run's start towards its end `to` (parameter, coordinate), one
 /// link a line as the walk reaches it, as [`HighRoots`].
 struct CubicRoots {
     /// The coordinate's power form, `k₀ … k₃`.
