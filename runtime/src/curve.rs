@@ -504,6 +504,16 @@ impl PowerForm {
         [v(0), v(1)]
     }
 
+    /// The point at `t` of a quadratic (`k₃ = 0`): [`PowerForm::point`]'s value (its first
+    /// step, `0 · t + k₂`, is `k₂`) in fewer operations.
+    #[inline(always)]
+    pub fn point_quadratic(&self, t: f64) -> Point {
+        debug_assert!(self.n == 3);
+        let k = &self.k;
+        let v = |a: usize| (k[2][a] * t + k[1][a]) * t + k[0][a];
+        [v(0), v(1)]
+    }
+
     /// The degree: 2 or 3.
     pub fn degree(&self) -> usize {
         self.n - 1

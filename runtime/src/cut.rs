@@ -2040,7 +2040,7 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for QuadraticWalk<'_, A> 
 
     #[inline(always)]
     fn point(&self, t: f64) -> Point {
-        self.pf.point(t)
+        self.pf.point_quadratic(t)
     }
 
     #[inline(always)]
