@@ -515,7 +515,8 @@ impl Accumulator {
                     if c < width {
                         // Dense: every gap, the empty ones too (no branch on the gap's
                         // length, which the touched columns' spacing makes unpredictable).
-                        if DENSE || (acc != 0.0 && c + 1 < next) {
+                        // Else one branch on both tests (`&`, not `&&`).
+                        if DENSE || ((acc != 0.0) & (c + 1 < next)) {
                             constant(row, (y, c + 1, next), acc);
                         }
                         value(row, c, in_cell + acc);
