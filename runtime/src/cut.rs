@@ -1311,13 +1311,14 @@ impl Cutter {
     ///
     /// With `α = f″/(2f′)`, `β = f‴/(6f′)`, `u = −f/f′`, the series is
     /// `u − α u² + (2α² − β) u³ + 5α(β − α²) u⁴` (exact to the fourth order for cubics; the
-    /// last term dropped above). The root's step from its start is Chebyshev's, `u − α u²`, accepted once the next term's
-    /// bound `(2α² + |β|) |u|³` is below an ulp of the root ([`chebyshev_unguarded`]). A root
-    /// that fails its test (about one in five of the tiger's, just past a turning point, where
-    /// `α u` is large), or a start outside the bracket, goes the safeguarded way. For cubics the
-    /// fourth-order step from the start, with the bound `(14α⁴ + 21α²|β| + 3β²) |u|⁵`, left one
-    /// root in ten to it, but its longer chain cost more than that saves: the tiger renders
-    /// 3–4 % faster with Chebyshev's (its instructions 39.9 → 38.7 M).
+    /// last term dropped above). It gives each line's start. The root's step from its start is
+    /// Chebyshev's, `u − α u²`, accepted once the next term's bound `(2α² + |β|) |u|³` is below
+    /// an ulp of the root ([`chebyshev_unguarded`]). A root that fails its test (about one in
+    /// five of the tiger's, just past a turning point, where `α u` is large), or a start outside
+    /// the bracket, goes the safeguarded way. For cubics the fourth-order step from the start,
+    /// with the bound `(14α⁴ + 21α²|β| + 3β²) |u|⁵`, left one root in ten to it, but its longer
+    /// chain cost more than that saves: the tiger renders 3–4 % faster with Chebyshev's (its
+    /// instructions 39.9 → 38.7 M).
     ///
     /// A run of [`TWO_CHAINS`] lines or more is chained from both ends at once, the first half
     /// of its lines from the start up and the rest from the end down, one link of each per
