@@ -555,18 +555,26 @@ fn chebyshev_unguarded(
     for _ in 0..4 {
         let (f, d, dd, ddd) = fd(t);
         let r = 1.0 / d;
-        let (u, a, b) = (-f * r, 0.5 * dd * r, ddd * r * (1.0 / 6.0));
-        let next = t + u * (1.0 - a * u);
+        let (next, done) = chebyshev_step(t, (-f * r, 0.5 * dd * r, ddd * r * (1.0 / 6.0)));
         if !(next > t0 && next < t1) {
             return None;
         }
-        let ulp = 2.0 * f64::EPSILON * max_of(next.abs(), 1e-300);
-        if (2.0 * a * a + b.abs()) * (u * u * u).abs() <= ulp {
+        if done {
             return Some(next);
         }
         t = next;
     }
     None
+}
+
+/// Chebyshev's step from `t` with `u = −f/f′`, `α`, `β` ([`chebyshev_unguarded`]): the next
+/// point `t + u − α u²`, and whether it is accepted, the bound `(2α² + |β|) |u|³` below an ulp
+/// of it (the caller tests the bracket). Also the step of [`Cutter::chain`]'s roots.
+#[inline(always)]
+fn chebyshev_step(t: f64, (u, a, b): (f64, f64, f64)) -> (f64, bool) {
+    let next = t + u * (1.0 - a * u);
+    let ulp = 2.0 * f64::EPSILON * max_of(next.abs(), 1e-300);
+    (next, (2.0 * a * a + b.abs()) * (u * u * u).abs() <= ulp)
 }
 
 /// The root in `[t0, t1]` of a function monotone there whose value at `t0` is `f0` (of the
@@ -1511,11 +1519,8 @@ impl Link {
         // Chebyshev's step from the start, for cubics too: the start is close, and the
         // fourth-order step's longer chain and bound cost more than the extra roots its
         // test would accept.
-        let (u, a, b) = ((c - v) * r, h * r, g * r);
-        let bound = (2.0 * a * a + b.abs()) * (u * u * u).abs();
-        let t = start + u * (1.0 - a * u);
-        let ulp = 2.0 * f64::EPSILON * max_of(t.abs(), 1e-300);
-        let t = if t > lo && t < hi && bound <= ulp {
+        let (t, done) = chebyshev_step(start, ((c - v) * r, h * r, g * r));
+        let t = if t > lo && t < hi && done {
             t
         } else {
             let eval = |t| {
