@@ -380,6 +380,97 @@ impl Accumulator {
         self.marks[marks + col / 64] |= 1 << (col % 64);
     }
 
+    /// [`Accumulator::add_curve`] for `n` pieces right of the window (in its column `col`, which
+    /// feeds every filter piece's pixel right of the target), each a whole row: the vertical
+    /// lines `x = 1/2` in the rows `row`, `row + step`, … (`step` ±1), each from the grid line
+    /// `offset + k` at its start to the next, times `weight`.
+    ///
+    /// Their propagated values are the same for every row (of the same height, checked), so
+    /// each pixel row receives the same sequence of values from the rows `r = y + j` (for the
+    /// filter pieces' `j`) that the run holds: added here target row by target row, in the
+    /// order `add_curve` would add them source row by source row (the rows in the run's order,
+    /// a row's pieces in order). The values are bitwise `add_curve`'s.
+    pub fn add_rows_right_of<K: FilterKernels + ?Sized>(
+        &mut self,
+        kernels: &K,
+        (col, row): (i64, i64),
+        (n, step): (usize, i64),
+        offset: f64,
+        weight: f64,
+    ) {
+        let info = kernels.info();
+        let (w, h) = (self.width as i64, self.height as i64);
+        let np = info.pieces.len();
+        debug_assert!(right_of_all(info, col - self.col0, w));
+        let local = |r: i64| {
+            let (top, bottom) = (offset + r as f64, offset + (r + 1) as f64);
+            if step > 0 {
+                (0.0, bottom - top)
+            } else {
+                (bottom - top, 0.0)
+            }
+        };
+        let ys = local(row);
+        // Every row's height is the same (and `ys` every row's ends) where the grid lines are
+        // multiples of ¼ below 2⁴⁰: all exact.
+        let end = row + (n as i64 - 1) * step;
+        let exact = (offset * 4.0).fract() == 0.0
+            && offset.abs() < (1u64 << 40) as f64
+            && row.unsigned_abs().max(end.unsigned_abs()) < 1 << 40;
+        if np > STACK_PIECES || !exact {
+            // One by one.
+            for r in (0..n as i64).map(|j| row + j * step) {
+                let (y0, y1) = local(r);
+                let piece = PieceRef::Line(&[[0.5, y0], [0.5, y1]]);
+                self.add_piece(kernels, (col, r), piece, weight);
+            }
+            return;
+        }
+        // The pieces' values, in the order a row of the run receives them: by the source row
+        // `y + j` in the run's order, then by piece.
+        let mut prop = [0.0; STACK_PIECES];
+        kernels.propagate_solid(ys.0, ys.1, &mut prop[..np]);
+        let mut order: [(i64, f64); STACK_PIECES] = [(0, 0.0); STACK_PIECES];
+        for (o, (&(_, j), &p)) in order.iter_mut().zip(info.pieces.iter().zip(&prop)) {
+            *o = (j as i64, weight * p);
+        }
+        let order = &mut order[..np];
+        order.sort_by_key(|&(j, _)| j * step);
+        // Source rows `lo ..= hi` (relative to the target), pieces' rows `j_lo ..= j_hi`.
+        let (first, last) = (row - self.row0, row - self.row0 + (n as i64 - 1) * step);
+        let (lo, hi) = (first.min(last), first.max(last));
+        let (j_lo, j_hi) = order
+            .iter()
+            .fold((i64::MAX, i64::MIN), |(a, b), &(j, _)| (a.min(j), b.max(j)));
+        let (width, words) = (self.width, self.words);
+        let (bit, word) = (1 << (width % 64), width / 64);
+        let (cells, marks) = (&mut self.cells, &mut self.marks);
+        let mut add = |y: i64, all: bool| {
+            let cell = &mut cells[y as usize * (width + 1) + width][1];
+            let mut v = *cell;
+            for &(j, p) in order.iter() {
+                if all || (lo..=hi).contains(&(y + j)) {
+                    v += p;
+                }
+            }
+            *cell = v;
+            marks[y as usize * words + word] |= bit;
+        };
+        // The rows reached, those reached from every source row of their pieces among them.
+        let (y0, y1) = ((lo - j_hi).max(0), (hi - j_lo).min(h - 1));
+        let (inner0, inner1) = ((lo - j_lo).max(y0), (hi - j_hi).min(y1));
+        if inner0 > inner1 {
+            (y0..=y1).for_each(|y| add(y, false));
+        } else {
+            (y0..inner0).for_each(|y| add(y, false));
+            (inner0..=inner1).for_each(|y| add(y, true));
+            (inner1 + 1..=y1).for_each(|y| add(y, false));
+        }
+        if y0 <= y1 {
+            self.zeroed = false;
+        }
+    }
+
     /// The pixel values, row by row, handed to `row(y, x0, span)` as runs starting at column
     /// `x0`: the columns pieces touched one by one ([`Span::Values`]), the columns between them,
     /// where the accumulator is constant, as [`Span::Constant`] (never for a zero). The target
@@ -1110,6 +1201,61 @@ mod tests {
             [90.0, -20.0],
             [150.2, 30.7],
         ])
+    }
+
+    /// Whole rows right of the window added at once ([`Accumulator::add_rows_right_of`]) leave
+    /// the target bitwise as [`Accumulator::add_curve`] does with each row's piece (the vertical
+    /// line in the window's column right of the target, from one grid line to the next):
+    /// going down and up, runs longer and shorter than the filter, at the target's top and
+    /// bottom and past them, over pieces already there; for the box, the tent and Mitchell, and
+    /// Lanczos 3 (more pieces than are kept on the stack: one by one), at offsets 0 and ½ and
+    /// far from the origin (one by one too).
+    #[test]
+    fn whole_rows_right_are_their_pieces() {
+        use crate::filters::{BOX, LANCZOS3, MITCHELL, TENT};
+        let runs = [
+            (1, 3, 9),
+            (-1, 14, 6),
+            (1, 1, 1),
+            (1, -2, 22),
+            (-1, 20, 3),
+            (-1, 2, 4),
+        ];
+        for kernels in [BOX, TENT, MITCHELL, LANCZOS3] {
+            let info = kernels.info();
+            for (step, row, n) in runs {
+                for shift in [0, 1 << 41] {
+                    let (col0, row0) = (2 + shift, 1 + shift);
+                    let col = Window::for_pixels((col0, 40), (row0, 16), info.pieces).x.1 + 1;
+                    let target = || Accumulator::window(col0 as usize, 40, row0 as usize, 16);
+                    let (mut rows, mut pieces) = (target(), target());
+                    let (o, far) = (info.offset, shift as f64);
+                    let line = Segment::line([far - 3.0, far + 0.3], [far + 50.0, far + 17.2]);
+                    for acc in [&mut rows, &mut pieces] {
+                        acc.add_segment(kernels, &line, 0.35);
+                    }
+                    let first = row0 + row;
+                    rows.add_rows_right_of(kernels, (col, first), (n, step), o, 0.35);
+                    for j in 0..n as i64 {
+                        let r = first + j * step;
+                        let (top, bottom) = (o + r as f64, o + (r + 1) as f64);
+                        let (y0, y1) = if step > 0 {
+                            (top, bottom)
+                        } else {
+                            (bottom, top)
+                        };
+                        let piece = Curve::line([0.5, y0 - top], [0.5, y1 - top]);
+                        pieces.add_curve(kernels, (col, r), &piece, 0.35);
+                    }
+                    let what = format!("{} {step} {row} {n} {shift}", info.name);
+                    assert!(
+                        rows.cells == pieces.cells && rows.marks == pieces.marks,
+                        "{what}"
+                    );
+                    assert!(rows.cells.iter().any(|c| c[1] != 0.0), "{what}");
+                }
+            }
+        }
     }
 
     /// The sparse drains hand exactly the dense sweep's values ([`Accumulator::finish`]),

@@ -905,15 +905,11 @@ impl Cutter {
         seg.weight().is_none() && (3..=POWER_MAX).contains(&seg.points().len())
     }
 
-    /// Cuts a line (`seg.is_line()`) as [`Cutter::cut`] but hands each piece as `emit(cell, a,
-    /// b)`, its ends in the cell's coordinates, without building it (for the line kernels).
+    /// Cuts a line (`seg.is_line()`) as [`Cutter::cut`] but hands each piece to `emit`
+    /// ([`LinePieces`]), its ends in the cell's coordinates, without building it (for the line
+    /// kernels).
     #[inline(always)]
-    pub fn cut_line_ends(
-        seg: &Curve,
-        offset: f64,
-        window: &Window,
-        emit: impl FnMut((i64, i64), Point, Point),
-    ) {
+    pub fn cut_line_ends(seg: &Curve, offset: f64, window: &Window, emit: impl LinePieces) {
         debug_assert!(seg.is_line());
         walk_line(seg.start(), seg.end(), offset, window, emit)
     }
@@ -2500,21 +2496,57 @@ fn cut_line(
     })
 }
 
+/// Where a line's walk ([`Cutter::cut_line_ends`]) hands its pieces, their ends in the cell's
+/// local coordinates. Closures `emit(cell, a, b)` implement it.
+pub trait LinePieces {
+    /// The piece from `a` to `b` in `cell`.
+    fn piece(&mut self, cell: (i64, i64), a: Point, b: Point);
+
+    /// A piece right of the window, in the column after it (`cell.0`): the vertical line `x =
+    /// 1/2` from `y0` to `y1`. Everything right of the window reaches it only through the
+    /// propagated values, which depend on the ends' `y` alone; a sink can add them without the
+    /// in-cell kernel.
+    #[inline(always)]
+    fn right(&mut self, cell: (i64, i64), y0: f64, y1: f64) {
+        self.piece(cell, [0.5, y0], [0.5, y1])
+    }
+
+    /// `n` whole rows right of the window, in the column after it: [`LinePieces::right`] in
+    /// the rows `cell.1`, `cell.1 + step`, …, each from the grid line `offset + k` at its
+    /// start to the next (`step` is 1 going down, −1 going up).
+    #[inline(always)]
+    fn rows(&mut self, cell: (i64, i64), n: usize, step: i64, offset: f64) {
+        for j in 0..n as i64 {
+            let row = cell.1 + j * step;
+            let (top, bottom) = (offset + row as f64, offset + (row + 1) as f64);
+            let (y0, y1) = if step > 0 {
+                (top, bottom)
+            } else {
+                (bottom, top)
+            };
+            self.right((cell.0, row), y0 - top, y1 - top);
+        }
+    }
+}
+
+impl<F: FnMut((i64, i64), Point, Point)> LinePieces for F {
+    #[inline(always)]
+    fn piece(&mut self, cell: (i64, i64), a: Point, b: Point) {
+        self(cell, a, b)
+    }
+}
+
 /// Walks the line from `p0` to `p1` through the cells of `window` and hands each piece to
-/// `piece(cell, a, b)`, its ends in the cell's local coordinates (right of the window, in the
-/// column after it, as the vertical line `x = 1/2` between the ends' `y`). The line is first
-/// clipped to the window's rows and to the right of its first column, then walked cell by
-/// cell, merging its (monotone) crossings with vertical and horizontal grid lines in parameter
-/// order; no sorting, no root finding. Horizontal lines contribute nothing (`dy = 0` in every
+/// `emit` ([`LinePieces`]), its ends in the cell's local coordinates (right of the window, in
+/// the column after it, as the vertical line `x = 1/2` between the ends' `y`:
+/// [`LinePieces::right`]). The line is first clipped to the window's rows and to the right of
+/// its first column, then walked cell by cell, merging its (monotone) crossings with vertical
+/// and horizontal grid lines in parameter order; no sorting, no root finding. In the column
+/// right of the window only horizontal lines are crossed until the line leaves it: those rows
+/// are walked by a loop of their own. Horizontal lines contribute nothing (`dy = 0` in every
 /// integral) and are skipped.
 #[inline(always)]
-fn walk_line(
-    p0: Point,
-    p1: Point,
-    offset: f64,
-    window: &Window,
-    mut emit: impl FnMut((i64, i64), Point, Point),
-) {
+fn walk_line<E: LinePieces>(p0: Point, p1: Point, offset: f64, window: &Window, mut emit: E) {
     let (dx, dy) = (p1[0] - p0[0], p1[1] - p0[1]);
     if dy == 0.0 {
         return;
@@ -2584,16 +2616,16 @@ fn walk_line(
     );
     let mut start = a;
     // Emits the piece from `start` to `end` in `cell`, in the cell's local coordinates.
-    let mut piece = |cell: (i64, i64), start: Point, end: Point| {
+    let piece = |emit: &mut E, cell: (i64, i64), start: Point, end: Point| {
         if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
             return;
         }
         if cell.0 > window.x.1 {
             let (cell, oy) = ((window.x.1 + 1, cell.1), edge(cell.1));
-            emit(cell, [0.5, start[1] - oy], [0.5, end[1] - oy]);
+            emit.right(cell, start[1] - oy, end[1] - oy);
         } else {
             let (ox, oy) = (edge(cell.0), edge(cell.1));
-            emit(
+            emit.piece(
                 cell,
                 [start[0] - ox, start[1] - oy],
                 [end[0] - ox, end[1] - oy],
@@ -2611,6 +2643,38 @@ fn walk_line(
     let next_y_at = |k: i64| if !y_done(k) { ty(k) } else { f64::INFINITY };
     let (mut next_x, mut next_y) = (next_x_at(kx), next_y_at(ky));
     loop {
+        if cell.0 > window.x.1 {
+            // Right of the window (where the line goes on to its end, or comes from), the
+            // piece's start on a horizontal line: the whole rows crossed before the border's
+            // line (or a corner) is next, or the line ends, are handed at once, with the cells
+            // and ends the loop below would give them. (Right of the window no piece's `x` is
+            // used, so the start's is left as it is.)
+            let row0 = cell.1;
+            while next_y < t1
+                && next_y < next_x
+                && (next_x - next_y).abs() >= 1e-15
+                && next_y > t0
+                && start[1] == edge(ky - sy)
+            {
+                start[1] = edge(ky);
+                ky += sy;
+                next_y = next_y_at(ky);
+                cell.1 += sy;
+            }
+            if cell.1 != row0 {
+                // Within the window's rows.
+                let (lo, hi) = if sy > 0 {
+                    (row0, cell.1 - 1)
+                } else {
+                    (cell.1 + 1, row0)
+                };
+                let (lo, hi) = (lo.max(window.y.0), hi.min(window.y.1));
+                if lo <= hi {
+                    let from = if sy > 0 { lo } else { hi };
+                    emit.rows((last_x, from), (hi - lo + 1) as usize, sy, offset);
+                }
+            }
+        }
         let t = if next_x < next_y { next_x } else { next_y };
         if t >= t1 {
             break;
@@ -2634,12 +2698,12 @@ fn walk_line(
             (p, (0, sy))
         };
         if t > t0 {
-            piece(cell, start, p);
+            piece(&mut emit, cell, start, p);
             start = p;
         }
         cell = (cell.0 + step.0, cell.1 + step.1);
     }
-    piece(cell, start, b);
+    piece(&mut emit, cell, start, b);
 }
 
 /// Cuts `seg` at the grid lines `offset + k` and returns its pieces, each in its cell's local
@@ -3223,6 +3287,90 @@ mod tests {
             assert_eq!(floor_i64(x), x.floor() as i64);
             assert_eq!(ceil_i64(x), x.ceil() as i64);
         }
+    }
+
+    /// Lines reaching right of the window (random, a third of the ends on grid lines or
+    /// half-way; steep and shallow, going down and up, offsets 0 and ½, windows clipping
+    /// rows): [`walk_line`]'s pieces, its whole rows right of the window ([`LinePieces::rows`])
+    /// among them, are in order the pieces between the line's crossings found independently
+    /// (every grid line's parameter, sorted), each in the cell of its midpoint (left of the
+    /// window and outside its rows none, right of it in the column after it as `x = 1/2`), their
+    /// ends within 1e-12; and whole rows are handed in every line with more than two pieces
+    /// right of the window.
+    #[test]
+    fn lines_right_of_the_window_are_cut_at_every_grid_line() {
+        /// Records the pieces, whole rows as pieces, and how many times rows came whole.
+        struct Record<'a>(&'a mut Vec<((i64, i64), Point, Point)>, &'a mut usize);
+        impl LinePieces for Record<'_> {
+            fn piece(&mut self, cell: (i64, i64), a: Point, b: Point) {
+                self.0.push((cell, a, b))
+            }
+            fn rows(&mut self, (x, row): (i64, i64), n: usize, step: i64, _: f64) {
+                for j in 0..n as i64 {
+                    let (y0, y1) = if step > 0 { (0.0, 1.0) } else { (1.0, 0.0) };
+                    self.0.push(((x, row + j * step), [0.5, y0], [0.5, y1]));
+                }
+                *self.1 += 1;
+            }
+        }
+        let mut rand = uniform(0x5eed_11e5);
+        let (mut lines, mut whole) = (0, 0);
+        for _ in 0..2000 {
+            let (offset, window) = random_window(&mut rand);
+            let mut point = || {
+                let (x, y) = (rand() * 40.0 - 5.0, rand() * 18.0 - 3.0);
+                [snapped(x, rand()), snapped(y, rand())]
+            };
+            let (p0, p1) = (point(), point());
+            let edge = |k: i64| offset + k as f64;
+            // The reference: the parameters of every crossing, vertical lines up to the right
+            // border's, sorted; the pieces between them.
+            let (dx, dy) = (p1[0] - p0[0], p1[1] - p0[1]);
+            let mut ts = vec![0.0, 1.0];
+            for k in -10..60 {
+                if dx != 0.0 && k <= window.x.1 + 1 {
+                    ts.push((edge(k) - p0[0]) / dx);
+                }
+                if dy != 0.0 {
+                    ts.push((edge(k) - p0[1]) / dy);
+                }
+            }
+            ts.retain(|t| (0.0..=1.0).contains(t));
+            ts.sort_by(f64::total_cmp);
+            ts.dedup_by(|b, a| *b - *a < 1e-12);
+            let at = |t: f64| [p0[0] + t * dx, p0[1] + t * dy];
+            let mut expected = Vec::new();
+            for w in ts.windows(2) {
+                let (a, b, m) = (at(w[0]), at(w[1]), at(0.5 * (w[0] + w[1])));
+                let cell = (floor_i64(m[0] - offset), floor_i64(m[1] - offset));
+                if dy == 0.0 || cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
+                    continue;
+                }
+                let oy = edge(cell.1);
+                expected.push(if cell.0 > window.x.1 {
+                    ((window.x.1 + 1, cell.1), [0.5, a[1] - oy], [0.5, b[1] - oy])
+                } else {
+                    let ox = edge(cell.0);
+                    (cell, [a[0] - ox, a[1] - oy], [b[0] - ox, b[1] - oy])
+                });
+            }
+            let (mut got, mut batches) = (Vec::new(), 0);
+            walk_line(p0, p1, offset, &window, Record(&mut got, &mut batches));
+            let what = format!("{p0:?} → {p1:?}, offset {offset}, window {window:?}");
+            assert_eq!(got.len(), expected.len(), "{what}: {got:?}");
+            for (g, e) in got.iter().zip(&expected) {
+                let close = |p: Point, q: Point| (p[0] - q[0]).abs().max((p[1] - q[1]).abs());
+                assert!(
+                    g.0 == e.0 && close(g.1, e.1).max(close(g.2, e.2)) < 1e-12,
+                    "{what}: {g:?} {e:?}"
+                );
+            }
+            if expected.iter().filter(|e| e.0.0 > window.x.1).count() > 2 {
+                lines += 1;
+                whole += (batches > 0) as usize;
+            }
+        }
+        assert!(lines > 300 && whole == lines, "{whole} of {lines}");
     }
 
     #[test]

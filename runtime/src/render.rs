@@ -15,7 +15,7 @@
 
 use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, PieceRef, Run, in_cell_solid};
 use crate::curve::{Curve, Point, Segment};
-use crate::cut::{AreaSink, Cutter, Turns, Window, crossings, floor_i64};
+use crate::cut::{AreaSink, Cutter, LinePieces, Turns, Window, crossings, floor_i64};
 use crate::filters::BOX;
 use crate::kernel::FilterKernels;
 use crate::output::Sample;
@@ -278,7 +278,11 @@ impl Prepared {
             let w = w * alpha;
             for (c, turns) in curves {
                 let offset = info.offset;
-                if !area[3] {
+                if !area[3] && c.is_line() {
+                    let sink = LineCoverage(kernels, &mut *coverage, w);
+                    Cutter::cut_line_ends(c, offset, &window, sink);
+                    continue;
+                } else if !area[3] {
                     cut_curve(cutter, (c, turns), offset, &window, |cell, piece| {
                         coverage.add_piece(kernels, cell, piece, w)
                     });
@@ -287,11 +291,7 @@ impl Prepared {
                 // The box filter's kernels: each piece's value added as it is.
                 let mut sink = Weighted(&mut *coverage, w);
                 if c.is_line() {
-                    Cutter::cut_line_ends(c, offset, &window, |cell, a, b| {
-                        let mut v = [0.0];
-                        kernels.line_solid(&[a, b], &mut v);
-                        sink.piece(cell, v[0], a[1], b[1])
-                    });
+                    Cutter::cut_line_ends(c, offset, &window, LineArea(kernels, sink));
                 } else if c.points().len() == 3 && c.weight().is_none() && area[3] {
                     // Quadratics take the cubic's kernel (`Expansion`).
                     Cutter::walk_area(c, offset, &window, antiderivative, sink);
@@ -360,6 +360,49 @@ impl AreaSink for Weighted<'_> {
     #[inline(always)]
     fn piece(&mut self, cell: (i64, i64), value: f64, y0: f64, y1: f64) {
         self.0.add_area(cell, value, y1 - y0, self.1)
+    }
+}
+
+/// A line's pieces valued by the box filter's line kernel into a [`Weighted`] accumulator;
+/// right of the window only their `Δy`, which is all the accumulator keeps of them there
+/// ([`Accumulator::add_area`]).
+struct LineArea<'a, 'b, K: ?Sized>(&'a K, Weighted<'b>);
+
+impl<K: FilterKernels + ?Sized> LinePieces for LineArea<'_, '_, K> {
+    #[inline(always)]
+    fn piece(&mut self, cell: (i64, i64), a: Point, b: Point) {
+        let mut v = [0.0];
+        self.0.line_solid(&[a, b], &mut v);
+        self.1.piece(cell, v[0], a[1], b[1])
+    }
+
+    #[inline(always)]
+    fn right(&mut self, cell: (i64, i64), y0: f64, y1: f64) {
+        self.1.piece(cell, 0.0, y0, y1)
+    }
+
+    #[inline(always)]
+    fn rows(&mut self, cell: (i64, i64), n: usize, step: i64, offset: f64) {
+        let Weighted(acc, w) = &mut self.1;
+        acc.add_rows_right_of(self.0, cell, (n, step), offset, *w)
+    }
+}
+
+/// A line's pieces into a coverage accumulator ([`Accumulator::add_curve`]'s way), times a
+/// weight; whole rows right of the window at once ([`Accumulator::add_rows_right_of`]).
+struct LineCoverage<'a, 'b, K: ?Sized>(&'a K, &'b mut Accumulator, f64);
+
+impl<K: FilterKernels + ?Sized> LinePieces for LineCoverage<'_, '_, K> {
+    #[inline(always)]
+    fn piece(&mut self, cell: (i64, i64), a: Point, b: Point) {
+        self.1
+            .add_piece(self.0, cell, PieceRef::Line(&[a, b]), self.2)
+    }
+
+    #[inline(always)]
+    fn rows(&mut self, cell: (i64, i64), n: usize, step: i64, offset: f64) {
+        self.1
+            .add_rows_right_of(self.0, cell, (n, step), offset, self.2)
     }
 }
 
