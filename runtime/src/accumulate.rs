@@ -211,6 +211,8 @@ pub struct Accumulator {
     prop: Vec<f64>,
     /// One row's values, for [`Accumulator::drain_spans`].
     row_values: Vec<f64>,
+    /// The filter pieces' rows and values for [`Accumulator::add_rows_right_of`].
+    order: Vec<(i64, f64)>,
     /// Whether every entry of `cells` is zero (and every mark clear), so that
     /// [`Accumulator::reset`] need not clear them.
     zeroed: bool,
@@ -244,6 +246,7 @@ impl Accumulator {
             scratch: Vec::new(),
             prop: Vec::new(),
             row_values: Vec::new(),
+            order: Vec::new(),
             zeroed: true,
         }
     }
@@ -417,7 +420,7 @@ impl Accumulator {
         let exact = (offset * 4.0).fract() == 0.0
             && offset.abs() < (1u64 << 40) as f64
             && row.unsigned_abs().max(end.unsigned_abs()) < 1 << 40;
-        if np > STACK_PIECES || !exact {
+        if !exact {
             // One by one.
             for r in (0..n as i64).map(|j| row + j * step) {
                 let (y0, y1) = local(r);
@@ -428,14 +431,20 @@ impl Accumulator {
         }
         // The pieces' values, in the order a row of the run receives them: by the source row
         // `y + j` in the run's order, then by piece.
-        let mut prop = [0.0; STACK_PIECES];
-        kernels.propagate_solid(ys.0, ys.1, &mut prop[..np]);
-        let mut order: [(i64, f64); STACK_PIECES] = [(0, 0.0); STACK_PIECES];
-        for (o, (&(_, j), &p)) in order.iter_mut().zip(info.pieces.iter().zip(&prop)) {
+        let mut stack = ([0.0; STACK_PIECES], [(0, 0.0); STACK_PIECES]);
+        let (prop, order) = if np <= STACK_PIECES {
+            (&mut stack.0[..np], &mut stack.1[..np])
+        } else {
+            self.prop.resize(np, 0.0);
+            self.order.resize(np, (0, 0.0));
+            (&mut self.prop[..np], &mut self.order[..np])
+        };
+        kernels.propagate_solid(ys.0, ys.1, prop);
+        for ((o, &(_, j)), &p) in order.iter_mut().zip(info.pieces).zip(&*prop) {
             *o = (j as i64, weight * p);
         }
-        let order = &mut order[..np];
         order.sort_by_key(|&(j, _)| j * step);
+        let order = &*order;
         // Source rows `lo ..= hi` (relative to the target), pieces' rows `j_lo ..= j_hi`.
         let (first, last) = (row - self.row0, row - self.row0 + (n as i64 - 1) * step);
         let (lo, hi) = (first.min(last), first.max(last));
@@ -1207,9 +1216,9 @@ mod tests {
     /// the target bitwise as [`Accumulator::add_curve`] does with each row's piece (the vertical
     /// line in the window's column right of the target, from one grid line to the next):
     /// going down and up, runs longer and shorter than the filter, at the target's top and
-    /// bottom and past them, over pieces already there; for the box, the tent and Mitchell, and
-    /// Lanczos 3 (more pieces than are kept on the stack: one by one), at offsets 0 and ½ and
-    /// far from the origin (one by one too).
+    /// bottom and past them, over pieces already there; for the box, the tent, Mitchell and
+    /// Lanczos 3 (more pieces than are kept on the stack), at offsets 0 and ½ and far from the
+    /// origin (where the rows are added one by one).
     #[test]
     fn whole_rows_right_are_their_pieces() {
         use crate::filters::{BOX, LANCZOS3, MITCHELL, TENT};
