@@ -405,6 +405,9 @@ impl Accumulator {
         let (w, h) = (self.width as i64, self.height as i64);
         let np = info.pieces.len();
         debug_assert!(right_of_all(info, col - self.col0, w));
+        if n == 0 {
+            return;
+        }
         let local = |r: i64| {
             let (top, bottom) = (offset + r as f64, offset + (r + 1) as f64);
             if step > 0 {
@@ -446,7 +449,7 @@ impl Accumulator {
         order.sort_by_key(|&(j, _)| j * step);
         let order = &*order;
         // Source rows `lo ..= hi` (relative to the target), pieces' rows `j_lo ..= j_hi`.
-        let (first, last) = (row - self.row0, row - self.row0 + (n as i64 - 1) * step);
+        let (first, last) = (row - self.row0, end - self.row0);
         let (lo, hi) = (first.min(last), first.max(last));
         let (j_lo, j_hi) = order
             .iter()
@@ -1218,7 +1221,7 @@ mod tests {
     /// going down and up, runs longer and shorter than the filter, at the target's top and
     /// bottom and past them, over pieces already there; for the box, the tent, Mitchell and
     /// Lanczos 3 (more pieces than are kept on the stack), at offsets 0 and ½ and far from the
-    /// origin (where the rows are added one by one).
+    /// origin (where the rows are added one by one); a run of no rows adds nothing.
     #[test]
     fn whole_rows_right_are_their_pieces() {
         use crate::filters::{BOX, LANCZOS3, MITCHELL, TENT};
@@ -1245,6 +1248,7 @@ mod tests {
                     }
                     let first = row0 + row;
                     rows.add_rows_right_of(kernels, (col, first), (n, step), o, 0.35);
+                    rows.add_rows_right_of(kernels, (col, first), (0, step), o, 0.35);
                     for j in 0..n as i64 {
                         let r = first + j * step;
                         let (top, bottom) = (o + r as f64, o + (r + 1) as f64);
