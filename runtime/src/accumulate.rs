@@ -8,7 +8,7 @@
 //! left; geometry left of the image affects nothing inside it.
 
 use crate::curve::{Curve, Point, Segment};
-use crate::cut::{Cutter, Window};
+use crate::cut::{Cutter, Window, whole_row};
 use crate::kernel::{FilterInfo, FilterKernels};
 use crate::output::Sample;
 use std::mem::take;
@@ -408,14 +408,7 @@ impl Accumulator {
         if n == 0 {
             return;
         }
-        let local = |r: i64| {
-            let (top, bottom) = (offset + r as f64, offset + (r + 1) as f64);
-            if step > 0 {
-                (0.0, bottom - top)
-            } else {
-                (bottom - top, 0.0)
-            }
-        };
+        let local = |r: i64| whole_row(r, step, offset);
         let ys = local(row);
         // Every row's height is the same (and `ys` every row's ends) where the grid lines are
         // multiples of ¼ below 2⁴⁰: all exact.

@@ -2518,14 +2518,21 @@ pub trait LinePieces {
     fn rows(&mut self, cell: (i64, i64), n: usize, step: i64, offset: f64) {
         for j in 0..n as i64 {
             let row = cell.1 + j * step;
-            let (top, bottom) = (offset + row as f64, offset + (row + 1) as f64);
-            let (y0, y1) = if step > 0 {
-                (top, bottom)
-            } else {
-                (bottom, top)
-            };
-            self.right((cell.0, row), y0 - top, y1 - top);
+            let (y0, y1) = whole_row(row, step, offset);
+            self.right((cell.0, row), y0, y1);
         }
+    }
+}
+
+/// The cell-local ends `(y0, y1)` of a piece crossing the whole row `row` (from the grid line
+/// `offset + row` to `offset + row + 1`, or back for `step` −1): `0` and the row's height.
+#[inline(always)]
+pub fn whole_row(row: i64, step: i64, offset: f64) -> (f64, f64) {
+    let (top, bottom) = (offset + row as f64, offset + (row + 1) as f64);
+    if step > 0 {
+        (0.0, bottom - top)
+    } else {
+        (bottom - top, 0.0)
     }
 }
 
