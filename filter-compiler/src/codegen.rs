@@ -245,7 +245,7 @@ fn area_degrees(filter: &Filter) -> std::ops::RangeInclusive<usize> {
 pub const CLOSED_FORM_SHARE: f64 = 0.8;
 
 /// The box filter's conic area series: the tiers of up to this many terms are evaluated as
-/// one straight-line chain of this many terms ([`area_form`]).
+/// this many terms, the longer ones as all of them ([`area_form`]).
 const UNROLLED_TERMS: usize = 8;
 
 fn bezier_moments_fn(variant: Variant, n: usize, moments: &[(u32, u32)]) -> TokenStream {
@@ -371,6 +371,43 @@ fn tier_select(tiers: &[(f64, usize)]) -> TokenStream {
     select
 }
 
+/// Two polynomials `Σ_j G[i_j] (q²)^j` (the indices `i_j` of each, lowest power first) by
+/// Estrin's scheme: each half of a polynomial's terms (the lower half a power of two long)
+/// summed alike, the upper times `q²` to the half's length. Returns the powers of `q²` used
+/// (`let q4 = q2 * q2; …`, `q2` in scope) and the two expressions: `log₂ n` multiply-adds
+/// deep instead of Horner's `n − 1`.
+fn estrin_pair(polys: [&[usize]; 2]) -> (TokenStream, [TokenStream; 2]) {
+    fn level(i: &[usize]) -> TokenStream {
+        match i {
+            [] => quote!(0.0),
+            [k] => {
+                let k = idx(*k);
+                quote!(G[#k])
+            }
+            _ => {
+                let half = i.len().next_power_of_two() / 2;
+                let (lo, hi) = (level(&i[..half]), level(&i[half..]));
+                let power = format_ident!("q{}", 2 * half);
+                let hi = if i.len() - half > 1 {
+                    quote!((#hi))
+                } else {
+                    hi
+                };
+                quote!(#lo + #hi * #power)
+            }
+        }
+    }
+    let longest = polys.iter().map(|p| p.len()).max().unwrap_or(0);
+    let mut powers = TokenStream::new();
+    let mut half = 2;
+    while half < longest {
+        let (prev, next) = (format_ident!("q{}", half), format_ident!("q{}", 2 * half));
+        powers.extend(quote!(let #next = #prev * #prev;));
+        half *= 2;
+    }
+    (powers, polys.map(level))
+}
+
 /// The box filter's conic kernel (its one moment `∫ x dy`) as the chord's `∫ x dy` plus
 /// `g(q)` times the control triangle's signed area, `g` the area between the arc and its chord
 /// over the triangle's ([`crate::quadrature::conic_area_coefficient`]): one series in `q`
@@ -384,39 +421,39 @@ fn area_form(nodes: usize) -> (TokenStream, String) {
     // The pieces of a curve cut to cells mostly have tiny |q| (a circle's piece spanning θ
     // has |q| ≈ θ²/16): the tiers of up to UNROLLED_TERMS terms share one straight-line
     // evaluation (a few terms more than the tier needs cost less than the branches between
-    // tiers and a loop), the others select their count.
+    // tiers and a loop), the others another, of every term: both by Estrin's scheme
+    // ([`estrin_pair`]). Fig. 7 at scale 1 (circles of a few pixels, whose pieces have |q|
+    // up to 0.17), against the longer tiers' counts selected and summed by a loop of two
+    // Horner chains: 0.165 → 0.155 ms a render (medians of 7 alternated runs of 20, one
+    // thread, pinned).
     let split = tiers.partition_point(|t| t.1 <= UNROLLED_TERMS);
-    let (short, long) = tiers.split_at(split);
+    let short = &tiers[..split];
     let unrolled = short.last().map_or(0, |t| t.1);
-    let chain = |first: usize| {
-        let mut e = {
-            let first = idx(first);
-            quote!(G[#first])
-        };
-        for k in (first % 2..first).step_by(2).rev() {
-            let k = idx(k);
-            e = quote!(G[#k] + q2 * (#e));
-        }
-        e
-    };
-    let (even, odd) = (chain(unrolled - 2), chain(unrolled - 1));
+    let (short_powers, [even, odd]) = estrin_pair([
+        &(0..unrolled).step_by(2).collect::<Vec<_>>(),
+        &(1..unrolled).step_by(2).collect::<Vec<_>>(),
+    ]);
     let q_short = lit(short.last().map_or(0.0, |t| t.0));
-    let select = tier_select(long);
+    // The longer tiers: all `most` terms by Estrin's scheme in q², no count selected.
+    let (even_all, odd_all): (Vec<usize>, Vec<usize>) = (
+        (0..most).step_by(2).collect(),
+        (1..most).step_by(2).collect(),
+    );
+    let (powers, [even_long, odd_long]) = estrin_pair([&even_all, &odd_all]);
     let series = quote! {
         /// `g(q) / (1 − q²)`'s coefficients `2(k+1)² / ((2k+1)(2k+3))`, `k = 0, 1, …`.
         const G: [f64; #n] = #g;
         let q = (w - 1.0) / (1.0 + w);
-        // Even and odd terms as two chains in q², then g = (1 − q²)(g₀ + q g₁).
+        // Even and odd terms as two polynomials in q², then g = (1 − q²)(g₀ + q g₁).
         let q2 = q * q;
         let chains = if d <= #q_short * (w + 1.0) {
+            #short_powers
             [#even, #odd]
         } else {
-            let terms = #select;
-            let mut chains = [0.0f64; 2];
-            for c in G[..terms].chunks_exact(2).rev() {
-                chains = [chains[0] * q2 + c[0], chains[1] * q2 + c[1]];
-            }
-            chains
+            // Every term, in Estrin's levels (a few terms more than |q| needs cost less than
+            // the branches between counts, and the levels wait on fewer steps than a chain).
+            #powers
+            [#even_long, #odd_long]
         };
         let g = (1.0 - q2) * (chains[0] + q * chains[1]);
         let (e, f) = ([p[1][0] - p[0][0], p[1][1] - p[0][1]], [p[2][0] - p[0][0], p[2][1] - p[0][1]]);
@@ -433,10 +470,12 @@ fn area_form(nodes: usize) -> (TokenStream, String) {
          t = 1/2 (the halves have weight √((1+w)/2)) until |q| = |w−1|/(w+1) ≤ {CONIC_Q_MAX}, then \
          the chord's ∫ x dy plus g(q) times the control triangle's signed area, g the area \
          between arc and chord over the triangle's, g(q) = (1 − q²) Σ 2(k+1)²/((2k+1)(2k+3)) q^k \
-         truncated below 1e-17: {}; a {nodes}-point Gauss–Legendre rule beyond (at the split \
+         truncated below 1e-17: {}; evaluated as {unrolled} terms for |q| ≤ {} and as all \
+         {most} beyond; a {nodes}-point Gauss–Legendre rule beyond {CONIC_Q_MAX} (at the split \
          depth limit only). See `filter_compiler::quadrature::conic_area_coefficient`.",
         moment_doc(&[(1, 0)]),
-        counts.join(", ")
+        counts.join(", "),
+        short.last().map_or(0.0, |t| t.0),
     );
     (series, doc)
 }
