@@ -2015,7 +2015,7 @@ impl<'a, A: Fn(&[f64], &[f64], &mut [f64]) -> bool> QuadraticWalk<'a, A> {
 }
 
 impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for QuadraticWalk<'_, A> {
-    type Roots = QuadRoots;
+    type Roots = Ahead<QuadRoots>;
 
     fn curve(&self) -> &Curve {
         self.seg
@@ -2046,8 +2046,8 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for QuadraticWalk<'_, A> 
     }
 
     #[inline(always)]
-    fn roots(&self, axis: usize, ascending: bool, _: RunEnds) -> QuadRoots {
-        self.roots[axis].oriented(ascending)
+    fn roots(&self, axis: usize, ascending: bool, _: RunEnds) -> Ahead<QuadRoots> {
+        Ahead::new(self.roots[axis].oriented(ascending), ascending)
     }
 
     /// `G` at the cut point.
@@ -2392,12 +2392,16 @@ struct ConicRoots {
     ascending: bool,
 }
 
+/// Found as the walk asks for each (not a line ahead, as [`Ahead`] finds a quadratic's: a
+/// conic's runs are short, a quarter circle's at most, and Fig. 7's walks took 4–10 % longer
+/// with the root found for nothing at each run's end).
 impl Root for ConicRoots {
     #[inline(always)]
     fn root(&mut self, v: f64, bracket: (f64, f64)) -> f64 {
         let (e0, e1, e2) = (self.b[0] - v, self.w * (self.b[1] - v), self.b[2] - v);
         let (a, b) = ((e0 - e1) + (e2 - e1), 2.0 * (e1 - e0));
-        monotone_root((a, b, e0), self.ascending == b.is_sign_positive(), bracket)
+        let t = monotone_root((a, b, e0), self.ascending == b.is_sign_positive());
+        clamp_root(t, bracket)
     }
 }
 
@@ -2437,24 +2441,80 @@ impl QuadRoots {
     }
 }
 
-impl Root for QuadRoots {
+impl LineRoot for QuadRoots {
     #[inline(always)]
-    fn root(&mut self, v: f64, bracket: (f64, f64)) -> f64 {
-        monotone_root((self.a, self.b, self.c - v), self.over_q, bracket)
+    fn raw(&self, v: f64) -> f64 {
+        monotone_root((self.a, self.b, self.c - v), self.over_q)
     }
 }
 
-/// The root in `(lo, hi)` of `a t² + b t + c` chosen by `over_q` ([`QuadRoots::oriented`]):
-/// `c / q` or `q / a` with `q = −(b + sgn(b) √D) / 2`, clamped into the bracket against
-/// rounding. Comparisons rather than `f64::max` and `min`, whose NaN rules cost six
-/// instructions each: a negative `D` (rounding at a turning point) gives 0, a NaN root (`q =
-/// 0`, a double root at `lo`) gives `lo`.
+/// The root of `a t² + b t + c` chosen by `over_q` ([`QuadRoots::oriented`]): `c / q` or `q /
+/// a` with `q = −(b + sgn(b) √D) / 2`, not yet clamped into its bracket ([`Ahead`]). A
+/// negative `D` (rounding at a turning point) gives 0; `q = 0` (a double root at the bracket's
+/// start) gives NaN, which the clamp takes to the bracket's start.
 #[inline(always)]
-fn monotone_root((a, b, c): (f64, f64, f64), over_q: bool, (lo, hi): (f64, f64)) -> f64 {
+fn monotone_root((a, b, c): (f64, f64, f64), over_q: bool) -> f64 {
     let d = b * b - 4.0 * a * c;
     let d = if d > 0.0 { d } else { 0.0 };
     let q = -0.5 * (b + d.sqrt().copysign(b));
-    let t = if over_q { c / q } else { q / a };
+    if over_q { c / q } else { q / a }
+}
+
+/// A coordinate whose crossing with each grid line has a closed form, found from the line
+/// alone (a quadratic Bézier's): [`Ahead`] finds them a line ahead.
+trait LineRoot {
+    /// The root for the line `v`, unclamped ([`monotone_root`]).
+    fn raw(&self, v: f64) -> f64;
+}
+
+/// The crossings of a [`LineRoot`] coordinate on a run, each found one line ahead: when the
+/// walk asks for line `v`'s root, the root of the next line on (`v + step`) is found too, and
+/// handed when the walk asks for that line. A walk's next step waits on the root of the line
+/// it asks for; found one step earlier, that root no longer lies on the chain of steps (a
+/// root's square root and division are most of a step's wait), and the processor finds it
+/// while the walk values the pieces between. Each root is the same as found on demand (the
+/// same operations on the same line), clamped into its bracket (the last root on the axis
+/// and the run's end, [`clamp_root`]) when handed out. One root a run and axis is found for
+/// nothing (the line after the last). Fig. 6 bottom at scale 8 (quadratics, long runs):
+/// 0.765 → 0.724 ms a render; at scale 1 unchanged (medians of 5 alternated runs of 20, one
+/// thread, pinned).
+#[derive(Clone, Copy)]
+struct Ahead<R> {
+    roots: R,
+    /// The next line on, and its root.
+    next: (f64, f64),
+    /// `1` where the coordinate rises, `−1` where it falls.
+    step: f64,
+}
+
+impl<R: LineRoot> Ahead<R> {
+    fn new(roots: R, ascending: bool) -> Ahead<R> {
+        Ahead {
+            roots,
+            next: (f64::NAN, f64::NAN),
+            step: if ascending { 1.0 } else { -1.0 },
+        }
+    }
+}
+
+impl<R: LineRoot> Root for Ahead<R> {
+    #[inline(always)]
+    fn root(&mut self, v: f64, bracket: (f64, f64)) -> f64 {
+        let t = if v == self.next.0 {
+            self.next.1
+        } else {
+            self.roots.raw(v)
+        };
+        let on = v + self.step;
+        self.next = (on, self.roots.raw(on));
+        clamp_root(t, bracket)
+    }
+}
+
+/// A root `t` clamped into its bracket `(lo, hi)` against rounding, with comparisons rather
+/// than `f64::max` and `min` (whose NaN rules cost six instructions each): a NaN gives `lo`.
+#[inline(always)]
+fn clamp_root(t: f64, (lo, hi): (f64, f64)) -> f64 {
     let t = if t > lo { t } else { lo };
     if t < hi { t } else { hi }
 }
