@@ -2046,8 +2046,8 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for QuadraticWalk<'_, A> 
     }
 
     #[inline(always)]
-    fn roots(&self, axis: usize, ascending: bool, _: RunEnds) -> Ahead<QuadRoots> {
-        Ahead::new(self.roots[axis].oriented(ascending), ascending)
+    fn roots(&self, axis: usize, ascending: bool, (_, (_, far)): RunEnds) -> Ahead<QuadRoots> {
+        Ahead::new(self.roots[axis].oriented(ascending), ascending, far)
     }
 
     /// `G` at the cut point.
@@ -2392,9 +2392,9 @@ struct ConicRoots {
     ascending: bool,
 }
 
-/// Found as the walk asks for each (not a line ahead, as [`Ahead`] finds a quadratic's: a
-/// conic's runs are short, a quarter circle's at most, and Fig. 7's walks took 4–10 % longer
-/// with the root found for nothing at each run's end).
+/// Found as the walk asks for each, not a line ahead as [`Ahead`] finds a quadratic's: Fig. 7
+/// took 4–10 % longer so (its conics' runs are short, a quarter circle's at most, and one root
+/// each found for nothing), and 3–11 % longer still with no root found past a run's end.
 impl Root for ConicRoots {
     #[inline(always)]
     fn root(&mut self, v: f64, bracket: (f64, f64)) -> f64 {
@@ -2474,10 +2474,10 @@ trait LineRoot {
 /// root's square root and division are most of a step's wait), and the processor finds it
 /// while the walk values the pieces between. Each root is the same as found on demand (the
 /// same operations on the same line), clamped into its bracket (the last root on the axis
-/// and the run's end, [`clamp_root`]) when handed out. One root a run and axis is found for
-/// nothing (the line after the last). Fig. 6 bottom at scale 8 (quadratics, long runs):
-/// 0.765 → 0.724 ms a render; at scale 1 unchanged (medians of 5 alternated runs of 20, one
-/// thread, pinned).
+/// and the run's end, [`clamp_root`]) when handed out. No root is found past the run's end
+/// (whose lines the walk does not ask for). Fig. 6 bottom (quadratics): at scale 8 0.81 →
+/// 0.74 ms a render, at scale 1 0.079 → 0.075 ms (the root past each run's end found too, 0.78
+/// and 0.081 ms); medians of 5 alternated runs of 20, one thread, pinned.
 #[derive(Clone, Copy)]
 struct Ahead<R> {
     roots: R,
@@ -2485,14 +2485,18 @@ struct Ahead<R> {
     next: (f64, f64),
     /// `1` where the coordinate rises, `−1` where it falls.
     step: f64,
+    /// The coordinate at the run's end, times `step`: lines from there on are not crossed.
+    far: f64,
 }
 
 impl<R: LineRoot> Ahead<R> {
-    fn new(roots: R, ascending: bool) -> Ahead<R> {
+    fn new(roots: R, ascending: bool, far: f64) -> Ahead<R> {
+        let step = if ascending { 1.0 } else { -1.0 };
         Ahead {
             roots,
             next: (f64::NAN, f64::NAN),
-            step: if ascending { 1.0 } else { -1.0 },
+            step,
+            far: far * step,
         }
     }
 }
@@ -2506,7 +2510,9 @@ impl<R: LineRoot> Root for Ahead<R> {
             self.roots.raw(v)
         };
         let on = v + self.step;
-        self.next = (on, self.roots.raw(on));
+        if on * self.step < self.far {
+            self.next = (on, self.roots.raw(on));
+        }
         clamp_root(t, bracket)
     }
 }
