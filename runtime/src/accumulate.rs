@@ -401,78 +401,45 @@ impl Accumulator {
         offset: f64,
         weight: f64,
     ) {
-        let info = kernels.info();
         let (w, h) = (self.width as i64, self.height as i64);
-        let np = info.pieces.len();
-        debug_assert!(right_of_all(info, col - self.col0, w));
-        if n == 0 {
-            return;
-        }
-        let local = |r: i64| whole_row(r, step, offset);
-        let ys = local(row);
-        // Every row's height is the same (and `ys` every row's ends) where the grid lines are
-        // multiples of ¼ below 2⁴⁰: all exact.
-        let end = row + (n as i64 - 1) * step;
-        let exact = (offset * 4.0).fract() == 0.0
-            && offset.abs() < (1u64 << 40) as f64
-            && row.unsigned_abs().max(end.unsigned_abs()) < 1 << 40;
-        if !exact {
-            // One by one.
-            for r in (0..n as i64).map(|j| row + j * step) {
-                let (y0, y1) = local(r);
-                let piece = PieceRef::Line(&[[0.5, y0], [0.5, y1]]);
-                self.add_piece(kernels, (col, r), piece, weight);
-            }
-            return;
-        }
-        // The pieces' values, in the order a row of the run receives them: by the source row
-        // `y + j` in the run's order, then by piece.
-        let mut stack = ([0.0; STACK_PIECES], [(0, 0.0); STACK_PIECES]);
-        let (prop, order) = if np <= STACK_PIECES {
-            (&mut stack.0[..np], &mut stack.1[..np])
-        } else {
-            self.prop.resize(np, 0.0);
-            self.order.resize(np, (0, 0.0));
-            (&mut self.prop[..np], &mut self.order[..np])
-        };
-        kernels.propagate_solid(ys.0, ys.1, prop);
-        for ((o, &(_, j)), &p) in order.iter_mut().zip(info.pieces).zip(&*prop) {
-            *o = (j as i64, weight * p);
-        }
-        order.sort_by_key(|&(j, _)| j * step);
-        let order = &*order;
-        // Source rows `lo ..= hi` (relative to the target), pieces' rows `j_lo ..= j_hi`.
-        let (first, last) = (row - self.row0, end - self.row0);
-        let (lo, hi) = (first.min(last), first.max(last));
-        let (j_lo, j_hi) = order
-            .iter()
-            .fold((i64::MAX, i64::MIN), |(a, b), &(j, _)| (a.min(j), b.max(j)));
+        debug_assert!(right_of_all(kernels.info(), col - self.col0, w));
         let (width, words) = (self.width, self.words);
         let (bit, word) = (1 << (width % 64), width / 64);
         let (cells, marks) = (&mut self.cells, &mut self.marks);
-        let mut add = |y: i64, all: bool| {
-            let cell = &mut cells[y as usize * (width + 1) + width][1];
-            let mut v = *cell;
-            for &(j, p) in order.iter() {
-                if all || (lo..=hi).contains(&(y + j)) {
-                    v += p;
+        let buffers = (&mut self.prop, &mut self.order);
+        let run = (row, n, step, offset);
+        let added = rows_right_of(
+            kernels,
+            run,
+            weight,
+            (self.row0, h),
+            buffers,
+            |y, order, all, js| {
+                let cell = &mut cells[y * (width + 1) + width][1];
+                let mut v = *cell;
+                if all {
+                    order.iter().for_each(|&(_, p)| v += p);
+                } else {
+                    for &(j, p) in order {
+                        if (js.0..=js.1).contains(&j) {
+                            v += p;
+                        }
+                    }
+                }
+                *cell = v;
+                marks[y * words + word] |= bit;
+            },
+        );
+        match added {
+            Some(any) => self.zeroed &= !any,
+            None => {
+                // Not exact: one by one.
+                for r in (0..n as i64).map(|j| row + j * step) {
+                    let (y0, y1) = whole_row(r, step, offset);
+                    let piece = PieceRef::Line(&[[0.5, y0], [0.5, y1]]);
+                    self.add_piece(kernels, (col, r), piece, weight);
                 }
             }
-            *cell = v;
-            marks[y as usize * words + word] |= bit;
-        };
-        // The rows reached, those reached from every source row of their pieces among them.
-        let (y0, y1) = ((lo - j_hi).max(0), (hi - j_lo).min(h - 1));
-        let (inner0, inner1) = ((lo - j_lo).max(y0), (hi - j_hi).min(y1));
-        if inner0 > inner1 {
-            (y0..=y1).for_each(|y| add(y, false));
-        } else {
-            (y0..inner0).for_each(|y| add(y, false));
-            (inner0..=inner1).for_each(|y| add(y, true));
-            (inner1 + 1..=y1).for_each(|y| add(y, false));
-        }
-        if y0 <= y1 {
-            self.zeroed = false;
         }
     }
 
@@ -650,6 +617,75 @@ impl Accumulator {
     }
 }
 
+/// The work of `add_rows_right_of` ([`Accumulator::add_rows_right_of`],
+/// [`ColourAccumulator::add_rows_right_of`]) common to both accumulators: for the run of `n`
+/// whole rows right of the window from the grid row `row` going `step`, with grid lines at
+/// `offset + k`, into a target whose rows are the grid rows `row0 .. row0 + h`, calls `add(y,
+/// order, all, (lo, hi))` for each target row `y` the run reaches, in order. `order` holds the
+/// filter pieces' `(j, p)` (their rows and propagated values times `weight`) in the order a
+/// target row receives them: by source row `y + j` in the run's order, then by piece, as
+/// `add_curve` adds them; a piece adds to row `y` if the run holds its source row, `lo ≤ y + j
+/// ≤ hi`, which `all` says holds for every piece. Returns whether any row was reached, or
+/// `None` (nothing added) where the rows' heights could differ in their last bits (grid lines
+/// not all multiples of ¼ below 2⁴⁰): the caller then adds the rows one by one.
+#[inline(always)]
+fn rows_right_of<K: FilterKernels + ?Sized>(
+    kernels: &K,
+    (row, n, step, offset): (i64, usize, i64, f64),
+    weight: f64,
+    (row0, h): (i64, i64),
+    (prop_buf, order_buf): (&mut Vec<f64>, &mut Vec<(i64, f64)>),
+    mut add: impl FnMut(usize, &[(i64, f64)], bool, (i64, i64)),
+) -> Option<bool> {
+    let info = kernels.info();
+    let np = info.pieces.len();
+    if n == 0 {
+        return Some(false);
+    }
+    // Every row's height is the same (and `ys` every row's ends) where the grid lines are
+    // multiples of ¼ below 2⁴⁰: all exact.
+    let end = row + (n as i64 - 1) * step;
+    let exact = (offset * 4.0).fract() == 0.0
+        && offset.abs() < (1u64 << 40) as f64
+        && row.unsigned_abs().max(end.unsigned_abs()) < 1 << 40;
+    if !exact {
+        return None;
+    }
+    let ys = whole_row(row, step, offset);
+    let mut stack = ([0.0; STACK_PIECES], [(0, 0.0); STACK_PIECES]);
+    let (prop, order) = if np <= STACK_PIECES {
+        (&mut stack.0[..np], &mut stack.1[..np])
+    } else {
+        prop_buf.resize(np, 0.0);
+        order_buf.resize(np, (0, 0.0));
+        (&mut prop_buf[..np], &mut order_buf[..np])
+    };
+    kernels.propagate_solid(ys.0, ys.1, prop);
+    for ((o, &(_, j)), &p) in order.iter_mut().zip(info.pieces).zip(&*prop) {
+        *o = (j as i64, weight * p);
+    }
+    order.sort_by_key(|&(j, _)| j * step);
+    let order = &*order;
+    // Source rows `lo ..= hi` (relative to the target), pieces' rows `j_lo ..= j_hi`.
+    let (first, last) = (row - row0, end - row0);
+    let (lo, hi) = (first.min(last), first.max(last));
+    let (j_lo, j_hi) = order
+        .iter()
+        .fold((i64::MAX, i64::MIN), |(a, b), &(j, _)| (a.min(j), b.max(j)));
+    // The rows reached, those reached from every source row of their pieces among them.
+    let (y0, y1) = ((lo - j_hi).max(0), (hi - j_lo).min(h - 1));
+    let (inner0, inner1) = ((lo - j_lo).max(y0), (hi - j_hi).min(y1));
+    // (Three loops, each with its `all` known: `add` is inlined into each.)
+    if inner0 > inner1 {
+        (y0..=y1).for_each(|y| add(y as usize, order, false, (lo - y, hi - y)));
+    } else {
+        (y0..inner0).for_each(|y| add(y as usize, order, false, (lo - y, hi - y)));
+        (inner0..=inner1).for_each(|y| add(y as usize, order, true, (lo - y, hi - y)));
+        (inner1 + 1..=y1).for_each(|y| add(y as usize, order, false, (lo - y, hi - y)));
+    }
+    Some(y0 <= y1)
+}
+
 /// A row no piece touched (see `ColourAccumulator::extent`).
 const NO_EXTENT: (usize, usize) = (usize::MAX, 0);
 
@@ -749,6 +785,9 @@ pub struct ColourAccumulator {
     lin_prop: Vec<[f64; 3]>,
     quad: Vec<[f64; 6]>,
     quad_prop: Vec<[f64; 6]>,
+    /// Whole rows' pieces' values for filters of more than [`STACK_PIECES`] pieces (as
+    /// [`Accumulator`]'s).
+    order: Vec<(i64, f64)>,
 }
 
 impl ColourAccumulator {
@@ -797,6 +836,7 @@ impl ColourAccumulator {
             lin_prop: Vec::new(),
             quad: Vec::new(),
             quad_prop: Vec::new(),
+            order: Vec::new(),
         }
     }
 
@@ -1011,6 +1051,65 @@ impl ColourAccumulator {
                 self.add_parts(info, cell, weight, (&quad, &prop));
                 (self.quad, self.quad_prop) = (quad, prop);
             }
+        }
+    }
+
+    /// [`ColourAccumulator::add_curve`] for `n` whole rows right of the window, as
+    /// [`Accumulator::add_rows_right_of`] takes them: in constant colours each pixel row
+    /// receives the same sequence of values in every channel, added target row by target row
+    /// in `add_curve`'s order, bitwise its values. Colours that vary (their propagated values
+    /// differ from row to row) take the rows one by one.
+    pub fn add_rows_right_of<K: FilterKernels + ?Sized>(
+        &mut self,
+        kernels: &K,
+        (col, row): (i64, i64),
+        (n, step): (usize, i64),
+        offset: f64,
+        weight: f64,
+    ) {
+        let (w, h, nc) = (self.width as i64, self.height as i64, self.channels);
+        debug_assert!(right_of_all(kernels.info(), col - self.col0, w));
+        if self.degree == Degree::Constant {
+            let mut wc = [0.0; MAX_CHANNELS];
+            for (wc, c) in wc.iter_mut().zip(&self.colour) {
+                *wc = weight * c[0];
+            }
+            let width = self.width;
+            let (deposit, extent, marks) = (&mut self.deposit, &mut self.extent, &mut self.marks);
+            let buffers = (&mut self.solid_prop, &mut self.order);
+            let run = (row, n, step, offset);
+            // The values unweighted (`1 × p`, exact): each channel's weight as `add_curve`'s.
+            let added = rows_right_of(
+                kernels,
+                run,
+                1.0,
+                (self.row0, h),
+                buffers,
+                |y, order, all, js| {
+                    // What a piece right of the window touches (its pixel, any beyond `w`).
+                    touch(&mut extent[y], w, width);
+                    mark(marks, y, w, width);
+                    let at = (y * (width + 1) + width) * nc;
+                    for (d, &c) in deposit[at..at + nc].iter_mut().zip(&wc[..nc]) {
+                        let mut v = *d;
+                        for &(j, p) in order {
+                            if all || (js.0..=js.1).contains(&j) {
+                                v += c * p;
+                            }
+                        }
+                        *d = v;
+                    }
+                },
+            );
+            if let Some(any) = added {
+                self.zeroed &= !any;
+                return;
+            }
+        }
+        for r in (0..n as i64).map(|j| row + j * step) {
+            let (y0, y1) = whole_row(r, step, offset);
+            let piece = PieceRef::Line(&[[0.5, y0], [0.5, y1]]);
+            self.add_piece(kernels, (col, r), piece, weight);
         }
     }
 
@@ -1267,6 +1366,65 @@ mod tests {
     /// The sparse drains hand exactly the dense sweep's values ([`Accumulator::finish`]),
     /// bitwise: touched columns one by one, the rest as constant runs, zeros left out (or, for
     /// `drain_into`, every value written); and they leave the target zeroed for the next shape.
+    #[test]
+    fn colour_whole_rows_right_are_their_pieces() {
+        // As `whole_rows_right_are_their_pieces`, for RGBA: constant colours batched, bitwise
+        // the pieces' values, and a gradient (whose rows differ) one by one, the same too.
+        use crate::filters::{BOX, LANCZOS3, MITCHELL, TENT};
+        let constant: Vec<ColourPoly> = [0.2, 0.5, 0.7, 0.9]
+            .iter()
+            .map(|&c| [c, 0.0, 0.0, 0.0, 0.0, 0.0])
+            .collect();
+        let gradient: Vec<ColourPoly> = [0.2, 0.5, 0.7, 0.9]
+            .iter()
+            .map(|&c| [c, 0.01, -0.02, 0.0, 0.0, 0.0])
+            .collect();
+        let runs = [(1, 3, 9), (-1, 14, 6), (1, 1, 1), (1, -2, 22), (-1, 20, 3)];
+        for kernels in [BOX, TENT, MITCHELL, LANCZOS3] {
+            let info = kernels.info();
+            for colour in [&constant, &gradient] {
+                for (step, row, n) in runs {
+                    for shift in [0, 1 << 41] {
+                        let (col0, row0) = (2 + shift, 1 + shift);
+                        let col = Window::for_pixels((col0, 40), (row0, 16), info.pieces).x.1 + 1;
+                        let target =
+                            || ColourAccumulator::window(col0 as usize, 40, row0 as usize, 16, 4);
+                        let (mut rows, mut pieces) = (target(), target());
+                        let (o, far) = (info.offset, shift as f64);
+                        let line = Segment::line([far - 3.0, far + 0.3], [far + 50.0, far + 17.2]);
+                        for acc in [&mut rows, &mut pieces] {
+                            acc.add_segment(kernels, &line, colour, 0.35);
+                        }
+                        let first = row0 + row;
+                        rows.add_rows_right_of(kernels, (col, first), (n, step), o, 0.35);
+                        rows.add_rows_right_of(kernels, (col, first), (0, step), o, 0.35);
+                        for j in 0..n as i64 {
+                            let r = first + j * step;
+                            let (top, bottom) = (o + r as f64, o + (r + 1) as f64);
+                            let (y0, y1) = if step > 0 {
+                                (top, bottom)
+                            } else {
+                                (bottom, top)
+                            };
+                            let piece = Curve::line([0.5, y0 - top], [0.5, y1 - top]);
+                            pieces.add_curve(kernels, (col, r), &piece, 0.35);
+                        }
+                        let what = format!("{} {step} {row} {n} {shift}", info.name);
+                        assert!(
+                            rows.deposit == pieces.deposit
+                                && rows.deposit_st == pieces.deposit_st
+                                && rows.extent == pieces.extent
+                                && rows.marks == pieces.marks,
+                            "{what}"
+                        );
+                        assert!(rows.finish() == pieces.finish(), "{what}");
+                        assert!(rows.deposit.iter().any(|&d| d != 0.0), "{what}");
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn drained_spans_are_the_dense_sweep() {
         let star: Vec<Segment> = (0..7)

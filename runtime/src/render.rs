@@ -233,21 +233,28 @@ impl Prepared {
             && y1 >= (band.0 as i64 + j.0) as f64
     }
 
-    /// Cuts every contour within the cells that affect `pixels` and hands the pieces, with
-    /// their contour's weight, to `add` (lines' pieces unbuilt, [`Cutter::cut_line_ends`]).
+    /// Cuts every contour within the cells that affect `pixels` into a colour accumulator,
+    /// each piece with its contour's weight ([`ColourAccumulator::add_piece`]): lines' pieces
+    /// unbuilt ([`Cutter::cut_line_ends`]), their whole rows right of the window at once
+    /// ([`ColourAccumulator::add_rows_right_of`]).
     fn cut_into<K: FilterKernels + ?Sized>(
         &self,
         cutter: &mut Cutter,
         kernels: &K,
         (cols, rows): ((i64, usize), (i64, usize)),
-        mut add: impl FnMut((i64, i64), PieceRef, f64),
+        acc: &mut ColourAccumulator,
     ) {
         let info = kernels.info();
         let window = Window::for_pixels(cols, rows, info.pieces);
         for (w, curves) in &self.contours {
             for (c, turns) in curves {
+                if c.is_line() {
+                    let sink = LineColour(kernels, &mut *acc, *w);
+                    Cutter::cut_line_ends(c, info.offset, &window, sink);
+                    continue;
+                }
                 cut_curve(cutter, (c, turns), info.offset, &window, |cell, piece| {
-                    add(cell, piece, *w)
+                    acc.add_piece(kernels, cell, piece, *w)
                 });
             }
         }
@@ -393,6 +400,24 @@ impl<K: FilterKernels + ?Sized> LinePieces for LineArea<'_, '_, K> {
 struct LineCoverage<'a, 'b, K: ?Sized>(&'a K, &'b mut Accumulator, f64);
 
 impl<K: FilterKernels + ?Sized> LinePieces for LineCoverage<'_, '_, K> {
+    #[inline(always)]
+    fn piece(&mut self, cell: (i64, i64), a: Point, b: Point) {
+        self.1
+            .add_piece(self.0, cell, PieceRef::Line(&[a, b]), self.2)
+    }
+
+    #[inline(always)]
+    fn rows(&mut self, cell: (i64, i64), n: usize, step: i64, offset: f64) {
+        self.1
+            .add_rows_right_of(self.0, cell, (n, step), offset, self.2)
+    }
+}
+
+/// A line's pieces into a colour accumulator ([`ColourAccumulator::add_piece`]), times a
+/// weight; whole rows right of the window at once ([`ColourAccumulator::add_rows_right_of`]).
+struct LineColour<'a, 'b, K: ?Sized>(&'a K, &'b mut ColourAccumulator, f64);
+
+impl<K: FilterKernels + ?Sized> LinePieces for LineColour<'_, '_, K> {
     #[inline(always)]
     fn piece(&mut self, cell: (i64, i64), a: Point, b: Point) {
         self.1
@@ -819,9 +844,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 }
                 acc.set_colour(colour);
                 let window = ((0, width), (r0 as i64, rows));
-                shape.cut_into(cutter, kernels, window, |cell, piece, w| {
-                    acc.add_piece(kernels, cell, piece, w)
-                });
+                shape.cut_into(cutter, kernels, window, acc);
             }
             // Into the zeroed band: only the rows' touched runs (and left of them) are written.
             acc.drain_rows(true, |y, x0, run| {
@@ -886,9 +909,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 }
                 acc.reset(x0, x1 - x0, y0, y1 - y0, channels);
                 acc.set_colour(colour);
-                shape.cut_into(cutter, kernels, window, |cell, piece, w| {
-                    acc.add_piece(kernels, cell, piece, w)
-                });
+                shape.cut_into(cutter, kernels, window, acc);
                 // Only the runs of rows the shape may reach are swept and composited (as for
                 // solid colours above).
                 acc.drain_rows(left_open, |y, lo, run| {
