@@ -1074,10 +1074,13 @@ impl ColourAccumulator {
             for (wc, c) in wc.iter_mut().zip(&self.colour) {
                 *wc = weight * c[0];
             }
-            let width = self.width;
+            let (width, words) = (self.width, words(self.width));
             let (deposit, extent, marks) = (&mut self.deposit, &mut self.extent, &mut self.marks);
             let buffers = (&mut self.solid_prop, &mut self.order);
             let run = (row, n, step, offset);
+            // What a piece right of the window touches (`touch`, `mark`): the deposit's
+            // column `width`, feeding the pixels up to `width − 1` (none in a window of none).
+            let (bit, word, last) = (1 << (width % 64), width / 64, width.max(1) - 1);
             // The values unweighted (`1 × p`, exact): each channel's weight as `add_curve`'s.
             let added = rows_right_of(
                 kernels,
@@ -1086,9 +1089,11 @@ impl ColourAccumulator {
                 (self.row0, h),
                 buffers,
                 |y, order, all, js| {
-                    // What a piece right of the window touches (its pixel, any beyond `w`).
-                    touch(&mut extent[y], w, width);
-                    mark(marks, y, w, width);
+                    if width > 0 {
+                        let e = &mut extent[y];
+                        *e = (e.0.min(last), e.1.max(last));
+                        marks[y * words + word] |= bit;
+                    }
                     let at = (y * (width + 1) + width) * nc;
                     for (d, &c) in deposit[at..at + nc].iter_mut().zip(&wc[..nc]) {
                         let mut v = *d;
