@@ -686,6 +686,54 @@ fn rows_right_of<K: FilterKernels + ?Sized>(
     Some(y0 <= y1)
 }
 
+/// What both accumulators take a piece as ([`Accumulator`], [`ColourAccumulator`]): their
+/// `add_piece` and `add_rows_right_of`, for sinks generic over the two.
+pub(crate) trait Target {
+    /// `add_piece`: one piece in `cell`, times `weight`.
+    fn piece<K: FilterKernels + ?Sized>(
+        &mut self,
+        kernels: &K,
+        cell: (i64, i64),
+        piece: PieceRef,
+        weight: f64,
+    );
+    /// `add_rows_right_of`: `n` whole rows right of the window from `cell` going `step`.
+    fn rows<K: FilterKernels + ?Sized>(
+        &mut self,
+        kernels: &K,
+        cell: (i64, i64),
+        run: (usize, i64),
+        offset: f64,
+        weight: f64,
+    );
+}
+
+/// [`Target`] for an accumulator type, by its methods of the same names' prefix `add_`.
+macro_rules! target {
+    ($acc:ty) => {
+        impl Target for $acc {
+            #[inline(always)]
+            fn piece<K>(&mut self, k: &K, c: (i64, i64), p: PieceRef, w: f64)
+            where
+                K: FilterKernels + ?Sized,
+            {
+                self.add_piece(k, c, p, w)
+            }
+
+            #[inline(always)]
+            fn rows<K>(&mut self, k: &K, c: (i64, i64), run: (usize, i64), offset: f64, w: f64)
+            where
+                K: FilterKernels + ?Sized,
+            {
+                self.add_rows_right_of(k, c, run, offset, w)
+            }
+        }
+    };
+}
+
+target!(Accumulator);
+target!(ColourAccumulator);
+
 /// A row no piece touched (see `ColourAccumulator::extent`).
 const NO_EXTENT: (usize, usize) = (usize::MAX, 0);
 
@@ -1319,6 +1367,30 @@ mod tests {
     /// bottom and past them, over pieces already there; for the box, the tent, Mitchell and
     /// Lanczos 3 (more pieces than are kept on the stack), at offsets 0 and ½ and far from the
     /// origin (where the rows are added one by one); a run of no rows adds nothing.
+    /// A run of `n` whole rows right of a window, in column `col` from the grid row `first`
+    /// going `step` (grid lines at `o + k`), times 0.35: into `rows` at once (and a run of none),
+    /// into `pieces` as the rows' pieces built one by one, each the vertical line `x = 1/2`
+    /// from the row's grid line at its start to the next, cell-local.
+    fn batched_and_one_by_one<A: Target>(
+        kernels: &dyn FilterKernels,
+        (rows, pieces): (&mut A, &mut A),
+        ((col, first), (n, step), o): ((i64, i64), (usize, i64), f64),
+    ) {
+        rows.rows(kernels, (col, first), (n, step), o, 0.35);
+        rows.rows(kernels, (col, first), (0, step), o, 0.35);
+        for j in 0..n as i64 {
+            let r = first + j * step;
+            let (top, bottom) = (o + r as f64, o + (r + 1) as f64);
+            let (y0, y1) = if step > 0 {
+                (top, bottom)
+            } else {
+                (bottom, top)
+            };
+            let piece = Curve::line([0.5, y0 - top], [0.5, y1 - top]);
+            pieces.piece(kernels, (col, r), PieceRef::Curve(&piece), 0.35);
+        }
+    }
+
     #[test]
     fn whole_rows_right_are_their_pieces() {
         use crate::filters::{BOX, LANCZOS3, MITCHELL, TENT};
@@ -1343,20 +1415,8 @@ mod tests {
                     for acc in [&mut rows, &mut pieces] {
                         acc.add_segment(kernels, &line, 0.35);
                     }
-                    let first = row0 + row;
-                    rows.add_rows_right_of(kernels, (col, first), (n, step), o, 0.35);
-                    rows.add_rows_right_of(kernels, (col, first), (0, step), o, 0.35);
-                    for j in 0..n as i64 {
-                        let r = first + j * step;
-                        let (top, bottom) = (o + r as f64, o + (r + 1) as f64);
-                        let (y0, y1) = if step > 0 {
-                            (top, bottom)
-                        } else {
-                            (bottom, top)
-                        };
-                        let piece = Curve::line([0.5, y0 - top], [0.5, y1 - top]);
-                        pieces.add_curve(kernels, (col, r), &piece, 0.35);
-                    }
+                    let run = ((col, row0 + row), (n, step), o);
+                    batched_and_one_by_one(kernels, (&mut rows, &mut pieces), run);
                     let what = format!("{} {step} {row} {n} {shift}", info.name);
                     assert!(
                         rows.cells == pieces.cells && rows.marks == pieces.marks,
@@ -1400,20 +1460,8 @@ mod tests {
                         for acc in [&mut rows, &mut pieces] {
                             acc.add_segment(kernels, &line, colour, 0.35);
                         }
-                        let first = row0 + row;
-                        rows.add_rows_right_of(kernels, (col, first), (n, step), o, 0.35);
-                        rows.add_rows_right_of(kernels, (col, first), (0, step), o, 0.35);
-                        for j in 0..n as i64 {
-                            let r = first + j * step;
-                            let (top, bottom) = (o + r as f64, o + (r + 1) as f64);
-                            let (y0, y1) = if step > 0 {
-                                (top, bottom)
-                            } else {
-                                (bottom, top)
-                            };
-                            let piece = Curve::line([0.5, y0 - top], [0.5, y1 - top]);
-                            pieces.add_curve(kernels, (col, r), &piece, 0.35);
-                        }
+                        let run = ((col, row0 + row), (n, step), o);
+                        batched_and_one_by_one(kernels, (&mut rows, &mut pieces), run);
                         let what = format!("{} {step} {row} {n} {shift}", info.name);
                         assert!(
                             rows.deposit == pieces.deposit

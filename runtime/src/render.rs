@@ -13,7 +13,9 @@
 //! module needs: see `prepare_scene`; [`render_resolved`] skips it for shapes already resolved). The lower-level [`coverage`] and [`colour_fill`] take
 //! the shape as given: callers with crossing contours resolve them first.
 
-use crate::accumulate::{Accumulator, ColourAccumulator, ColourPoly, PieceRef, Run, in_cell_solid};
+use crate::accumulate::{
+    Accumulator, ColourAccumulator, ColourPoly, PieceRef, Run, Target, in_cell_solid,
+};
 use crate::curve::{Curve, Point, Segment};
 use crate::cut::{AreaSink, Cutter, LinePieces, Turns, Window, crossings, floor_i64};
 use crate::filters::BOX;
@@ -249,7 +251,7 @@ impl Prepared {
         for (w, curves) in &self.contours {
             for (c, turns) in curves {
                 if c.is_line() {
-                    let sink = LineColour(kernels, &mut *acc, *w);
+                    let sink = LineTo(kernels, &mut *acc, *w);
                     Cutter::cut_line_ends(c, info.offset, &window, sink);
                     continue;
                 }
@@ -286,7 +288,7 @@ impl Prepared {
             for (c, turns) in curves {
                 let offset = info.offset;
                 if !area[3] && c.is_line() {
-                    let sink = LineCoverage(kernels, &mut *coverage, w);
+                    let sink = LineTo(kernels, &mut *coverage, w);
                     Cutter::cut_line_ends(c, offset, &window, sink);
                     continue;
                 } else if !area[3] {
@@ -395,39 +397,19 @@ impl<K: FilterKernels + ?Sized> LinePieces for LineArea<'_, '_, K> {
     }
 }
 
-/// A line's pieces into a coverage accumulator ([`Accumulator::add_curve`]'s way), times a
-/// weight; whole rows right of the window at once ([`Accumulator::add_rows_right_of`]).
-struct LineCoverage<'a, 'b, K: ?Sized>(&'a K, &'b mut Accumulator, f64);
+/// A line's pieces into a coverage or a colour accumulator ([`Target`]: `add_curve`'s way),
+/// times a weight; whole rows right of the window at once (`add_rows_right_of`).
+struct LineTo<'a, 'b, K: ?Sized, A>(&'a K, &'b mut A, f64);
 
-impl<K: FilterKernels + ?Sized> LinePieces for LineCoverage<'_, '_, K> {
+impl<K: FilterKernels + ?Sized, A: Target> LinePieces for LineTo<'_, '_, K, A> {
     #[inline(always)]
     fn piece(&mut self, cell: (i64, i64), a: Point, b: Point) {
-        self.1
-            .add_piece(self.0, cell, PieceRef::Line(&[a, b]), self.2)
+        self.1.piece(self.0, cell, PieceRef::Line(&[a, b]), self.2)
     }
 
     #[inline(always)]
     fn rows(&mut self, cell: (i64, i64), n: usize, step: i64, offset: f64) {
-        self.1
-            .add_rows_right_of(self.0, cell, (n, step), offset, self.2)
-    }
-}
-
-/// A line's pieces into a colour accumulator ([`ColourAccumulator::add_piece`]), times a
-/// weight; whole rows right of the window at once ([`ColourAccumulator::add_rows_right_of`]).
-struct LineColour<'a, 'b, K: ?Sized>(&'a K, &'b mut ColourAccumulator, f64);
-
-impl<K: FilterKernels + ?Sized> LinePieces for LineColour<'_, '_, K> {
-    #[inline(always)]
-    fn piece(&mut self, cell: (i64, i64), a: Point, b: Point) {
-        self.1
-            .add_piece(self.0, cell, PieceRef::Line(&[a, b]), self.2)
-    }
-
-    #[inline(always)]
-    fn rows(&mut self, cell: (i64, i64), n: usize, step: i64, offset: f64) {
-        self.1
-            .add_rows_right_of(self.0, cell, (n, step), offset, self.2)
+        self.1.rows(self.0, cell, (n, step), offset, self.2)
     }
 }
 
