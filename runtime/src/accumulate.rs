@@ -432,14 +432,8 @@ impl Accumulator {
         );
         match added {
             Some(any) => self.zeroed &= !any,
-            None => {
-                // Not exact: one by one.
-                for r in (0..n as i64).map(|j| row + j * step) {
-                    let (y0, y1) = whole_row(r, step, offset);
-                    let piece = PieceRef::Line(&[[0.5, y0], [0.5, y1]]);
-                    self.add_piece(kernels, (col, r), piece, weight);
-                }
-            }
+            // Not exact: one by one.
+            None => rows_one_by_one(self, kernels, (col, row), (n, step), offset, weight),
         }
     }
 
@@ -684,6 +678,24 @@ fn rows_right_of<K: FilterKernels + ?Sized>(
         (inner1 + 1..=y1).for_each(|y| add(y as usize, order, false, (lo - y, hi - y)));
     }
     Some(y0 <= y1)
+}
+
+/// A run of whole rows right of the window as `add_rows_right_of` takes it, added row by row as
+/// the pieces the walk would have handed ([`whole_row`]): where [`rows_right_of`] cannot batch
+/// them.
+fn rows_one_by_one<A: Target, K: FilterKernels + ?Sized>(
+    acc: &mut A,
+    kernels: &K,
+    (col, row): (i64, i64),
+    (n, step): (usize, i64),
+    offset: f64,
+    weight: f64,
+) {
+    for r in (0..n as i64).map(|j| row + j * step) {
+        let (y0, y1) = whole_row(r, step, offset);
+        let piece = PieceRef::Line(&[[0.5, y0], [0.5, y1]]);
+        acc.piece(kernels, (col, r), piece, weight);
+    }
 }
 
 /// What both accumulators take a piece as ([`Accumulator`], [`ColourAccumulator`]): their
@@ -1159,11 +1171,7 @@ impl ColourAccumulator {
                 return;
             }
         }
-        for r in (0..n as i64).map(|j| row + j * step) {
-            let (y0, y1) = whole_row(r, step, offset);
-            let piece = PieceRef::Line(&[[0.5, y0], [0.5, y1]]);
-            self.add_piece(kernels, (col, r), piece, weight);
-        }
+        rows_one_by_one(self, kernels, (col, row), (n, step), offset, weight);
     }
 
     /// Adds `weight ×` one piece's kernel parts in `cell` (`in_cell` and `prop`, one array of
@@ -1360,13 +1368,6 @@ mod tests {
         ])
     }
 
-    /// Whole rows right of the window added at once ([`Accumulator::add_rows_right_of`]) leave
-    /// the target bitwise as [`Accumulator::add_curve`] does with each row's piece (the vertical
-    /// line in the window's column right of the target, from one grid line to the next):
-    /// going down and up, runs longer and shorter than the filter, at the target's top and
-    /// bottom and past them, over pieces already there; for the box, the tent, Mitchell and
-    /// Lanczos 3 (more pieces than are kept on the stack), at offsets 0 and ½ and far from the
-    /// origin (where the rows are added one by one); a run of no rows adds nothing.
     /// A run of `n` whole rows right of a window, in column `col` from the grid row `first`
     /// going `step` (grid lines at `o + k`), times 0.35: into `rows` at once (and a run of none),
     /// into `pieces` as the rows' pieces built one by one, each the vertical line `x = 1/2`
@@ -1391,6 +1392,13 @@ mod tests {
         }
     }
 
+    /// Whole rows right of the window added at once ([`Accumulator::add_rows_right_of`]) leave
+    /// the target bitwise as [`Accumulator::add_curve`] does with each row's piece (the vertical
+    /// line in the window's column right of the target, from one grid line to the next):
+    /// going down and up, runs longer and shorter than the filter, at the target's top and
+    /// bottom and past them, over pieces already there; for the box, the tent, Mitchell and
+    /// Lanczos 3 (more pieces than are kept on the stack), at offsets 0 and ½ and far from the
+    /// origin (where the rows are added one by one); a run of no rows adds nothing.
     #[test]
     fn whole_rows_right_are_their_pieces() {
         use crate::filters::{BOX, LANCZOS3, MITCHELL, TENT};
@@ -1428,9 +1436,6 @@ mod tests {
         }
     }
 
-    /// The sparse drains hand exactly the dense sweep's values ([`Accumulator::finish`]),
-    /// bitwise: touched columns one by one, the rest as constant runs, zeros left out (or, for
-    /// `drain_into`, every value written); and they leave the target zeroed for the next shape.
     #[test]
     fn colour_whole_rows_right_are_their_pieces() {
         // As `whole_rows_right_are_their_pieces`, for RGBA: constant colours batched, bitwise
@@ -1478,6 +1483,9 @@ mod tests {
         }
     }
 
+    /// The sparse drains hand exactly the dense sweep's values ([`Accumulator::finish`]),
+    /// bitwise: touched columns one by one, the rest as constant runs, zeros left out (or, for
+    /// `drain_into`, every value written); and they leave the target zeroed for the next shape.
     #[test]
     fn drained_spans_are_the_dense_sweep() {
         let star: Vec<Segment> = (0..7)
