@@ -13,7 +13,8 @@
 //! segments converted to the cutter's curves and the fill-rule weights settled — whose time is
 //! reported on its own row, "polyraster (preparation)"); a sample is one or more back-to-back
 //! renders (clearing the target and drawing every shape into it) lasting at least 5 ms, after
-//! 20 ms of untimed ones; the reported time is the median of the samples' per-render times.
+//! 20 ms of untimed ones (in interleaved rounds, before every sample); the reported time is the
+//! median of the samples' per-render times.
 //! One thread and two are timed in alternated blocks of samples, each after 100 ms of untimed
 //! renders.
 
@@ -146,7 +147,8 @@ fn time(samples: usize, f: impl FnMut()) -> f64 {
 }
 
 /// The headline's interleaved rounds (box coverage against the peers) per `--samples`: each
-/// round is about 30 ms, so more of them cost little and steady the medians of the ratios.
+/// round is about 150 ms (six renderers, each warmed and timed), so more of them cost little and
+/// steady the medians of the ratios.
 const HEADLINE_ROUNDS: usize = 3;
 
 /// Rounds of the thread comparison, each a block of samples on one thread, then a block on two,
@@ -216,8 +218,25 @@ fn round_ratio(a: &[f64], b: &[f64]) -> f64 {
     median(a.iter().zip(b).map(|(a, b)| a / b).collect())
 }
 
+/// Untimed calls of a function in each interleaved round ([`samples_interleaved`]) before its
+/// sample, in seconds (at least [`WARM_CALLS`] calls).
+///
+/// Without them a round timed each renderer from the state the one before it had left, and
+/// polyraster, timed right after vello_common, paid for it: Fig. 6 top at scale 8 rendered in
+/// 0.31 ms a render in those samples against 0.23 ms in its one-thread blocks, the tiger in 3.52
+/// against 3.07 ms (one run, one process). Timed render by render after 10 ms of another
+/// renderer, polyraster's renders of Fig. 6 top started at 0.36–0.55 ms and took about 15
+/// renders (4 ms) to settle at 0.23, zeno's two or three; after 10 ms of polyraster's own
+/// renders into another target, or of an 8 MiB `fill`, they started settled; a chain of scalar
+/// multiplications timed the same way ran at one speed throughout (so not the clock). Each
+/// renderer is now timed settled, as in the blocks, and still in interleaved rounds.
+const WARM_ROUND: f64 = 0.02;
+
+/// Fewest untimed calls before a sample in an interleaved round ([`WARM_ROUND`]).
+const WARM_CALLS: usize = 3;
+
 /// Per function, its per-call times in milliseconds in each of the interleaved rounds of
-/// [`time_interleaved`].
+/// [`time_interleaved`], each sample after the function's untimed calls ([`WARM_ROUND`]).
 fn samples_interleaved(samples: usize, fs: &mut [&mut dyn FnMut()]) -> Vec<Vec<f64>> {
     let reps: Vec<usize> = fs
         .iter_mut()
@@ -232,6 +251,12 @@ fn samples_interleaved(samples: usize, fs: &mut [&mut dyn FnMut()]) -> Vec<Vec<f
     let mut per = vec![Vec::with_capacity(samples); fs.len()];
     for _ in 0..samples {
         for ((f, &n), per) in fs.iter_mut().zip(&reps).zip(&mut per) {
+            let warm = Instant::now();
+            let mut calls = 0;
+            while calls < WARM_CALLS || warm.elapsed().as_secs_f64() < WARM_ROUND {
+                f();
+                calls += 1;
+            }
             let start = Instant::now();
             for _ in 0..n {
                 f();

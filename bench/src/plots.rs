@@ -67,7 +67,10 @@ pub fn report(
          below 1 is faster); in the first table each ratio is the median over the interleaved \
          rounds (three times `--samples`) of the ratio of the two samples timed side by side \
          in a round. The box coverage against the peers is timed in interleaved rounds \
-         with them (`polyraster (with peers)`); every filter's own rows, the box's too, time one \
+         with them (`polyraster (with peers)`), each renderer's sample in a round after 20 ms \
+         (three renders at least) of its own untimed renders: timed straight after another \
+         renderer, polyraster's first renders ran up to 1.6× slower and took about 15 renders \
+         to settle, the peers' two or three (`WARM_ROUND` in the bench's source); every filter's own rows, the box's too, time one \
          thread and two in alternated blocks (five rounds, each block after 100 ms of untimed \
          renders, the median of all samples). The filter ratios and the speed-ups are each the \
          median over the five rounds of a ratio between blocks timed side by side in a round \
