@@ -24,6 +24,7 @@ mod tiger;
 
 use clap::Parser;
 use polyraster::kernel::FilterKernels;
+use polyraster::curve::{Point, Segment};
 use polyraster::scene::Scene;
 use std::time::Instant;
 
@@ -76,6 +77,9 @@ pub struct Headline {
     pub scale: f64,
     /// Stored as f32, f64, u8 (rows) over tiny-skia's, zeno's, vello_common's (columns).
     pub over: [[f64; 3]; 3],
+    /// The f32 mask's over tiny-skia's, zeno's, vello_common's, every renderer alternating
+    /// between the scene and its copy moved by [`SHIFT`].
+    pub moving: [f64; 3],
 }
 
 /// How closely a peer's coverage matches polyraster's exact box coverage (same geometry?).
@@ -267,6 +271,28 @@ fn samples_interleaved(samples: usize, fs: &mut [&mut dyn FnMut()]) -> Vec<Vec<f
     per
 }
 
+/// How far [`shifted`] moves a scene: a fraction of a pixel on each axis, so that every
+/// crossing of the grid falls elsewhere.
+pub const SHIFT: Point = [0.37, 0.26];
+
+/// The scene moved by `d` (its gradients with it).
+fn shifted(scene: &Scene, d: Point) -> Scene {
+    let mut out = scene.clone();
+    let moved = |p: &mut Point| *p = [p[0] + d[0], p[1] + d[1]];
+    for shape in &mut out.shapes {
+        if let polyraster::scene::Fill::Linear { origin, .. } = &mut shape.fill {
+            moved(origin);
+        }
+        for seg in shape.contours.iter_mut().flatten() {
+            match seg {
+                Segment::Bezier(points) => points.iter_mut().for_each(moved),
+                Segment::Conic(points, _) => points.iter_mut().for_each(moved),
+            }
+        }
+    }
+    out
+}
+
 /// polyraster's box coverage of a prepared scene into `mask`, stored as `T`.
 fn box_mask<T: polyraster::output::Sample>(
     prepared: &polyraster::render::PreparedScene,
@@ -396,35 +422,74 @@ fn main() {
         let (mut mask32, mut mask64, mut mask8) =
             (Vec::<f32>::new(), Vec::<f64>::new(), Vec::<u8>::new());
         let mut vtarget = vec![0u8; s.width * s.height];
-        let headline = pool(1).install(|| {
-            let mut ts_cov = || ts.coverage(&mut mask);
-            let mut z_cov = || z.coverage(&mut target, &mut scratch);
-            let mut v_cov = || v.coverage(&mut vtarget, &mut generator, &mut storage);
-            let mut p32 = || box_mask(&prepared, &mut mask32);
-            let mut p64 = || box_mask(&prepared, &mut mask64);
-            let mut p8 = || box_mask(&prepared, &mut mask8);
-            let mut fs: Vec<&mut dyn FnMut()> = vec![&mut ts_cov, &mut z_cov, &mut v_cov];
-            if with_box {
-                fs.push(&mut p32);
-                fs.push(&mut p64);
-                fs.push(&mut p8);
-            }
-            samples_interleaved(HEADLINE_ROUNDS * args.samples, &mut fs)
-        });
+        // The same, each renderer alternating between the scene and a copy moved by a fraction
+        // of a pixel (`SHIFT`), so that no renderer's timing profits from the processor's
+        // branch predictor learning one scene's branches over its repeated renders.
+        let moved = shifted(s, SHIFT);
+        let (ts2, z2, v2) = (
+            peers::TinySkia::new(&moved),
+            peers::Zeno::new(&moved),
+            peers::Vello::new(&moved),
+        );
+        let prepared2 = pool(2).install(|| polyraster::render::PreparedScene::resolved(&moved));
+        let mut rounds = |moving: bool| {
+            pool(1).install(|| {
+                // Whether a renderer's next render is of the moved copy.
+                let next = |odd: &mut bool| {
+                    *odd = moving && !*odd;
+                    *odd
+                };
+                let mut odd = [false; 6];
+                let [o0, o1, o2, o3, o4, o5] = &mut odd;
+                let mut ts_cov = || match next(o0) {
+                    false => ts.coverage(&mut mask),
+                    true => ts2.coverage(&mut mask),
+                };
+                let mut z_cov = || match next(o1) {
+                    false => z.coverage(&mut target, &mut scratch),
+                    true => z2.coverage(&mut target, &mut scratch),
+                };
+                let mut v_cov = || match next(o2) {
+                    false => v.coverage(&mut vtarget, &mut generator, &mut storage),
+                    true => v2.coverage(&mut vtarget, &mut generator, &mut storage),
+                };
+                let scenes = [&prepared, &prepared2];
+                let mut p32 = || box_mask(scenes[next(o3) as usize], &mut mask32);
+                let mut p64 = || box_mask(scenes[next(o4) as usize], &mut mask64);
+                let mut p8 = || box_mask(scenes[next(o5) as usize], &mut mask8);
+                let mut fs: Vec<&mut dyn FnMut()> = vec![&mut ts_cov, &mut z_cov, &mut v_cov];
+                if with_box {
+                    fs.push(&mut p32);
+                    // The f64 and u8 masks of the one scene only.
+                    if !moving {
+                        fs.push(&mut p64);
+                        fs.push(&mut p8);
+                    }
+                }
+                samples_interleaved(HEADLINE_ROUNDS * args.samples, &mut fs)
+            })
+        };
+        let (headline, moving) = (rounds(false), rounds(true));
         let ms: Vec<f64> = headline.iter().cloned().map(median).collect();
+        let moving_ms: Vec<f64> = moving.iter().cloned().map(median).collect();
         rows.push(row("tiny-skia", "-", true, 1, ms[0]));
         rows.push(row("zeno", "-", true, 1, ms[1]));
         rows.push(row("vello_common", "-", true, 1, ms[2]));
+        rows.push(row("tiny-skia (moving)", "-", true, 1, moving_ms[0]));
+        rows.push(row("zeno (moving)", "-", true, 1, moving_ms[1]));
+        rows.push(row("vello_common (moving)", "-", true, 1, moving_ms[2]));
         if with_box {
             rows.push(row("polyraster (with peers)", "box", true, 1, ms[3]));
             rows.push(row("polyraster (f64 mask)", "box", true, 1, ms[4]));
             rows.push(row("polyraster (u8 mask)", "box", true, 1, ms[5]));
+            rows.push(row("polyraster (moving)", "box", true, 1, moving_ms[3]));
             headlines.push(Headline {
                 scene: case.name.clone(),
                 scale: case.scale,
                 over: std::array::from_fn(|k| {
                     std::array::from_fn(|peer| round_ratio(&headline[3 + k], &headline[peer]))
                 }),
+                moving: std::array::from_fn(|peer| round_ratio(&moving[3], &moving[peer])),
             });
         }
         // The peers' RGBA.

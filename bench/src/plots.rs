@@ -126,6 +126,43 @@ pub fn report(
             p.ms, t.ms, z.ms, v.ms, h.over[0][0], h.over[0][1], h.over[0][2]
         );
     }
+    let _ = writeln!(
+        s,
+        "\n## Box filter, coverage only, one thread, the scene and a moved copy alternately\n"
+    );
+    let _ = writeln!(
+        s,
+        "Each renderer alternating between the scene and a copy moved by ({}, {}) px, render \
+         by render (in interleaved rounds as above): the same work, but no renderer's time \
+         profits from the processor learning the branches of one scene rendered again and \
+         again (an animation's frames differ too); the renderers profit unequally (compare each \
+         column with the table above).\n",
+        crate::SHIFT[0],
+        crate::SHIFT[1]
+    );
+    let _ = writeln!(
+        s,
+        "| scene | scale | polyraster ms | tiny-skia ms | zeno ms | vello_common ms | × tiny-skia | × zeno | × vello |"
+    );
+    let _ = writeln!(s, "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    for (scene, scale) in &cases {
+        let (Some(p), Some(t), Some(z), Some(v), Some(h)) = (
+            find(rows, scene, *scale, "polyraster (moving)", true),
+            find(rows, scene, *scale, "tiny-skia (moving)", true),
+            find(rows, scene, *scale, "zeno (moving)", true),
+            find(rows, scene, *scale, "vello_common (moving)", true),
+            headlines
+                .iter()
+                .find(|h| h.scene == *scene && h.scale == *scale),
+        ) else {
+            continue;
+        };
+        let _ = writeln!(
+            s,
+            "| {scene} | {scale} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} |",
+            p.ms, t.ms, z.ms, v.ms, h.moving[0], h.moving[1], h.moving[2]
+        );
+    }
     let _ = writeln!(s, "\n## Filters relative to box (coverage, one thread)\n");
     let mut filters: Vec<String> = Vec::new();
     for r in rows.iter().filter(|r| r.renderer == "polyraster") {
@@ -255,8 +292,13 @@ pub fn report(
         "| --- | ---: | ---: | ---: | --- | --- | --- | ---: | ---: | ---: | ---: |"
     );
     for r in rows {
-        let t = find(rows, &r.scene, r.scale, "tiny-skia", r.coverage);
-        let v = find(rows, &r.scene, r.scale, "vello_common", r.coverage);
+        // The moving renders ("… (moving)") against the peers' moving renders.
+        let peer = |name: &str| match r.renderer.ends_with(" (moving)") {
+            true => format!("{name} (moving)"),
+            false => name.to_string(),
+        };
+        let t = find(rows, &r.scene, r.scale, &peer("tiny-skia"), r.coverage);
+        let v = find(rows, &r.scene, r.scale, &peer("vello_common"), r.coverage);
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {:.3} | {} | {} |",
