@@ -23,8 +23,8 @@ mod plots;
 mod tiger;
 
 use clap::Parser;
-use polyraster::kernel::FilterKernels;
 use polyraster::curve::{Point, Segment};
+use polyraster::kernel::FilterKernels;
 use polyraster::scene::Scene;
 use std::time::Instant;
 
@@ -232,8 +232,13 @@ fn round_ratio(a: &[f64], b: &[f64]) -> f64 {
 /// renderer, polyraster's renders of Fig. 6 top started at 0.36–0.55 ms and took about 15
 /// renders (4 ms) to settle at 0.23, zeno's two or three; after 10 ms of polyraster's own
 /// renders into another target, or of an 8 MiB `fill`, they started settled; a chain of scalar
-/// multiplications timed the same way ran at one speed throughout (so not the clock). Each
-/// renderer is now timed settled, as in the blocks, and still in interleaved rounds.
+/// multiplications timed the same way ran at one speed throughout (so not the clock). What
+/// settles is the processor's learning of the branches of one scene's renders: renders
+/// alternating with those of a copy moved by [`SHIFT`] never settle (0.32 ms a render, the
+/// moving rounds of `main`), and that cost falls on the accumulator's drain, not on the
+/// cutting (`perf`, in a slow spell of the host: the drain 0.16 → 0.31 ms a render, the cutting
+/// 0.40 → 0.39). Each renderer is now timed settled,
+/// as in the blocks, and still in interleaved rounds; the moving rounds time the other case.
 const WARM_ROUND: f64 = 0.02;
 
 /// Fewest untimed calls before a sample in an interleaved round ([`WARM_ROUND`]).

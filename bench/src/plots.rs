@@ -144,7 +144,10 @@ pub fn report(
         s,
         "| scene | scale | polyraster ms | tiny-skia ms | zeno ms | vello_common ms | × tiny-skia | × zeno | × vello |"
     );
-    let _ = writeln!(s, "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    let _ = writeln!(
+        s,
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+    );
     for (scene, scale) in &cases {
         let (Some(p), Some(t), Some(z), Some(v), Some(h)) = (
             find(rows, scene, *scale, "polyraster (moving)", true),
