@@ -38,6 +38,29 @@ fn find<'a>(
     })
 }
 
+/// The times of one scene's row of a table against the peers (`polyraster (ours)` and the
+/// peers' rows named with `suffix`), as the row's four time cells, with the scene's headline.
+fn against_peers<'a>(
+    rows: &[Row],
+    headlines: &'a [Headline],
+    (scene, scale): (&str, f64),
+    ours: &str,
+    suffix: &str,
+) -> Option<(String, &'a Headline)> {
+    let time = |renderer: &str| find(rows, scene, scale, renderer, true).map(|r| r.ms);
+    let peer = |name: &str| time(&format!("{name}{suffix}"));
+    let (p, t, z, v) = (
+        time(&format!("polyraster ({ours})"))?,
+        peer("tiny-skia")?,
+        peer("zeno")?,
+        peer("vello_common")?,
+    );
+    let h = headlines
+        .iter()
+        .find(|h| h.scene == scene && h.scale == scale)?;
+    Some((format!("{p:.3} | {t:.3} | {z:.3} | {v:.3}"), h))
+}
+
 /// The markdown report.
 pub fn report(
     rows: &[Row],
@@ -97,15 +120,8 @@ pub fn report(
         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
     );
     for (scene, scale) in &cases {
-        let (Some(p), Some(t), Some(z), Some(v), Some(h)) = (
-            find(rows, scene, *scale, "polyraster (with peers)", true),
-            find(rows, scene, *scale, "tiny-skia", true),
-            find(rows, scene, *scale, "zeno", true),
-            find(rows, scene, *scale, "vello_common", true),
-            headlines
-                .iter()
-                .find(|h| h.scene == *scene && h.scale == *scale),
-        ) else {
+        let Some((times, h)) = against_peers(rows, headlines, (scene, *scale), "with peers", "")
+        else {
             continue;
         };
         // The same mask stored otherwise: its time and ratio to tiny-skia's.
@@ -122,8 +138,8 @@ pub fn report(
         );
         let _ = writeln!(
             s,
-            "| {scene} | {scale} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} | {wide} | {narrow} |",
-            p.ms, t.ms, z.ms, v.ms, h.over[0][0], h.over[0][1], h.over[0][2]
+            "| {scene} | {scale} | {times} | {:.2} | {:.2} | {:.2} | {wide} | {narrow} |",
+            h.over[0][0], h.over[0][1], h.over[0][2]
         );
     }
     let _ = writeln!(
@@ -149,21 +165,15 @@ pub fn report(
         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
     );
     for (scene, scale) in &cases {
-        let (Some(p), Some(t), Some(z), Some(v), Some(h)) = (
-            find(rows, scene, *scale, "polyraster (moving)", true),
-            find(rows, scene, *scale, "tiny-skia (moving)", true),
-            find(rows, scene, *scale, "zeno (moving)", true),
-            find(rows, scene, *scale, "vello_common (moving)", true),
-            headlines
-                .iter()
-                .find(|h| h.scene == *scene && h.scale == *scale),
-        ) else {
+        let moving = " (moving)";
+        let Some((times, h)) = against_peers(rows, headlines, (scene, *scale), "moving", moving)
+        else {
             continue;
         };
         let _ = writeln!(
             s,
-            "| {scene} | {scale} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} |",
-            p.ms, t.ms, z.ms, v.ms, h.moving[0], h.moving[1], h.moving[2]
+            "| {scene} | {scale} | {times} | {:.2} | {:.2} | {:.2} |",
+            h.moving[0], h.moving[1], h.moving[2]
         );
     }
     let _ = writeln!(s, "\n## Filters relative to box (coverage, one thread)\n");
