@@ -11,6 +11,7 @@ use crate::curve::{Curve, Point, Segment};
 use crate::cut::{Cutter, Window, whole_row};
 use crate::kernel::{FilterInfo, FilterKernels};
 use crate::output::Sample;
+use std::cell::Cell;
 use std::mem::take;
 
 /// Filters of up to this many pieces have their per-piece contributions computed into a fixed
@@ -213,6 +214,8 @@ pub struct Accumulator {
     row_values: Vec<f64>,
     /// The filter pieces' rows and values for [`Accumulator::add_rows_right_of`].
     order: Vec<(i64, f64)>,
+    /// A row's long runs for [`Accumulator::drain_into`].
+    long_runs: Vec<(usize, usize, f64)>,
     /// Whether every entry of `cells` is zero (and every mark clear), so that
     /// [`Accumulator::reset`] need not clear them.
     zeroed: bool,
@@ -247,6 +250,7 @@ impl Accumulator {
             prop: Vec::new(),
             row_values: Vec::new(),
             order: Vec::new(),
+            long_runs: Vec::new(),
             zeroed: true,
         }
     }
@@ -511,6 +515,7 @@ impl Accumulator {
             (out, stride),
             |row, c, v| value(&mut row[c], v),
             |row, (y, lo, hi), v| constant((y, lo), &mut row[lo..hi], v),
+            |_| {},
         )
     }
 
@@ -522,25 +527,45 @@ impl Accumulator {
     /// The values are stored as `T` ([`Sample::from_f64`] of each sum).
     pub fn drain_into<T: Sample>(&mut self, out: &mut [T]) {
         let width = self.width;
+        // The row's runs longer than 8, their first 8 values stored: `(lo, hi, v)`, the rest
+        // to fill at the row's end; a slot written for every run and kept for the long ones.
+        let mut runs = std::mem::take(&mut self.long_runs);
+        runs.resize(width + 2, (0, 0, 0.0));
+        let long = Cell::from_mut(&mut runs[..]).as_slice_of_cells();
+        let n = Cell::new(0);
         self.sweep::<true, _>(
             true,
             (out, width),
             |row, c, v| row[c] = T::from_f64(v),
             |row, (_, lo, hi), v| {
-                let v = T::from_f64(v);
-                if hi - lo <= 8 && hi >= 8 {
-                    // A short run (or an empty one, between adjacent touched columns) as one
-                    // fixed-size store of 8 values ending where it ends (a call to `memset`
-                    // for each would cost more than the run): the pixels it also covers on
-                    // its left are handed later in the sweep (right to left, every pixel of
-                    // the row) and overwritten.
-                    row[hi - 8..hi].copy_from_slice(&[v; 8]);
+                if hi >= 8 {
+                    // Every run (empty ones too, between adjacent touched columns) as one
+                    // fixed-size store of the 8 values ending where it ends: the pixels it
+                    // also covers on its left are handed later in the sweep (right to left,
+                    // every pixel of the row) and overwritten. What a long run has left is
+                    // filled at the row's end, with no branch on the run's length here: the
+                    // gaps between touched columns follow the scene, and a branch on them is
+                    // predicted well only in renders of one scene again and again (Fig. 6 top
+                    // at scale 8 rendered alternately with a copy moved by (0.37, 0.26) px:
+                    // 0.298 → 0.273 ms a render, one thread, pinned, medians of three runs of
+                    // 3000; renders of the one scene unchanged, 0.209 ms; the values the same).
+                    row[hi - 8..hi].copy_from_slice(&[T::from_f64(v); 8]);
+                    long[n.get()].set((lo, hi - 8, v));
+                    n.set(n.get() + (hi - lo > 8) as usize);
                 } else {
-                    // Zeros (most of an empty row) and long runs by `memset` or a loop.
-                    row[lo..hi].fill(v);
+                    row[lo..hi].fill(T::from_f64(v));
                 }
             },
-        )
+            |row| {
+                for run in &long[..n.get()] {
+                    let (lo, hi, v) = run.get();
+                    // Zeros (most of an empty row) and long runs by `memset` or a loop.
+                    row[lo..hi].fill(T::from_f64(v));
+                }
+                n.set(0);
+            },
+        );
+        self.long_runs = runs;
     }
 
     /// The sweep of [`Accumulator::drain_onto`] onto the rows of `out` (row `y` from element
@@ -555,6 +580,7 @@ impl Accumulator {
         (out, stride): (&mut [X], usize),
         mut value: impl FnMut(&mut [X], usize, f64),
         mut constant: impl FnMut(&mut [X], (usize, usize, usize), f64),
+        mut row_end: impl FnMut(&mut [X]),
     ) {
         let (width, words) = (self.width, words(self.width));
         for y in 0..self.height {
@@ -585,6 +611,7 @@ impl Accumulator {
             if left_open && (DENSE || acc != 0.0) && next > 0 {
                 constant(row, (y, 0, next), acc);
             }
+            row_end(row);
         }
         self.zeroed = true;
     }
