@@ -231,7 +231,8 @@ fn round_ratio(a: &[f64], b: &[f64]) -> f64 {
 /// against 3.07 ms (one run, one process). Timed render by render after 10 ms of another
 /// renderer, polyraster's renders of Fig. 6 top started at 0.36–0.55 ms and took about 15
 /// renders (4 ms) to settle at 0.23, zeno's two or three; after 10 ms of polyraster's own
-/// renders into another target, or of an 8 MiB `fill`, they started settled; a chain of scalar
+/// renders into another target they started settled (after an 8 MiB `fill`, in one of two
+/// runs); a chain of scalar
 /// multiplications timed the same way ran at one speed throughout (so not the clock). What
 /// settles is the processor's learning of the branches of one scene's renders: renders
 /// alternating with those of a copy moved by [`SHIFT`] never settle (0.32 ms a render, the
