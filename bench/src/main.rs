@@ -16,7 +16,9 @@
 //! 20 ms of untimed ones (in interleaved rounds, before every sample); the reported time is the
 //! median of the samples' per-render times.
 //! One thread and two are timed in alternated blocks of samples, each after 100 ms of untimed
-//! renders.
+//! renders. The box coverage against the peers is also timed with every renderer alternating
+//! between the scene and a copy moved by [`SHIFT`] (rows "… (moving)"), where no renderer's
+//! time profits from its branches being learned over one scene's repeated renders.
 
 mod peers;
 mod plots;
