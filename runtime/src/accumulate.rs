@@ -498,24 +498,25 @@ impl Accumulator {
 
     /// The pixel values onto `out` (`N` channels per pixel; the target's row `y` starts at
     /// pixel `y × stride` of `out`), straight from the sweep with no row buffer in between (for
-    /// compositing in place): each touched column by `value(pixel, v)`, the runs between and
-    /// left of them where the accumulator is constant by `constant((y, x), run, v)`, the run
-    /// starting at column `x` of row `y` (never for a zero; left of a row's first piece only
-    /// when `left_open`, as for [`Accumulator::drain_spans`]). Leaves the target zeroed as that
-    /// does.
+    /// compositing in place): each touched column `x` of row `y` by `value((y, x), pixel, v)`,
+    /// the runs between and left of them where the accumulator is constant by `constant((y,
+    /// x), run, v)`, the run starting at column `x` of row `y` (never for a zero; left of a
+    /// row's first piece only when `left_open`, as for [`Accumulator::drain_spans`]), and
+    /// `row_end(y)` after each row. Leaves the target zeroed as that does.
     pub fn drain_onto<const N: usize>(
         &mut self,
         left_open: bool,
         (out, stride): (&mut [[f64; N]], usize),
-        mut value: impl FnMut(&mut [f64; N], f64),
+        mut value: impl FnMut((usize, usize), &mut [f64; N], f64),
         mut constant: impl FnMut((usize, usize), &mut [[f64; N]], f64),
+        mut row_end: impl FnMut(usize),
     ) {
         self.sweep::<false, _>(
             left_open,
             (out, stride),
-            |row, c, v| value(&mut row[c], v),
+            |row, (y, c), v| value((y, c), &mut row[c], v),
             |row, (y, lo, hi), v| constant((y, lo), &mut row[lo..hi], v),
-            |_| {},
+            |_, y| row_end(y),
         )
     }
 
@@ -536,7 +537,7 @@ impl Accumulator {
         self.sweep::<true, _>(
             true,
             (out, width),
-            |row, c, v| row[c] = T::from_f64(v),
+            |row, (_, c), v| row[c] = T::from_f64(v),
             |row, (_, lo, hi), v| {
                 if hi >= 8 {
                     // Every run (empty ones too, between adjacent touched columns) as one
@@ -556,7 +557,7 @@ impl Accumulator {
                     row[lo..hi].fill(T::from_f64(v));
                 }
             },
-            |row| {
+            |row, _| {
                 for run in &long[..n.get()] {
                     let (lo, hi, v) = run.get();
                     // Zeros (most of an empty row) and long runs by `memset` or a loop.
@@ -569,18 +570,18 @@ impl Accumulator {
     }
 
     /// The sweep of [`Accumulator::drain_onto`] onto the rows of `out` (row `y` from element
-    /// `y × stride`, `width` elements): `value(row, c, v)` for each touched column `c`,
-    /// `constant(row, (y, lo, hi), v)` for the constant runs; `DENSE`: zero runs and the empty
-    /// runs between adjacent touched columns handed too, and a row without pieces as one zero
-    /// run.
+    /// `y × stride`, `width` elements): `value(row, (y, c), v)` for each touched column `c`,
+    /// `constant(row, (y, lo, hi), v)` for the constant runs, `row_end(row, y)` after each row;
+    /// `DENSE`: zero runs and the empty runs between adjacent touched columns handed too, and a
+    /// row without pieces as one zero run.
     #[inline(always)]
     fn sweep<const DENSE: bool, X>(
         &mut self,
         left_open: bool,
         (out, stride): (&mut [X], usize),
-        mut value: impl FnMut(&mut [X], usize, f64),
+        mut value: impl FnMut(&mut [X], (usize, usize), f64),
         mut constant: impl FnMut(&mut [X], (usize, usize, usize), f64),
-        mut row_end: impl FnMut(&mut [X]),
+        mut row_end: impl FnMut(&mut [X], usize),
     ) {
         let (width, words) = (self.width, words(self.width));
         for y in 0..self.height {
@@ -602,7 +603,7 @@ impl Accumulator {
                         if DENSE || ((acc != 0.0) & (c + 1 < next)) {
                             constant(row, (y, c + 1, next), acc);
                         }
-                        value(row, c, in_cell + acc);
+                        value(row, (y, c), in_cell + acc);
                         next = c;
                     }
                     acc += deposit;
@@ -611,7 +612,7 @@ impl Accumulator {
             if left_open && (DENSE || acc != 0.0) && next > 0 {
                 constant(row, (y, 0, next), acc);
             }
-            row_end(row);
+            row_end(row, y);
         }
         self.zeroed = true;
     }
@@ -1562,7 +1563,7 @@ mod tests {
                     acc.drain_onto(
                         left_open,
                         (pixels, 130),
-                        |p, v| {
+                        |_, p, v| {
                             runs += 1;
                             p[0] = v
                         },
@@ -1570,6 +1571,7 @@ mod tests {
                             assert_ne!(v, 0.0);
                             run.fill([v])
                         },
+                        |_| {},
                     );
                 }
                 _ => {

@@ -23,6 +23,7 @@ use crate::kernel::FilterKernels;
 use crate::output::Sample;
 use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
 use rayon::prelude::*;
+use std::cell::Cell;
 
 /// A premultiplied RGBA float image.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -518,8 +519,13 @@ pub struct Scratch {
     colour: ColourAccumulator,
     /// The band's `f64` values when the output stores another [`Sample`] type.
     band: Vec<f64>,
+    /// Whether every value of `band` is zero (so that a source-over mask's band need not be
+    /// cleared, [`Written`]).
+    band_zero: bool,
     /// A coverage band's runs of pixels known to be all 1 ([`unsettled_rows`]).
     settled: Settled,
+    /// The blocks of a source-over coverage band that may hold values other than zero.
+    written: Written,
 }
 
 impl Default for Scratch {
@@ -529,7 +535,9 @@ impl Default for Scratch {
             coverage: Accumulator::window(0, 0, 0, 0),
             colour: ColourAccumulator::window(0, 0, 0, 0, 1),
             band: Vec::new(),
+            band_zero: true,
             settled: Settled::default(),
+            written: Written::default(),
         }
     }
 }
@@ -564,32 +572,54 @@ fn composite_constant<const N: usize>(run: &mut [[f64; N]], c: &[f64; N], v: f64
 /// Drains `coverage` (the window at `(x0, y0)` of a band starting at row `r0`, `width` pixels
 /// wide) onto `out` (`N` channels per pixel), source-over in colour `c`. A coverage band's
 /// runs made exactly 1 (an opaque source over them) are added to `settled`, and not written
-/// where it takes them as lazy runs ([`Settled::add_lazy`]).
+/// where it takes them as lazy runs ([`Settled::add_lazy`]); the pixels it writes are marked
+/// in `written`.
 fn composite_coverage<const N: usize>(
     coverage: &mut Accumulator,
     left_open: bool,
     out: &mut [f64],
     ((x0, y0), r0, width): ((usize, usize), usize, usize),
     c: &[f64],
-    settled: &mut Settled,
+    (settled, written): (&mut Settled, &mut Written),
 ) {
     let c: [f64; N] = std::array::from_fn(|k| c[k]);
     let (pixels, _) = out.as_chunks_mut::<N>();
+    // The blocks a row's writes meet (in a coverage band), gathered in `bits` and marked in
+    // `written` at the row's end: a mark in memory per pixel made the 1024² tiger 1 % slower.
+    let shift = written.shift;
+    let bits = Cell::new(0);
+    let write = |(x0, x1): (usize, usize)| {
+        if N == 1 {
+            bits.set(bits.get() | Written::blocks(shift, (x0, x1)));
+        }
+    };
     coverage.drain_onto(
         left_open,
         (&mut pixels[(y0 - r0) * width + x0..], width),
-        |d, v| composite_pixel(d, &c, v),
+        |(_, x), d, v| {
+            composite_pixel(d, &c, v);
+            if N == 1 {
+                bits.set(bits.get() | 1 << ((x0 + x) >> shift));
+            }
+        },
         |(y, x), run, v| {
+            let (row, span) = (y0 - r0 + y, (x0 + x, x0 + x + run.len()));
             if N == 1 && c[0] * v == 1.0 {
                 // Exactly 1: known settled without reading it back, and written later if
                 // it can be (`Settled::add_lazy`).
-                let (row, span) = (y0 - r0 + y, (x0 + x, x0 + x + run.len()));
                 if !settled.add_lazy(row, span) {
                     composite_constant(run, &c, v);
+                    write(span);
                     settled.add(row, span);
                 }
             } else {
                 composite_constant(run, &c, v);
+                write(span);
+            }
+        },
+        |y| {
+            if N == 1 {
+                written.rows[y0 - r0 + y] |= bits.replace(0);
             }
         },
     );
@@ -676,9 +706,10 @@ fn accumulate_scene<T: Sample>(
         }
         // Through the trait: the band's work is compiled once per filter, its kernels called
         // statically. A coverage sum leaves its band in `scratch.coverage`. `keep_lazy`: a
-        // source-over mask's lazy runs left out of `values`, for `Settled::convert`.
+        // source-over mask's lazy runs left out of `values`, for `Settled::convert`, and
+        // `values` zero already (`Written`).
         let f64s = |scratch: &mut Scratch, values: &mut [f64], keep_lazy: bool| {
-            if !sum {
+            if !sum && !keep_lazy {
                 values.fill(0.0);
             }
             kernels.render_band(&job, scratch, r0, rows, values);
@@ -703,16 +734,24 @@ fn accumulate_scene<T: Sample>(
                     prefetch_for_write(out);
                 }
                 let mut values = std::mem::take(&mut scratch.band);
-                values.resize(out.len(), 0.0);
-                // With nothing to finish, the lazy runs' 1s go straight into the output.
+                // With nothing to finish, the lazy runs' 1s go straight into the output, and
+                // the band is left zero.
                 let direct = lazy && finish.is_none();
+                if direct && !scratch.band_zero {
+                    values.fill(0.0);
+                }
+                values.resize(out.len(), 0.0);
                 f64s(scratch, &mut values, direct);
                 if direct {
-                    scratch.settled.convert(out, &values, width);
+                    let Scratch {
+                        settled, written, ..
+                    } = &*scratch;
+                    settled.convert(out, &mut values, width, written);
                 } else {
                     T::from_f64s(out, &values);
                 }
                 scratch.band = values;
+                scratch.band_zero = direct;
             }
         }
     })
@@ -802,7 +841,9 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         coverage,
         colour: acc,
         band: _,
+        band_zero: _,
         settled,
+        written,
     } = scratch;
     match compose {
         Compose::Sum if job.coverage_sum() => {
@@ -844,6 +885,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         Compose::Over => {
             if channels == 1 {
                 settled.reset(rows);
+                written.reset(rows, width);
             }
             // Constant colours: one coverage channel, then colour × coverage.
             for (shape, colour) in shapes.iter().zip(colours) {
@@ -867,7 +909,9 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     // The lazy 1s this shape is composited over, into the band first.
                     for y in y0..y1 {
                         let values = &mut out[(y - r0) * width..][..width];
-                        settled.materialize(y - r0, values, (x0, x1));
+                        if let Some(span) = settled.materialize(y - r0, values, (x0, x1)) {
+                            written.write(y - r0, span);
+                        }
                     }
                 }
                 let window = ((x0 as i64, x1 - x0), (y0 as i64, y1 - y0));
@@ -883,8 +927,14 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     }
                     let place = ((x0, y0), r0, width);
                     match channels {
-                        1 => composite_coverage::<1>(coverage, left_open, out, place, &c, settled),
-                        4 => composite_coverage::<4>(coverage, left_open, out, place, &c, settled),
+                        1 => {
+                            let books = (&mut *settled, &mut *written);
+                            composite_coverage::<1>(coverage, left_open, out, place, &c, books)
+                        }
+                        4 => {
+                            let books = (&mut *settled, &mut *written);
+                            composite_coverage::<4>(coverage, left_open, out, place, &c, books)
+                        }
                         _ => unreachable!("coverage or RGBA"),
                     }
                     continue;
@@ -897,7 +947,14 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 acc.drain_rows(left_open, |y, lo, run| {
                     let at = ((y0 - r0 + y) * width + x0 + lo) * channels;
                     match channels {
-                        1 => composite_run::<1>(&mut out[at..], run),
+                        1 => {
+                            let n = match run {
+                                Run::Values(v) => v.len(),
+                                Run::Constant(n, _) => n,
+                            };
+                            written.write(y0 - r0 + y, (x0 + lo, x0 + lo + n));
+                            composite_run::<1>(&mut out[at..], run)
+                        }
                         4 => composite_run::<4>(&mut out[at..], run),
                         _ => unreachable!("coverage or RGBA"),
                     }
@@ -968,13 +1025,21 @@ impl Settled {
         true
     }
 
-    /// Writes row `row`'s lazy run into the band row `values` if it meets `x0 .. x1`.
-    fn materialize(&mut self, row: usize, values: &mut [f64], (x0, x1): (usize, usize)) {
+    /// Writes row `row`'s lazy run into the band row `values` if it meets `x0 .. x1`; returns
+    /// the columns written.
+    fn materialize(
+        &mut self,
+        row: usize,
+        values: &mut [f64],
+        (x0, x1): (usize, usize),
+    ) -> Option<(usize, usize)> {
         let (a, b) = self.runs[row];
         if self.lazy[row] && a < x1 && b > x0 {
             values[a..b].fill(1.0);
             self.lazy[row] = false;
+            return Some((a, b));
         }
+        None
     }
 
     /// Every lazy run written into the band `values` (`width` values a row).
@@ -988,18 +1053,97 @@ impl Settled {
         }
     }
 
-    /// The band `values` (`width` values a row) converted into `out`, each lazy run as 1s.
-    fn convert<T: Sample>(&self, out: &mut [T], values: &[f64], width: usize) {
-        let rows = out.chunks_exact_mut(width).zip(values.chunks_exact(width));
+    /// The band `values` (`width` values a row) converted into `out`, each lazy run as 1s and
+    /// the blocks `written` leaves unmarked as zeros (not read); the marked blocks are zeroed
+    /// after, which leaves the whole band zero.
+    fn convert<T: Sample>(
+        &self,
+        out: &mut [T],
+        values: &mut [f64],
+        width: usize,
+        written: &Written,
+    ) {
+        let shift = written.shift;
+        let blocks = width.div_ceil(1 << shift);
+        let rows = out
+            .chunks_exact_mut(width)
+            .zip(values.chunks_exact_mut(width));
         for (row, (o, v)) in rows.enumerate() {
-            match self.runs.get(row) {
-                Some(&(a, b)) if self.lazy[row] => {
-                    T::from_f64s(&mut o[..a], &v[..a]);
-                    o[a..b].fill(T::from_f64(1.0));
-                    T::from_f64s(&mut o[b..], &v[b..]);
+            let (a, b) = match self.runs.get(row) {
+                Some(&run) if self.lazy[row] => run,
+                _ => (width, width),
+            };
+            let bits = written.rows.get(row).copied().unwrap_or(0);
+            // The runs of marked and of unmarked blocks, left to right.
+            let mut k = 0;
+            while k < blocks {
+                let rest = bits >> k;
+                let marked = rest & 1 != 0;
+                let n = if marked {
+                    rest.trailing_ones()
+                } else {
+                    rest.trailing_zeros()
+                };
+                let end = (k + n as usize).min(blocks);
+                let (lo, hi) = (k << shift, (end << shift).min(width));
+                for (l, h) in [(lo, hi.min(a)), (lo.max(b), hi)] {
+                    if l < h && marked {
+                        T::from_f64s(&mut o[l..h], &v[l..h]);
+                    } else if l < h {
+                        o[l..h].fill(T::from_f64(0.0));
+                    }
                 }
-                _ => T::from_f64s(o, v),
+                if marked {
+                    v[lo..hi].fill(0.0);
+                }
+                k = end;
             }
+            o[a..b].fill(T::from_f64(1.0));
+        }
+    }
+}
+
+/// Per row of a source-over coverage band, which blocks of its columns may hold a value other
+/// than zero: bit `k` of a row's word stands for the columns `k << shift .. (k + 1) << shift`,
+/// `shift` at least 3 and enough for 64 blocks to span the row. Everything that writes into
+/// the band marks the blocks it writes ([`composite_coverage`], the colour runs,
+/// [`Settled::materialize`]), so the unmarked blocks of a band that was all zero are zero
+/// still: [`Settled::convert`] writes them into the output as zeros without reading them,
+/// and zeroes the marked ones after, so the next band needs no clearing. The gradient icon's
+/// 512² `f32` mask (a rounded square over 88 % of it, written at its edges alone, its 1s
+/// lazy) cleared and converted 2 MiB of `f64` band a render for 1 MiB of output: 0.052 →
+/// 0.043 ms a render (one thread, pinned, medians of 7 alternated runs of 20); the 1024²
+/// tiger, whose bands are mostly written, level (2.48 → 2.49 ms). Renders bitwise the same.
+#[derive(Default)]
+struct Written {
+    rows: Vec<u64>,
+    shift: u32,
+}
+
+impl Written {
+    /// Nothing written, in a band of `rows` rows of `width` pixels.
+    fn reset(&mut self, rows: usize, width: usize) {
+        self.shift = width
+            .div_ceil(64)
+            .next_power_of_two()
+            .trailing_zeros()
+            .max(3);
+        self.rows.clear();
+        self.rows.resize(rows, 0);
+    }
+
+    /// The bits of the blocks that the columns `x0 .. x1` (not empty) meet.
+    #[inline(always)]
+    fn blocks(shift: u32, (x0, x1): (usize, usize)) -> u64 {
+        debug_assert!(x0 < x1 && (x1 - 1) >> shift < 64);
+        let (a, b) = (x0 >> shift, (x1 - 1) >> shift);
+        (!0 >> (63 - (b - a))) << a
+    }
+
+    /// Marks the columns `x0 .. x1` of row `row` written.
+    fn write(&mut self, row: usize, (x0, x1): (usize, usize)) {
+        if x0 < x1 {
+            self.rows[row] |= Self::blocks(self.shift, (x0, x1));
         }
     }
 }
@@ -1656,6 +1800,57 @@ mod tests {
                 assert_eq!(image.pixels[p], [0.5 * a, 0.5 * a, 0.5 * a, a], "pixel {p}");
             }
         }
+    }
+
+    /// A source-over mask's `f64` band is cleared only where it was written, and left zero
+    /// ([`Written`]): masks rendered one after another on one thread, after renders that left
+    /// that band holding values (a gradient's alphas summed, a background, a translucent
+    /// square's values under an opaque square's run of 1s kept lazy) or sized for another
+    /// image, hold what converting the `f64` mask gives (rendered straight into its target,
+    /// which is cleared first).
+    #[test]
+    fn an_over_mask_band_is_left_zero() {
+        let scene = |shapes| Scene {
+            width: 70,
+            height: 40,
+            background: [0.0; 4],
+            compose: Compose::Over,
+            shapes,
+        };
+        let grey = |a| [0.5, 0.5, 0.5, a];
+        let covered = scene(vec![
+            solid(vec![rect(10.3, 5.2, 30.7, 20.6, true)], grey(0.4)),
+            solid(vec![rect(8.0, 4.0, 32.0, 22.0, false)], grey(1.0)),
+        ]);
+        let elsewhere = scene(vec![solid(
+            vec![rect(50.5, 30.5, 60.2, 38.1, true)],
+            grey(0.8),
+        )]);
+        let mut summed = crate::paper::gradient_icon();
+        summed.compose = Compose::Sum;
+        let mut lit = crate::paper::gradient_icon();
+        lit.background = [0.2, 0.4, 0.6, 0.5];
+        let wide = crate::paper::gradient_icon().scaled(2.0);
+        let k = crate::filters::BOX;
+        // The opaque square's 1s, which the sequence relies on.
+        let mask = render_mask(&covered, k).unwrap();
+        assert!((4..22).all(|y| (8..32).all(|x| mask[y * 70 + x] == 1.0)));
+        let order = [
+            &covered, &elsewhere, &summed, &covered, &lit, &elsewhere, &wide, &covered, &elsewhere,
+        ];
+        thread_pool(1).unwrap().install(|| {
+            let (mut m32, mut m8) = (Vec::<f32>::new(), Vec::<u8>::new());
+            for (n, scene) in order.into_iter().enumerate() {
+                let prepared = PreparedScene::new(scene).unwrap();
+                let wide = render_mask(scene, k).unwrap();
+                render_mask_prepared_into(&prepared, k, &mut m32);
+                let want: Vec<f32> = wide.iter().map(|&v| v as f32).collect();
+                assert!(m32 == want, "f32 mask of render {n} differs");
+                render_mask_prepared_into(&prepared, k, &mut m8);
+                let want: Vec<u8> = wide.iter().map(|&v| u8::from_f64(v)).collect();
+                assert!(m8 == want, "u8 mask of render {n} differs");
+            }
+        });
     }
 
     #[test]
