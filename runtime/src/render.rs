@@ -438,6 +438,18 @@ fn banded<T: Sample>(
 ) {
     if let Some(height) = out.len().checked_div(row_len) {
         let band_rows = band_rows(height);
+        if rayon::current_num_threads() == 1 {
+            // One thread: the bands in image order on the calling thread, with no rayon job
+            // (called from outside a pool of one thread, a render of the gradient icon took
+            // 14.3 µs through `par_bridge`, 5.1 µs so; within the pool 2 % less).
+            // The same bands, so the same values.
+            SCRATCH.with_borrow_mut(|scratch| {
+                for (b, rows) in out.chunks_mut(band_rows * row_len).enumerate() {
+                    band(scratch, b * band_rows, rows.len() / row_len, rows);
+                }
+            });
+            return;
+        }
         let mut bands: Vec<(usize, &mut [T])> =
             out.chunks_mut(band_rows * row_len).enumerate().collect();
         if rayon::current_num_threads() > 1 && cost.len() == bands.len() {
@@ -1054,7 +1066,7 @@ impl Settled {
     }
 
     /// The band `values` (`width` values a row) converted into `out`, each lazy run as 1s and
-    /// the blocks `written` leaves unmarked as zeros (not read); the marked blocks are zeroed
+    /// a row no write reached (`written`) as zeros (not read); the blocks written are zeroed
     /// after, which leaves the whole band zero.
     fn convert<T: Sample>(
         &self,
@@ -1063,8 +1075,6 @@ impl Settled {
         width: usize,
         written: &Written,
     ) {
-        let shift = written.shift;
-        let blocks = width.div_ceil(1 << shift);
         let rows = out
             .chunks_exact_mut(width)
             .zip(values.chunks_exact_mut(width));
@@ -1073,32 +1083,28 @@ impl Settled {
                 Some(&run) if self.lazy[row] => run,
                 _ => (width, width),
             };
-            let bits = written.rows.get(row).copied().unwrap_or(0);
-            // The runs of marked and of unmarked blocks, left to right.
-            let mut k = 0;
-            while k < blocks {
-                let rest = bits >> k;
-                let marked = rest & 1 != 0;
-                let n = if marked {
-                    rest.trailing_ones()
-                } else {
-                    rest.trailing_zeros()
-                };
-                let end = (k + n as usize).min(blocks);
-                let (lo, hi) = (k << shift, (end << shift).min(width));
-                for (l, h) in [(lo, hi.min(a)), (lo.max(b), hi)] {
-                    if l < h && marked {
-                        T::from_f64s(&mut o[l..h], &v[l..h]);
-                    } else if l < h {
-                        o[l..h].fill(T::from_f64(0.0));
-                    }
-                }
-                if marked {
-                    v[lo..hi].fill(0.0);
-                }
-                k = end;
+            let mut bits = written.rows.get(row).copied().unwrap_or(0);
+            if bits == 0 {
+                o[..a].fill(T::from_f64(0.0));
+                o[b..].fill(T::from_f64(0.0));
+            } else {
+                // The unwritten blocks read as the zeros they are: one conversion each side
+                // of the lazy run (as fast as one per run of blocks, and simpler).
+                T::from_f64s(&mut o[..a], &v[..a]);
+                T::from_f64s(&mut o[b..], &v[b..]);
             }
             o[a..b].fill(T::from_f64(1.0));
+            // The runs of written blocks zeroed, under the lazy run too.
+            while bits != 0 {
+                let k = bits.trailing_zeros();
+                let n = (bits >> k).trailing_ones();
+                let (lo, hi) = (
+                    (k as usize) << written.shift,
+                    ((k + n) as usize) << written.shift,
+                );
+                v[lo..hi.min(width)].fill(0.0);
+                bits &= !((u64::MAX >> (64 - n)) << k);
+            }
         }
     }
 }
