@@ -742,9 +742,6 @@ fn accumulate_scene<T: Sample>(
                 scratch.coverage.drain_into(out);
             }
             None => {
-                if std::mem::size_of_val(out) <= PREFETCH_MAX {
-                    prefetch_for_write(out);
-                }
                 let mut values = std::mem::take(&mut scratch.band);
                 // With nothing to finish, the lazy runs' 1s go straight into the output, and
                 // the band is left zero.
@@ -767,34 +764,6 @@ fn accumulate_scene<T: Sample>(
             }
         }
     })
-}
-
-/// The largest band of output (in bytes) whose cache lines [`accumulate_scene`] asks for
-/// before the band's work. An `f64` band converted to another [`Sample`] type is written to
-/// the output only at its end, and those stores wait on the output's lines, which the last
-/// render left in the last-level cache: the gradient icon's 512² `f32` mask spent about a
-/// quarter of its time storing the conversion's values (`perf annotate`). Asked for first,
-/// the lines arrive while the band's shapes are cut and composited: 4.5 % less time on the
-/// icon (one thread, pinned, 12 alternated runs of 20 renders: medians 0.186 → 0.178 ms).
-/// Above this size (64 KiB, the icon's 32 rows of 512) a band's own buffers would evict the
-/// lines before their stores (the 1024² tiger's 256 KiB bands ran 1.5 % slower with them).
-const PREFETCH_MAX: usize = 64 << 10;
-
-/// Asks for the cache lines of `out` (see [`PREFETCH_MAX`]); a hint, nothing else.
-#[inline(always)]
-fn prefetch_for_write<T>(out: &[T]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        let p = out.as_ptr().cast::<i8>();
-        for off in (0..std::mem::size_of_val(out)).step_by(64) {
-            // SAFETY: SSE is part of x86-64, and a prefetch neither reads memory into the
-            // program nor faults (the addresses are `out`'s own anyway).
-            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(off)) };
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = out;
 }
 
 /// What every band of one render shares (see [`render_band`]).
@@ -1120,6 +1089,11 @@ impl Settled {
 /// lazy) cleared and converted 2 MiB of `f64` band a render for 1 MiB of output: 0.052 →
 /// 0.043 ms a render (one thread, pinned, medians of 7 alternated runs of 20); the 1024²
 /// tiger, whose bands are mostly written, level (2.48 → 2.49 ms). Renders bitwise the same.
+/// The output's cache lines were asked for (`prefetch`) before the work of bands of up to 64
+/// KiB, which had made the icon 4.5 % faster when the conversion read and wrote the whole
+/// band; with the band so left zero the prefetches cost more than they saved (the icon at
+/// 512² 0.0435 → 0.0420 ms without them, a small harness, pinned, four alternated runs of
+/// 5000), and are gone.
 #[derive(Default)]
 struct Written {
     rows: Vec<u64>,
