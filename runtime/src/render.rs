@@ -426,8 +426,8 @@ fn piece_span<K: FilterKernels + ?Sized>(kernels: &K) -> ((i64, i64), (i64, i64)
 }
 
 /// Runs `band(scratch, row0, rows, out)` over bands of rows of `out` in parallel (each
-/// `rows × row_len` values) with the thread's [`Scratch`], on more than one thread those of
-/// the highest `cost` first (an estimate per band, [`band_costs`]; none: in image order). Every
+/// `rows × row_len` values) with the thread's [`Scratch`] (with one thread, in image order on
+/// the calling thread), on more than one thread those of the highest `cost` first (an estimate per band, [`band_costs`]; none: in image order). Every
 /// pixel sees the same additions in the same order whatever the banding and the bands' order,
 /// so the output is bitwise identical for every thread count.
 fn banded<T: Sample>(
@@ -452,7 +452,7 @@ fn banded<T: Sample>(
         }
         let mut bands: Vec<(usize, &mut [T])> =
             out.chunks_mut(band_rows * row_len).enumerate().collect();
-        if rayon::current_num_threads() > 1 && cost.len() == bands.len() {
+        if cost.len() == bands.len() {
             // The costliest first: the bands are independent, so the order changes no value.
             bands.sort_by(|a, b| cost[b.0].total_cmp(&cost[a.0]));
         }
@@ -584,8 +584,8 @@ fn composite_constant<const N: usize>(run: &mut [[f64; N]], c: &[f64; N], v: f64
 /// Drains `coverage` (the window at `(x0, y0)` of a band starting at row `r0`, `width` pixels
 /// wide) onto `out` (`N` channels per pixel), source-over in colour `c`. A coverage band's
 /// runs made exactly 1 (an opaque source over them) are added to `settled`, and not written
-/// where it takes them as lazy runs ([`Settled::add_lazy`]); the pixels it writes are marked
-/// in `written`.
+/// where it takes them as lazy runs ([`Settled::add_lazy`]); the blocks of a coverage band
+/// (`N` = 1) it writes are marked in `written`.
 fn composite_coverage<const N: usize>(
     coverage: &mut Accumulator,
     left_open: bool,
@@ -1052,7 +1052,7 @@ impl Settled {
                 Some(&run) if self.lazy[row] => run,
                 _ => (width, width),
             };
-            let mut bits = written.rows.get(row).copied().unwrap_or(0);
+            let mut bits = written.rows[row];
             if bits == 0 {
                 o[..a].fill(T::from_f64(0.0));
                 o[b..].fill(T::from_f64(0.0));
@@ -1081,8 +1081,10 @@ impl Settled {
 /// Per row of a source-over coverage band, which blocks of its columns may hold a value other
 /// than zero: bit `k` of a row's word stands for the columns `k << shift .. (k + 1) << shift`,
 /// `shift` at least 3 and enough for 64 blocks to span the row. Everything that writes into
-/// the band marks the blocks it writes ([`composite_coverage`], the colour runs,
-/// [`Settled::materialize`]), so the unmarked blocks of a band that was all zero are zero
+/// the band marks the blocks it writes ([`composite_coverage`], the colour runs, and
+/// [`render_band`] the lazy runs [`Settled::materialize`] writes; [`Settled::materialize_all`]
+/// does not, and serves only bands cleared whole, `Scratch::band_zero` false), so the unmarked
+/// blocks of a band that was all zero are zero
 /// still: [`Settled::convert`] writes them into the output as zeros without reading them,
 /// and zeroes the marked ones after, so the next band needs no clearing. The gradient icon's
 /// 512² `f32` mask (a rounded square over 88 % of it, written at its edges alone, its 1s
