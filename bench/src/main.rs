@@ -25,7 +25,7 @@ mod plots;
 mod tiger;
 
 use clap::Parser;
-use polyraster::curve::{Point, Segment};
+use polyraster::curve::Point;
 use polyraster::kernel::FilterKernels;
 use polyraster::scene::Scene;
 use std::time::Instant;
@@ -286,16 +286,13 @@ pub const SHIFT: Point = [0.37, 0.26];
 /// The scene moved by `d` (its gradients with it).
 fn shifted(scene: &Scene, d: Point) -> Scene {
     let mut out = scene.clone();
-    let moved = |p: &mut Point| *p = [p[0] + d[0], p[1] + d[1]];
+    let moved = |p: Point| [p[0] + d[0], p[1] + d[1]];
     for shape in &mut out.shapes {
         if let polyraster::scene::Fill::Linear { origin, .. } = &mut shape.fill {
-            moved(origin);
+            *origin = moved(*origin);
         }
         for seg in shape.contours.iter_mut().flatten() {
-            match seg {
-                Segment::Bezier(points) => points.iter_mut().for_each(moved),
-                Segment::Conic(points, _) => points.iter_mut().for_each(moved),
-            }
+            *seg = seg.map(moved);
         }
     }
     out

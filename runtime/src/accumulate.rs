@@ -498,7 +498,7 @@ impl Accumulator {
 
     /// The pixel values onto `out` (`N` channels per pixel; the target's row `y` starts at
     /// pixel `y × stride` of `out`), straight from the sweep with no row buffer in between (for
-    /// compositing in place): each touched column `x` of row `y` by `value((y, x), pixel, v)`,
+    /// compositing in place): each touched column `x` by `value(x, pixel, v)`,
     /// the runs between and left of them where the accumulator is constant by `constant((y,
     /// x), run, v)`, the run starting at column `x` of row `y` (never for a zero; left of a
     /// row's first piece only when `left_open`, as for [`Accumulator::drain_spans`]), and
@@ -507,14 +507,14 @@ impl Accumulator {
         &mut self,
         left_open: bool,
         (out, stride): (&mut [[f64; N]], usize),
-        mut value: impl FnMut((usize, usize), &mut [f64; N], f64),
+        mut value: impl FnMut(usize, &mut [f64; N], f64),
         mut constant: impl FnMut((usize, usize), &mut [[f64; N]], f64),
         mut row_end: impl FnMut(usize),
     ) {
         self.sweep::<false, _>(
             left_open,
             (out, stride),
-            |row, (y, c), v| value((y, c), &mut row[c], v),
+            |row, c, v| value(c, &mut row[c], v),
             |row, (y, lo, hi), v| constant((y, lo), &mut row[lo..hi], v),
             |_, y| row_end(y),
         )
@@ -537,7 +537,7 @@ impl Accumulator {
         self.sweep::<true, _>(
             true,
             (out, width),
-            |row, (_, c), v| row[c] = T::from_f64(v),
+            |row, c, v| row[c] = T::from_f64(v),
             |row, (_, lo, hi), v| {
                 if hi >= 8 {
                     // Every run (empty ones too, between adjacent touched columns) as one
@@ -570,7 +570,7 @@ impl Accumulator {
     }
 
     /// The sweep of [`Accumulator::drain_onto`] onto the rows of `out` (row `y` from element
-    /// `y × stride`, `width` elements): `value(row, (y, c), v)` for each touched column `c`,
+    /// `y × stride`, `width` elements): `value(row, c, v)` for each touched column `c`,
     /// `constant(row, (y, lo, hi), v)` for the constant runs, `row_end(row, y)` after each row;
     /// `DENSE`: zero runs and the empty runs between adjacent touched columns handed too, and a
     /// row without pieces as one zero run.
@@ -579,7 +579,7 @@ impl Accumulator {
         &mut self,
         left_open: bool,
         (out, stride): (&mut [X], usize),
-        mut value: impl FnMut(&mut [X], (usize, usize), f64),
+        mut value: impl FnMut(&mut [X], usize, f64),
         mut constant: impl FnMut(&mut [X], (usize, usize, usize), f64),
         mut row_end: impl FnMut(&mut [X], usize),
     ) {
@@ -603,7 +603,7 @@ impl Accumulator {
                         if DENSE || ((acc != 0.0) & (c + 1 < next)) {
                             constant(row, (y, c + 1, next), acc);
                         }
-                        value(row, (y, c), in_cell + acc);
+                        value(row, c, in_cell + acc);
                         next = c;
                     }
                     acc += deposit;

@@ -426,9 +426,9 @@ fn piece_span<K: FilterKernels + ?Sized>(kernels: &K) -> ((i64, i64), (i64, i64)
 }
 
 /// Runs `band(scratch, row0, rows, out)` over bands of rows of `out` in parallel (each
-/// `rows × row_len` values) with the thread's [`Scratch`] (with one thread, in image order on
-/// the calling thread), on more than one thread those of the highest `cost` first (an estimate per band, [`band_costs`]; none: in image order). Every
-/// pixel sees the same additions in the same order whatever the banding and the bands' order,
+/// `rows × row_len` values) with the thread's [`Scratch`]: with one thread in image order on
+/// the calling thread, on more than one those of the highest `cost` first (an estimate per
+/// band, [`band_costs`]; none: in image order). Every pixel sees the same additions in the same order whatever the banding and the bands' order,
 /// so the output is bitwise identical for every thread count.
 fn banded<T: Sample>(
     out: &mut [T],
@@ -438,29 +438,28 @@ fn banded<T: Sample>(
 ) {
     if let Some(height) = out.len().checked_div(row_len) {
         let band_rows = band_rows(height);
+        let bands = out.chunks_mut(band_rows * row_len).enumerate();
+        let run = |scratch: &mut Scratch, (b, rows): (usize, &mut [T])| {
+            band(scratch, b * band_rows, rows.len() / row_len, rows)
+        };
         if rayon::current_num_threads() == 1 {
             // One thread: the bands in image order on the calling thread, with no rayon job
             // (called from outside a pool of one thread, a render of the gradient icon took
             // 14.3 µs through `par_bridge`, 5.1 µs so; within the pool 2 % less).
             // The same bands, so the same values.
-            SCRATCH.with_borrow_mut(|scratch| {
-                for (b, rows) in out.chunks_mut(band_rows * row_len).enumerate() {
-                    band(scratch, b * band_rows, rows.len() / row_len, rows);
-                }
-            });
+            SCRATCH.with_borrow_mut(|scratch| bands.for_each(|b| run(scratch, b)));
             return;
         }
-        let mut bands: Vec<(usize, &mut [T])> =
-            out.chunks_mut(band_rows * row_len).enumerate().collect();
+        let mut bands: Vec<(usize, &mut [T])> = bands.collect();
         if cost.len() == bands.len() {
             // The costliest first: the bands are independent, so the order changes no value.
             bands.sort_by(|a, b| cost[b.0].total_cmp(&cost[a.0]));
         }
         // Pulled one at a time by whichever thread is free ([`band_costs`]).
-        bands.into_iter().par_bridge().for_each(|(b, rows)| {
-            SCRATCH
-                .with_borrow_mut(|scratch| band(scratch, b * band_rows, rows.len() / row_len, rows))
-        });
+        bands
+            .into_iter()
+            .par_bridge()
+            .for_each(|b| SCRATCH.with_borrow_mut(|scratch| run(scratch, b)));
     }
 }
 
@@ -608,7 +607,7 @@ fn composite_coverage<const N: usize>(
     coverage.drain_onto(
         left_open,
         (&mut pixels[(y0 - r0) * width + x0..], width),
-        |(_, x), d, v| {
+        |x, d, v| {
             composite_pixel(d, &c, v);
             if N == 1 {
                 bits.set(bits.get() | 1 << ((x0 + x) >> shift));
@@ -906,16 +905,10 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     for (c, k) in c.iter_mut().zip(colour.iter()) {
                         *c = k[0];
                     }
-                    let place = ((x0, y0), r0, width);
+                    let (place, books) = (((x0, y0), r0, width), (&mut *settled, &mut *written));
                     match channels {
-                        1 => {
-                            let books = (&mut *settled, &mut *written);
-                            composite_coverage::<1>(coverage, left_open, out, place, &c, books)
-                        }
-                        4 => {
-                            let books = (&mut *settled, &mut *written);
-                            composite_coverage::<4>(coverage, left_open, out, place, &c, books)
-                        }
+                        1 => composite_coverage::<1>(coverage, left_open, out, place, &c, books),
+                        4 => composite_coverage::<4>(coverage, left_open, out, place, &c, books),
                         _ => unreachable!("coverage or RGBA"),
                     }
                     continue;
@@ -1084,9 +1077,9 @@ impl Settled {
 /// the band marks the blocks it writes ([`composite_coverage`], the colour runs, and
 /// [`render_band`] the lazy runs [`Settled::materialize`] writes; [`Settled::materialize_all`]
 /// does not, and serves only bands cleared whole, `Scratch::band_zero` false), so the unmarked
-/// blocks of a band that was all zero are zero
-/// still: [`Settled::convert`] writes them into the output as zeros without reading them,
-/// and zeroes the marked ones after, so the next band needs no clearing. The gradient icon's
+/// blocks of a band that was all zero are zero still: [`Settled::convert`] writes them into the
+/// output as zeros without reading them, and zeroes the marked ones after, so the next band
+/// needs no clearing. The gradient icon's
 /// 512² `f32` mask (a rounded square over 88 % of it, written at its edges alone, its 1s
 /// lazy) cleared and converted 2 MiB of `f64` band a render for 1 MiB of output: 0.052 →
 /// 0.043 ms a render (one thread, pinned, medians of 7 alternated runs of 20); the 1024²
