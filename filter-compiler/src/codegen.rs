@@ -610,18 +610,55 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
         moment_doc(moments),
         counts.join(", ")
     );
-    let (series, doc) = match moments {
-        [(1, 0)] => area_form(nodes_n),
-        _ => (general, doc),
+    let (series, doc, inline) = match moments {
+        [(1, 0)] => {
+            let (series, doc) = area_form(nodes_n);
+            (series, doc, true)
+        }
+        _ => (general, doc, false),
+    };
+    // The box filter's short series is inlined into the conics' walk with the split left out
+    // of line; the general form's longer series stays one function with its split.
+    let (outer, inner_attrs) = if inline {
+        let split_doc = format!(
+            " [`{name}`] beyond |q| = {CONIC_Q_MAX}: halved until within, or at the depth \
+             limit the quadrature; out of line, seldom reached."
+        );
+        (
+            quote! {
+                let d = (w - 1.0).abs();
+                if d > #qmax * (w + 1.0) {
+                    #inner(p, w, &mut m, 0);
+                } else {
+                    let m = &mut m;
+                    #series
+                }
+            },
+            quote!(#[doc = #split_doc] #[cold] #[inline(never)]),
+        )
+    } else {
+        (quote!(#inner(p, w, &mut m, 0);), quote!())
+    };
+    let outer_attrs = if inline {
+        // Inlined (through `conic_solid`) into `polyraster::cut::Cutter::walk_conic`: called
+        // per piece, the function made the walk spill its registers around each call; Fig. 7
+        // at scale 8 0.638 → 0.562 ms a render, at scale 1 0.133 → 0.123 (box coverage, one
+        // thread, pinned, medians of 5 alternated runs of 20); the tent's, in the general
+        // form, was 10 % slower so and stays a call.
+        quote!(#[inline(always)])
+    } else {
+        quote!()
     };
     quote! {
         #[doc = #doc]
+        #outer_attrs
         pub fn #name(p: &[[f64; 2]; 3], w: f64) -> [f64; #nm] {
             let mut m = [0.0f64; #nm];
-            #inner(p, w, &mut m, 0);
+            #outer
             m
         }
 
+        #inner_attrs
         fn #inner(p: &[[f64; 2]; 3], w: f64, m: &mut [f64; #nm], depth: u32) {
             let d = (w - 1.0).abs();
             if d > #qmax * (w + 1.0) {
@@ -942,6 +979,7 @@ fn trait_impl(filter: &Filter, krate: &TokenStream) -> TokenStream {
                 };
                 quadratic_combine(&m, pieces_of(out));
             }
+            #[inline(always)]
             fn conic_solid(&self, pts: &[[f64; 2]; 3], w: f64, out: &mut [f64]) {
                 solid_combine(&solid_moments_conic(pts, w), pieces_of(out));
             }

@@ -974,7 +974,7 @@ impl Cutter {
         turns: &Turns,
         offset: f64,
         window: &Window,
-        value: impl FnMut(&[Point; 3], f64) -> f64,
+        value: impl ConicArea,
         mut emit: impl AreaSink,
     ) {
         if misses(seg, offset, window) {
@@ -1566,6 +1566,22 @@ impl<F: FnMut((i64, i64), f64, f64, f64)> AreaSink for F {
     }
 }
 
+/// Where [`Cutter::walk_conic`] finds its pieces' values: `area(p, w)`, the in-cell value
+/// `∫ x dy` of the conic piece `p` (relative to its cell's corner) of standard-form weight `w`.
+/// A trait, as [`AreaSink`], so that a kernel's series can be inlined into the walk
+/// (`#[inline(always)]`); closures implement it.
+pub trait ConicArea {
+    /// The piece's value.
+    fn area(&mut self, p: &[Point; 3], w: f64) -> f64;
+}
+
+impl<F: FnMut(&[Point; 3], f64) -> f64> ConicArea for F {
+    #[inline(always)]
+    fn area(&mut self, p: &[Point; 3], w: f64) -> f64 {
+        self(p, w)
+    }
+}
+
 /// How far along a curve (in pixels, `|Δx| + |Δy|` from its origin) an [`Expansion`] is used
 /// before a new one starts at the next cut point. `G` is of the order of this distance times
 /// the `y` travelled, and its rounding errors with it: at 8 px the area path's pixels agree
@@ -2086,7 +2102,7 @@ struct ConicWalk<'a, V> {
     t0: (f64, f64),
 }
 
-impl<V: FnMut(&[Point; 3], f64) -> f64> Walked for ConicWalk<'_, V> {
+impl<V: ConicArea> Walked for ConicWalk<'_, V> {
     type Roots = ConicRoots;
 
     fn curve(&self) -> &Curve {
@@ -2135,7 +2151,7 @@ impl<V: FnMut(&[Point; 3], f64) -> f64> Walked for ConicWalk<'_, V> {
     fn value(&mut self, (t, d): (f64, f64), ends: (Point, Point), corner: Point) -> f64 {
         let (t0, d0) = self.t0;
         let (p, w) = self.power.part((t0, t), (d0, d), ends, corner);
-        (self.value)(&p, w)
+        self.value.area(&p, w)
     }
 
     #[inline(always)]

@@ -17,7 +17,7 @@ use crate::accumulate::{
     Accumulator, ColourAccumulator, ColourPoly, PieceRef, Run, Target, in_cell_solid,
 };
 use crate::curve::{Curve, Point, Segment};
-use crate::cut::{AreaSink, Cutter, LinePieces, Turns, Window, crossings, floor_i64};
+use crate::cut::{AreaSink, ConicArea, Cutter, LinePieces, Turns, Window, crossings, floor_i64};
 use crate::filters::BOX;
 use crate::kernel::FilterKernels;
 use crate::output::Sample;
@@ -307,12 +307,7 @@ impl Prepared {
                     Cutter::walk_area(c, offset, &window, antiderivative, sink);
                 } else if c.weight().is_some() {
                     // Conics take their kernel, piece by piece.
-                    let value = |p: &[Point; 3], w: f64| {
-                        let mut v = [0.0];
-                        kernels.conic_solid(p, w, &mut v);
-                        v[0]
-                    };
-                    Cutter::walk_conic(c, turns, offset, &window, value, sink);
+                    Cutter::walk_conic(c, turns, offset, &window, ConicSolid(kernels), sink);
                 } else if c.points().len() == 4 {
                     Cutter::walk_cubic(c, turns, offset, &window, antiderivative, sink);
                 } else if Cutter::area_path(c) && area[c.points().len() - 1] {
@@ -377,6 +372,18 @@ impl AreaSink for Weighted<'_> {
 /// right of the window only their `Δy`, which is all the accumulator keeps of them there
 /// ([`Accumulator::add_area`]).
 struct LineArea<'a, 'b, K: ?Sized>(&'a K, Weighted<'b>);
+
+/// The conic kernel's values for [`Cutter::walk_conic`], inlined into its walk.
+struct ConicSolid<'a, K: ?Sized>(&'a K);
+
+impl<K: FilterKernels + ?Sized> ConicArea for ConicSolid<'_, K> {
+    #[inline(always)]
+    fn area(&mut self, p: &[Point; 3], w: f64) -> f64 {
+        let mut v = [0.0];
+        self.0.conic_solid(p, w, &mut v);
+        v[0]
+    }
+}
 
 impl<K: FilterKernels + ?Sized> LinePieces for LineArea<'_, '_, K> {
     #[inline(always)]
