@@ -1744,6 +1744,9 @@ trait Walked {
 
 /// The parameter where a coordinate monotone on a run crosses a line ([`Walked::roots`]).
 trait Root {
+    /// Whether [`walk`] inlines each of its calls for roots ([`next_root`]): for the chains
+    /// of cubics and higher degrees, which the compiler leaves out of line otherwise.
+    const INLINE: bool = false;
     /// The parameter in `(lo, hi)` where the coordinate is `v`, known to lie there (clamped
     /// into it against rounding); `lo` is the last root asked for (or the run's start).
     fn root(&mut self, v: f64, bracket: (f64, f64)) -> f64;
@@ -1847,22 +1850,40 @@ fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaS
         );
         let x_done = |k: i64| dx == 0.0 || if sx > 0 { k >= kx_end } else { k <= kx_end };
         let y_done = |k: i64| dy == 0.0 || if sy > 0 { k >= ky_end } else { k <= ky_end };
-        // Each root bracketed by the last on its axis: in order, however close.
-        let mut next_x_at = |k: i64, lo: f64| {
+        // Each root bracketed by the last on its axis: in order, however close. Through a
+        // closure, which the compiler inlines by itself where the root is short; the chains of
+        // [`Root::INLINE`] roots through a function inlined into each call, where as a closure
+        // called from four places they stayed calls: so the 1024² tiger 3.07 → 2.80 ms a
+        // render, the high-degree scene at scale 8 0.154 → 0.144 (box coverage, one thread,
+        // pinned, medians of 5 alternated runs of 20). Every root so made Fig. 7's conics 4 %
+        // slower.
+        let next_x_at = |x: &mut W::Roots, k: i64, lo: f64| {
             if x_done(k) {
                 f64::INFINITY
             } else {
                 x.root(edge(k), (lo, t1))
             }
         };
-        let mut next_y_at = |k: i64, lo: f64| {
+        let next_y_at = |y: &mut W::Roots, k: i64, lo: f64| {
             if y_done(k) {
                 f64::INFINITY
             } else {
                 y.root(edge(k), (lo, t1))
             }
         };
-        let (mut next_x, mut next_y) = (next_x_at(kx, t0), next_y_at(ky, t0));
+        macro_rules! next {
+            ($roots:ident, $at:ident, $done:ident, $k:expr, $lo:expr) => {
+                if <W::Roots as Root>::INLINE {
+                    next_root(&mut $roots, $done($k), edge($k), ($lo, t1))
+                } else {
+                    $at(&mut $roots, $k, $lo)
+                }
+            };
+        }
+        let (mut next_x, mut next_y) = (
+            next!(x, next_x_at, x_done, kx, t0),
+            next!(y, next_y_at, y_done, ky, t0),
+        );
         loop {
             // (Comparisons rather than `f64::min` and `max`, whose NaN rules cost six
             // instructions each; nothing here is NaN.)
@@ -1875,17 +1896,18 @@ fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaS
                 // A grid corner.
                 let p = [edge(kx), edge(ky)];
                 (kx, ky) = (kx + sx, ky + sy);
-                (next_x, next_y) = (next_x_at(kx, next_x), next_y_at(ky, next_y));
+                next_x = next!(x, next_x_at, x_done, kx, next_x);
+                next_y = next!(y, next_y_at, y_done, ky, next_y);
                 (p, (sx, sy))
             } else if next_x < next_y {
                 let p = [edge(kx), raw[1]];
                 kx += sx;
-                next_x = next_x_at(kx, next_x);
+                next_x = next!(x, next_x_at, x_done, kx, next_x);
                 (p, (sx, 0))
             } else {
                 let p = [raw[0], edge(ky)];
                 ky += sy;
-                next_y = next_y_at(ky, next_y);
+                next_y = next!(y, next_y_at, y_done, ky, next_y);
                 (p, (0, sy))
             };
             cell = ((cell.0 + step.0).min(last_x), cell.1 + step.1);
@@ -1901,6 +1923,18 @@ fn walk<W: Walked>(curve: W, offset: f64, window: &Window, area: &mut impl AreaS
             walk.cut((offset, window), area, t1, (raw, b), cell);
             walk.open = false;
         }
+    }
+}
+
+/// The root of [`walk`]'s next line `line` on an axis, bracketed by the last root on that axis
+/// and the run's end; infinity once the run's lines on that axis are `done`. For the
+/// [`Root::INLINE`] roots, inlined into each of the walk's calls.
+#[inline(always)]
+fn next_root<R: Root>(roots: &mut R, done: bool, line: f64, bracket: (f64, f64)) -> f64 {
+    if done {
+        f64::INFINITY
+    } else {
+        roots.root(line, bracket)
     }
 }
 
@@ -2335,6 +2369,8 @@ struct CubicRoots {
 }
 
 impl Root for CubicRoots {
+    const INLINE: bool = true;
+
     #[inline(always)]
     fn root(&mut self, c: f64, _: (f64, f64)) -> f64 {
         let CubicRoots { k, link, to } = self;
@@ -2386,6 +2422,8 @@ struct HighRoots<const N: usize> {
 }
 
 impl<const N: usize> Root for HighRoots<N> {
+    const INLINE: bool = true;
+
     #[inline(always)]
     fn root(&mut self, c: f64, _: (f64, f64)) -> f64 {
         let HighRoots { axis, link, to } = self;
