@@ -2619,6 +2619,13 @@ fn cut_line(
 /// Where a line's walk ([`Cutter::cut_line_ends`]) hands its pieces, their ends in the cell's
 /// local coordinates. Closures `emit(cell, a, b)` implement it.
 pub trait LinePieces {
+    /// Whether the line walk inlines the sink into each of its two calls for pieces: for the
+    /// box filter's (its line kernel and [`crate::accumulate::Accumulator::add_area`]), which
+    /// as a closure stayed a call per piece (Fig. 5 at scale 1 0.383 → 0.313 ms a render, Fig.
+    /// 6 top at scale 8 0.265 → 0.236; box coverage, one thread, pinned, medians of 5
+    /// alternated runs of 20); larger sinks (other filters' pieces) stay a call: the tent's,
+    /// inlined so, took 6 % longer.
+    const INLINE: bool = false;
     /// The piece from `a` to `b` in `cell`.
     fn piece(&mut self, cell: (i64, i64), a: Point, b: Point);
 
@@ -2742,23 +2749,30 @@ fn walk_line<E: LinePieces>(p0: Point, p1: Point, offset: f64, window: &Window, 
         ky - (sy > 0) as i64,
     );
     let mut start = a;
-    // Emits the piece from `start` to `end` in `cell`, in the cell's local coordinates.
-    let piece = |emit: &mut E, cell: (i64, i64), start: Point, end: Point| {
-        if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
-            return;
-        }
-        if cell.0 > window.x.1 {
-            let (cell, oy) = ((window.x.1 + 1, cell.1), edge(cell.1));
-            emit.right(cell, start[1] - oy, end[1] - oy);
-        } else {
-            let (ox, oy) = (edge(cell.0), edge(cell.1));
-            emit.piece(
-                cell,
-                [start[0] - ox, start[1] - oy],
-                [end[0] - ox, end[1] - oy],
-            );
-        }
-    };
+    // Emits the piece from `start` to `end` in `cell`, in the cell's local coordinates:
+    // inlined into its two calls for the sinks that ask ([`LinePieces::INLINE`]), else
+    // through a closure, which the compiler leaves a call where the sink is large.
+    macro_rules! piece {
+        ($emit:expr, $cell:expr, $start:expr, $end:expr) => {{
+            let (emit, cell, start, end): (&mut E, (i64, i64), Point, Point) =
+                ($emit, $cell, $start, $end);
+            if cell.1 < window.y.0 || cell.1 > window.y.1 || cell.0 < window.x.0 {
+                // Outside the window's rows or left of it.
+            } else if cell.0 > window.x.1 {
+                let (cell, oy) = ((window.x.1 + 1, cell.1), edge(cell.1));
+                emit.right(cell, start[1] - oy, end[1] - oy);
+            } else {
+                let (ox, oy) = (edge(cell.0), edge(cell.1));
+                emit.piece(
+                    cell,
+                    [start[0] - ox, start[1] - oy],
+                    [end[0] - ox, end[1] - oy],
+                );
+            }
+        }};
+    }
+    let piece =
+        |emit: &mut E, cell: (i64, i64), start: Point, end: Point| piece!(emit, cell, start, end);
     // The next crossing of each kind, found again only for the kind crossed.
     let next_x_at = |k: i64| {
         if dx != 0.0 && !x_done(k) {
@@ -2825,12 +2839,20 @@ fn walk_line<E: LinePieces>(p0: Point, p1: Point, offset: f64, window: &Window, 
             (p, (0, sy))
         };
         if t > t0 {
-            piece(&mut emit, cell, start, p);
+            if E::INLINE {
+                piece!(&mut emit, cell, start, p);
+            } else {
+                piece(&mut emit, cell, start, p);
+            }
             start = p;
         }
         cell = (cell.0 + step.0, cell.1 + step.1);
     }
-    piece(&mut emit, cell, start, b);
+    if E::INLINE {
+        piece!(&mut emit, cell, start, b);
+    } else {
+        piece(&mut emit, cell, start, b);
+    }
 }
 
 /// Cuts `seg` at the grid lines `offset + k` and returns its pieces, each in its cell's local

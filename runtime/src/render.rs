@@ -386,6 +386,8 @@ impl<K: FilterKernels + ?Sized> ConicArea for ConicSolid<'_, K> {
 }
 
 impl<K: FilterKernels + ?Sized> LinePieces for LineArea<'_, '_, K> {
+    const INLINE: bool = true;
+
     #[inline(always)]
     fn piece(&mut self, cell: (i64, i64), a: Point, b: Point) {
         let mut v = [0.0];
