@@ -619,7 +619,7 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
     };
     // The box filter's short series is inlined into the conics' walk with the split left out
     // of line; the general form's longer series stays one function with its split.
-    let (outer, inner_attrs) = if inline {
+    let (outer, outer_attrs, inner_attrs) = if inline {
         let split_doc = format!(
             " [`{name}`] beyond |q| = {CONIC_Q_MAX}: halved until within, or at the depth \
              limit the quadrature; out of line, seldom reached."
@@ -634,20 +634,16 @@ fn conic_moments_fn(variant: Variant, moments: &[(u32, u32)]) -> TokenStream {
                     #series
                 }
             },
+            // Inlined (through `conic_solid`) into `polyraster::cut::Cutter::walk_conic`:
+            // called per piece, the function made the walk spill its registers around each
+            // call; Fig. 7 at scale 8 0.638 → 0.562 ms a render, at scale 1 0.133 → 0.123
+            // (box coverage, one thread, pinned, medians of 5 alternated runs of 20); the
+            // tent's, in the general form, was 10 % slower so and stays a call.
+            quote!(#[inline(always)]),
             quote!(#[doc = #split_doc] #[cold] #[inline(never)]),
         )
     } else {
-        (quote!(#inner(p, w, &mut m, 0);), quote!())
-    };
-    let outer_attrs = if inline {
-        // Inlined (through `conic_solid`) into `polyraster::cut::Cutter::walk_conic`: called
-        // per piece, the function made the walk spill its registers around each call; Fig. 7
-        // at scale 8 0.638 → 0.562 ms a render, at scale 1 0.133 → 0.123 (box coverage, one
-        // thread, pinned, medians of 5 alternated runs of 20); the tent's, in the general
-        // form, was 10 % slower so and stays a call.
-        quote!(#[inline(always)])
-    } else {
-        quote!()
+        (quote!(#inner(p, w, &mut m, 0);), quote!(), quote!())
     };
     quote! {
         #[doc = #doc]

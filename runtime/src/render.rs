@@ -437,8 +437,9 @@ fn piece_span<K: FilterKernels + ?Sized>(kernels: &K) -> ((i64, i64), (i64, i64)
 /// Runs `band(scratch, row0, rows, out)` over bands of rows of `out` in parallel (each
 /// `rows × row_len` values) with the thread's [`Scratch`]: with one thread in image order on
 /// the calling thread, on more than one those of the highest `cost` first (an estimate per
-/// band, [`band_costs`]; none: in image order). Every pixel sees the same additions in the same order whatever the banding and the bands' order,
-/// so the output is bitwise identical for every thread count.
+/// band, [`band_costs`]; none: in image order). Every pixel sees the same additions in the
+/// same order whatever the banding and the bands' order, so the output is bitwise identical
+/// for every thread count.
 fn banded<T: Sample>(
     out: &mut [T],
     row_len: usize,
