@@ -886,6 +886,7 @@ fn header(filter: &Filter, krate: &TokenStream) -> TokenStream {
             offset: OFFSET,
             radius: #radius,
             pieces: &PIECES,
+            rows: #krate::kernel::PieceRows::of(&PIECES),
             degree: #degree,
             total_degree: #total_degree,
             max_curve_degree: #mcd,

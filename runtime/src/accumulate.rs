@@ -9,7 +9,7 @@
 
 use crate::curve::{Curve, Point, Segment};
 use crate::cut::{Cutter, Window, whole_row};
-use crate::kernel::{FilterInfo, FilterKernels};
+use crate::kernel::{FilterInfo, FilterKernels, PieceRows};
 use crate::output::Sample;
 use std::cell::Cell;
 use std::mem::take;
@@ -39,6 +39,31 @@ fn inside_all(info: &FilterInfo, (cx, cy): (i64, i64), (w, h): (i64, i64)) -> bo
         j = (j.0.min(pj as i64), j.1.max(pj as i64));
     }
     info.pieces.len() > 1 && cx - i.1 >= 1 && cx - i.0 < w && cy - j.1 >= 0 && cy - j.0 < h
+}
+
+/// The run of pixels `(n, first)` that a piece in the (window-relative) column `cx` feeds in
+/// each row of [`PieceRows`] `rows`: piece `i0 + c` the pixel `cx − i0 − c`.
+#[inline(always)]
+fn run_of(rows: PieceRows, cx: i64) -> (usize, usize) {
+    let n = rows.columns;
+    (n, (cx - rows.i0 as i64 + 1 - n as i64) as usize)
+}
+
+/// The marks of a run of `n < 64` pixels from column `first`: in `first`'s word and in the
+/// next (0 if the run ends in the first).
+#[inline(always)]
+fn run_masks(n: usize, first: usize) -> (u64, u64) {
+    let (run, bit) = ((1u64 << n) - 1, first % 64);
+    (run << bit, (run >> 1) >> (63 - bit))
+}
+
+/// Sets a row's marks of a run ([`run_masks`]) from its first column's word, `marks[0]`.
+#[inline(always)]
+fn mark_run(marks: &mut [u64], (low, high): (u64, u64)) {
+    marks[0] |= low;
+    if high != 0 {
+        marks[1] |= high;
+    }
 }
 
 /// Whether a piece in the (window-relative) column `cx` of a target `w` pixels wide feeds
@@ -332,6 +357,22 @@ impl Accumulator {
         piece.solid(kernels, scratch);
         if inside_all(info, (cx, cy), (w, h)) {
             // Every piece's pixel inside, with a deposit column left of it (its own).
+            if let Some(rows) = info.rows {
+                // Row by row: each row's pixels a run, marked at once.
+                let (n, lo) = run_of(rows, cx);
+                let (word, masks) = (lo / 64, run_masks(n, lo));
+                for r in 0..np / n {
+                    let py = (cy - rows.j0 as i64) as usize - r;
+                    let cells = &mut self.cells[py * (width + 1) + lo..][..n];
+                    for c in 0..n {
+                        // Piece `i0 + c` of the row feeds the run's pixel `n − 1 − c`.
+                        let (cell, k) = (&mut cells[n - 1 - c], r * n + c);
+                        *cell = [cell[0] + weight * scratch[k], cell[1] + weight * prop[k]];
+                    }
+                    mark_run(&mut self.marks[py * words + word..], masks);
+                }
+                return;
+            }
             for (k, &(i, j)) in info.pieces.iter().enumerate() {
                 let (px, py) = ((cx - i as i64) as usize, (cy - j as i64) as usize);
                 let cell = &mut self.cells[py * (width + 1) + px];

@@ -5,7 +5,7 @@
 //! Gauss–Legendre rules, same two linear stages, same conic subdivision), only with the tables
 //! in memory instead of folded into straight-line code.
 
-use crate::kernel::{FilterInfo, FilterKernels, FilterKind};
+use crate::kernel::{FilterInfo, FilterKernels, FilterKind, PieceRows};
 use filter_compiler::derive::{Plan, Stage, Variant, plan};
 use filter_compiler::filter::{Filter, Structure};
 use filter_compiler::poly::to_f64;
@@ -210,6 +210,7 @@ impl Interpreted {
             },
             offset: to_f64(&f.alignment.offset()),
             radius: to_f64(&f.radius()),
+            rows: PieceRows::of(&pieces),
             pieces: Box::leak(pieces.into_boxed_slice()),
             degree: f.degree(),
             total_degree: f.total_degree(),

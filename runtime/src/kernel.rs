@@ -53,6 +53,9 @@ pub struct FilterInfo {
     /// Cell offsets `(i, j)` of the pieces: piece `(i, j)` of pixel `ℓ` covers the cell with
     /// lower-left corner `ℓ + (offset + i, offset + j)`.
     pub pieces: &'static [(i32, i32)],
+    /// The pieces as whole rows of one rectangle of cells, when they are
+    /// ([`PieceRows::of`]).
+    pub rows: Option<PieceRows>,
     /// Largest per-variable degree of a piece.
     pub degree: u32,
     /// Largest total degree of a piece.
@@ -63,6 +66,47 @@ pub struct FilterInfo {
     pub fit_error: Option<f64>,
     /// For fitted filters, what was fitted.
     pub fit_target: Option<&'static str>,
+}
+
+/// Pieces that are every cell of a rectangle, `columns` wide from `(i0, j0)`, in the order
+/// `(j, i)` (the filter compiler's): piece `k` is `(i0 + k mod columns, j0 + k div columns)`.
+/// A piece of a curve then feeds, in each of the rectangle's rows, one run of adjacent
+/// pixels, which the accumulators address as a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PieceRows {
+    /// Cells in a row (fewer than 64).
+    pub columns: usize,
+    /// The first piece's cell.
+    pub i0: i32,
+    /// The first row's.
+    pub j0: i32,
+}
+
+impl PieceRows {
+    /// Whether `pieces` are whole rows of a rectangle, and which (a `const fn`, so that the
+    /// generated kernels' [`FilterInfo`] holds it as a constant).
+    pub const fn of(pieces: &[(i32, i32)]) -> Option<PieceRows> {
+        if pieces.is_empty() {
+            return None;
+        }
+        let (i0, j0) = pieces[0];
+        let mut columns = 1;
+        while columns < pieces.len() && pieces[columns].1 == j0 {
+            columns += 1;
+        }
+        if columns >= 64 || pieces.len() % columns != 0 {
+            return None;
+        }
+        let mut k = 0;
+        while k < pieces.len() {
+            let (i, j) = pieces[k];
+            if i != i0 + (k % columns) as i32 || j != j0 + (k / columns) as i32 {
+                return None;
+            }
+            k += 1;
+        }
+        Some(PieceRows { columns, i0, j0 })
+    }
 }
 
 /// The generated kernels of one filter. Output slices have exactly one entry per piece
@@ -133,5 +177,68 @@ pub trait FilterKernels: Sync + Send {
         out: &mut [f64],
     ) {
         crate::render::render_band(self, job, scratch, r0, rows, out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `PieceRows::of` against the pieces themselves: every standard filter's rows, where it
+    /// has them, name each piece's cell; a hole, a short row or a piece out of order gives none.
+    #[test]
+    fn piece_rows_name_every_piece() {
+        for k in crate::filters::standard() {
+            let info = k.info();
+            assert_eq!(info.rows, PieceRows::of(info.pieces), "{}", info.name);
+            if info.kind == FilterKind::Separable {
+                assert!(
+                    info.rows.is_some(),
+                    "{}: separable, so a rectangle",
+                    info.name
+                );
+            }
+            if let Some(PieceRows { columns, i0, j0 }) = info.rows {
+                for (k, &(i, j)) in info.pieces.iter().enumerate() {
+                    let c = columns as i32;
+                    assert_eq!(
+                        (i, j),
+                        (i0 + k as i32 % c, j0 + k as i32 / c),
+                        "{}",
+                        info.name
+                    );
+                }
+            }
+        }
+        let rect = [(-1, 0), (0, 0), (-1, 1), (0, 1)];
+        assert_eq!(
+            PieceRows::of(&rect),
+            Some(PieceRows {
+                columns: 2,
+                i0: -1,
+                j0: 0
+            })
+        );
+        assert_eq!(
+            PieceRows::of(&[(0, 0)]),
+            Some(PieceRows {
+                columns: 1,
+                i0: 0,
+                j0: 0
+            })
+        );
+        assert_eq!(PieceRows::of(&rect[..3]), None, "a short last row");
+        assert_eq!(
+            PieceRows::of(&[(0, 0), (1, 0), (0, 1), (2, 1)]),
+            None,
+            "a hole"
+        );
+        assert_eq!(PieceRows::of(&[(1, 0), (0, 0)]), None, "out of order");
+        assert_eq!(
+            PieceRows::of(&[(0, 0), (1, 0), (1, 1), (0, 1)]),
+            None,
+            "out of order"
+        );
+        assert_eq!(PieceRows::of(&[]), None);
     }
 }
