@@ -94,7 +94,7 @@ impl PieceRows {
         while columns < pieces.len() && pieces[columns].1 == j0 {
             columns += 1;
         }
-        if columns >= 64 || pieces.len() % columns != 0 {
+        if columns >= 64 || !pieces.len().is_multiple_of(columns) {
             return None;
         }
         let mut k = 0;
