@@ -259,9 +259,12 @@ fn bezier_moments_fn(variant: Variant, n: usize, moments: &[(u32, u32)]) -> Toke
              hx^i hy^j` (see `filter_compiler::midpoint`).",
             moment_doc(moments)
         );
+        // Always inlined, as the trait's `line_solid` is: left a call (its `#[inline]`
+        // declined), its moments came back through memory, and Fig. 5's tent coverage took
+        // 0.653 ms a render against 0.588 inlined.
         return quote! {
             #[doc = #doc]
-            #[inline]
+            #[inline(always)]
             pub fn #name(p: &[[f64; 2]; 2]) -> [f64; #nm] {
                 #body
             }
@@ -958,7 +961,7 @@ fn trait_impl(filter: &Filter, krate: &TokenStream) -> TokenStream {
                 };
                 solid_combine(&m, pieces_of(out));
             }
-            #[inline]
+            #[inline(always)]
             fn line_solid(&self, pts: &[[f64; 2]; 2], out: &mut [f64]) {
                 solid_combine(&solid_moments_bezier1(pts), pieces_of(out));
             }
