@@ -18,6 +18,9 @@ use std::mem::take;
 /// buffer of the accumulator ([`piece_buffers`]).
 const STACK_PIECES: usize = 16;
 
+/// Filters of up to this many pieces: [`Accumulator::add_piece`]'s values in a local array.
+const LOCAL_PIECES: usize = 4;
+
 /// Whether a piece in the (window-relative) cell row `cy` reaches any of the rows `0..h`: the
 /// pixel rows it feeds are `cy − j` for the filter pieces' `j`.
 fn reaches_rows(info: &FilterInfo, cy: i64, h: i64) -> bool {
@@ -338,7 +341,16 @@ impl Accumulator {
         }
         let np = info.pieces.len();
         self.zeroed = false;
-        let (scratch, prop) = piece_buffers(&mut self.small, &mut self.scratch, &mut self.prop, np);
+        // Up to `LOCAL_PIECES` pieces (the tent's four) the values in a local array, which the
+        // compiler keeps in registers (the kernels are inlined): Fig. 5's tent coverage 6 %
+        // faster than through `small`. (For Mitchell's 16 a local array was 1.5 % slower.)
+        let mut local = [0.0; 2 * LOCAL_PIECES];
+        let (scratch, prop) = if np <= LOCAL_PIECES {
+            let (a, b) = local.split_at_mut(LOCAL_PIECES);
+            (&mut a[..np], &mut b[..np])
+        } else {
+            piece_buffers(&mut self.small, &mut self.scratch, &mut self.prop, np)
+        };
         let (y0, y1) = piece.ys();
         kernels.propagate_solid(y0, y1, prop);
         let (width, words) = (self.width, self.words);
