@@ -1439,6 +1439,23 @@ impl ColourAccumulator {
 mod tests {
     use super::*;
 
+    /// A run's marks (`run_masks`, `mark_run`) against its bits set one by one, for every run
+    /// length a row of pieces can have and starts in and across a word's end.
+    #[test]
+    fn run_marks_are_the_runs_bits() {
+        for n in 1..64 {
+            for first in 0..200 {
+                let mut one_by_one = [0u64; 6];
+                for px in first..first + n {
+                    one_by_one[px / 64] |= 1 << (px % 64);
+                }
+                let mut run = [0u64; 6];
+                mark_run(&mut run[first / 64..], run_masks(n, first));
+                assert_eq!(run, one_by_one, "n {n}, first {first}");
+            }
+        }
+    }
+
     /// A cubic from (−5, 2.5) to (150.2, 30.7) reaching outside a 130 × 38 window.
     fn arch() -> Segment {
         Segment::Bezier(vec![
