@@ -78,17 +78,19 @@ fn right_of_all(info: &FilterInfo, cx: i64, w: i64) -> bool {
 }
 
 /// The buffers for one piece's in-cell and propagated values for `np` filter pieces: the
-/// halves of `small` for small filters (nothing to size or clear per piece), else `scratch`
-/// and `prop`, sized here.
+/// halves of `small` (a fixed array: the accumulator's, of [`STACK_PIECES`] a half, or a local
+/// one) for filters that fit (nothing to size or clear per piece), else `scratch` and `prop`,
+/// sized here.
 #[inline(always)]
 fn piece_buffers<'a>(
-    small: &'a mut [f64; 2 * STACK_PIECES],
+    small: &'a mut [f64],
     scratch: &'a mut Vec<f64>,
     prop: &'a mut Vec<f64>,
     np: usize,
 ) -> (&'a mut [f64], &'a mut [f64]) {
-    if np <= STACK_PIECES {
-        let (a, b) = small.split_at_mut(STACK_PIECES);
+    let half = small.len() / 2;
+    if np <= half {
+        let (a, b) = small.split_at_mut(half);
         (&mut a[..np], &mut b[..np])
     } else {
         scratch.resize(np, 0.0);
@@ -345,12 +347,12 @@ impl Accumulator {
         // compiler keeps in registers (the kernels are inlined): Fig. 5's tent coverage 6 %
         // faster than through `small`. (For Mitchell's 16 a local array was 1.5 % slower.)
         let mut local = [0.0; 2 * LOCAL_PIECES];
-        let (scratch, prop) = if np <= LOCAL_PIECES {
-            let (a, b) = local.split_at_mut(LOCAL_PIECES);
-            (&mut a[..np], &mut b[..np])
+        let small: &mut [f64] = if np <= LOCAL_PIECES {
+            &mut local
         } else {
-            piece_buffers(&mut self.small, &mut self.scratch, &mut self.prop, np)
+            &mut self.small
         };
+        let (scratch, prop) = piece_buffers(small, &mut self.scratch, &mut self.prop, np);
         let (y0, y1) = piece.ys();
         kernels.propagate_solid(y0, y1, prop);
         let (width, words) = (self.width, self.words);
