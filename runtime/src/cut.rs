@@ -350,9 +350,12 @@ impl HighPower {
     /// [`HighPower::taylor`] for `N` coefficients.
     #[inline(always)]
     fn taylor_n<const N: usize>(&self, t: f64) -> [[f64; 7]; 2] {
-        self.k.map(|mut k| {
+        // A loop over the axes rather than `map`, whose closure stayed a call (4 % of the
+        // high-degree scene's render at scale 8).
+        let mut out = [[0.0; 7]; 2];
+        for (a, &k) in out.iter_mut().zip(&self.k) {
+            let mut k = k;
             // After pass `j`, `k[j]` is the coefficient of `s^j` in `p(t + s)`.
-            let mut a = [0.0; 7];
             for j in 0..N {
                 for i in (j..N - 1).rev() {
                     k[i] += t * k[i + 1];
@@ -361,8 +364,8 @@ impl HighPower {
                     a[j - 1] = k[j];
                 }
             }
-            a
-        })
+        }
+        out
     }
 
     /// The point at `t`.
