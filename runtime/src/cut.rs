@@ -337,24 +337,14 @@ impl HighPower {
     }
 
     /// Per coordinate, the Taylor coefficients about `t` after the constant, `a₁ … a_n`
-    /// (zeros after): the power form shifted by repeated synthetic division.
-    fn taylor(&self, t: f64) -> [[f64; 7]; 2] {
-        match self.n {
-            5 => self.taylor_n::<5>(t),
-            6 => self.taylor_n::<6>(t),
-            7 => self.taylor_n::<7>(t),
-            _ => self.taylor_n::<8>(t),
-        }
-    }
-
-    /// [`HighPower::taylor`] for `N` coefficients.
+    /// (zeros after), for `N` coefficients (`n = N − 1`): the power form shifted by repeated
+    /// synthetic division.
     #[inline(always)]
     fn taylor_n<const N: usize>(&self, t: f64) -> [[f64; 7]; 2] {
         // A loop over the axes rather than `map`, whose closure stayed a call (4 % of the
         // high-degree scene's render at scale 8).
         let mut out = [[0.0; 7]; 2];
-        for (a, &k) in out.iter_mut().zip(&self.k) {
-            let mut k = k;
+        for (a, mut k) in out.iter_mut().zip(self.k) {
             // After pass `j`, `k[j]` is the coefficient of `s^j` in `p(t + s)`.
             for j in 0..N {
                 for i in (j..N - 1).rev() {
@@ -1613,7 +1603,8 @@ pub struct Expansion {
 
 impl Expansion {
     /// The expansion about parameter `t`, whose point is `o`, of the quadratic or cubic in
-    /// `powers`, or (`HIGH`) of its curve of degree 4 to 7.
+    /// `powers`, or (`HIGH`) of its curve of degree 4 to 7 ([`Expansion::at_high`] for its
+    /// number of control points).
     #[inline(always)]
     fn at<const HIGH: bool>(
         (power, high): Powers,
@@ -1630,8 +1621,12 @@ impl Expansion {
                 (antiderivative(&a, &b, &mut c[..5]), pf.degree())
             }
             (None, Some(high)) if HIGH => {
-                let ([a, b], n) = (high.taylor(t), high.n - 1);
-                (antiderivative(&a[..n], &b[..n], &mut c[..2 * n - 1]), n)
+                return match high.n {
+                    5 => Expansion::at_high::<5>(high, t, o, antiderivative),
+                    6 => Expansion::at_high::<6>(high, t, o, antiderivative),
+                    7 => Expansion::at_high::<7>(high, t, o, antiderivative),
+                    _ => Expansion::at_high::<8>(high, t, o, antiderivative),
+                };
             }
             _ => unreachable!("the area path takes Béziers of degree 2 to 7"),
         };
@@ -1671,18 +1666,18 @@ impl Expansion {
     }
 
     /// The walk's cut point at `t` (the curve's point `raw`, whose `G` is `g`) is the last
-    /// ([`Walked::advance`]): a new expansion there if `raw` is out of reach (`G` there is 0
-    /// in it), else `G` there is `g`; returns `G` there.
+    /// ([`Walked::advance`]) on a quadratic or cubic `pf`: a new expansion there if `raw` is out
+    /// of reach (`G` there is 0 in it), else `G` there is `g`; returns `G` there.
     #[inline(always)]
-    fn advance<const HIGH: bool>(
+    fn advance(
         &mut self,
         g: f64,
         (t, raw): (f64, Point),
-        powers: Powers,
+        pf: &PowerForm,
         antiderivative: &impl Fn(&[f64], &[f64], &mut [f64]) -> bool,
     ) -> f64 {
         if self.out_of_reach(raw) {
-            *self = Expansion::at::<HIGH>(powers, t, raw, antiderivative);
+            *self = Expansion::at::<false>((Some(pf), None), t, raw, antiderivative);
             0.0
         } else {
             g
@@ -1737,16 +1732,16 @@ impl Expansion {
     }
 
     /// `G` at the curve's parameter `t` (Estrin's scheme: levels of independent multiply-adds),
-    /// for a curve of degree 4 to 7 (`HIGH`) or a quadratic or cubic.
+    /// for a curve of degree 4 to 7 (`HIGH`, [`Expansion::g_high`] for its degree) or a
+    /// quadratic or cubic.
     #[inline(always)]
     fn g<const HIGH: bool>(&self, t: f64) -> f64 {
-        let s = t - self.t;
         match self.degree {
-            _ if !HIGH => estrin_g::<5>(&self.c, s),
-            4 => estrin_g::<7>(&self.c, s),
-            5 => estrin_g::<9>(&self.c, s),
-            6 => estrin_g::<11>(&self.c, s),
-            _ => estrin_g::<13>(&self.c, s),
+            _ if !HIGH => estrin_g::<5>(&self.c, t - self.t),
+            4 => self.g_high::<5>(t),
+            5 => self.g_high::<6>(t),
+            6 => self.g_high::<7>(t),
+            _ => self.g_high::<8>(t),
         }
     }
 }
@@ -2173,10 +2168,9 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for QuadraticWalk<'_, A> 
 
     #[inline(always)]
     fn advance(&mut self, (t, g): (f64, f64), raw: Point) {
-        let powers = (Some(self.pf), None);
         self.g0 = self
             .expansion
-            .advance::<false>(g, (t, raw), powers, self.antiderivative);
+            .advance(g, (t, raw), self.pf, self.antiderivative);
     }
 }
 
@@ -2411,10 +2405,9 @@ impl<A: Fn(&[f64], &[f64], &mut [f64]) -> bool> Walked for CubicWalk<'_, A> {
 
     #[inline(always)]
     fn advance(&mut self, (t, g): (f64, f64), raw: Point) {
-        let powers = (Some(&self.pf), None);
         self.g0 = self
             .expansion
-            .advance::<false>(g, (t, raw), powers, self.antiderivative);
+            .advance(g, (t, raw), &self.pf, self.antiderivative);
     }
 }
 
