@@ -311,3 +311,81 @@ fn coverage_masks_match_the_reference() {
         }
     }
 }
+
+/// Solid colours summed in RGBA against the reference, the box filter at scale 1 and (but for the conics of Fig. 7, whose
+/// reference is slow) 3: one
+/// colour for every shape (rendered as one coverage drained times the colour,
+/// `Accumulator::drain_scaled`) and a colour per shape (each shape's box-filter area path times
+/// its colour into the colour accumulator, `ColourAccumulator::add_area`), both with a
+/// background; and the one-colour image is the colour times the coverage mask.
+#[test]
+fn solid_colours_summed_match_the_reference() {
+    use polyraster::scene::{Compose, Fill};
+    const TOLERANCE: f64 = 1e-11;
+    let kernels = filters::BOX;
+    let reference_filter = RefFilter::new(&library::standard_filter("box").expect("box"));
+    let colour = [0.3, 0.55, 0.125, 0.75];
+    let both: &[f64] = &[1.0, 3.0];
+    for (name, scales) in [
+        ("fig6_star", both),
+        ("fig6_rings", both),
+        ("high_degree", both),
+        ("fig7_gasket", &[1.0]),
+    ] {
+        for &scale in scales {
+            for one_colour in [true, false] {
+                let mut scene = generated(name).scaled(scale);
+                scene.compose = Compose::Sum;
+                scene.background = [0.05, 0.1, 0.2, 0.25];
+                let n = scene.shapes.len() as f64;
+                for (k, shape) in scene.shapes.iter_mut().enumerate() {
+                    let t = k as f64 / n;
+                    shape.fill = Fill::Solid(if one_colour {
+                        colour
+                    } else {
+                        [0.9 * t, 0.5 - 0.4 * t, 0.25, 0.5 + 0.5 * t]
+                    });
+                }
+                let reference = boundary::render(&scene, &reference_filter);
+                let image = render::render(&scene, kernels).expect("renders");
+                let err = image
+                    .pixels
+                    .iter()
+                    .zip(&reference)
+                    .flat_map(|(a, b)| (0..4).map(move |k| (a[k] - b[k]).abs()))
+                    .fold(0.0, f64::max);
+                println!(
+                    "summed {name:<12} ×{scale} one colour {one_colour:<5} max |error| {err:.1e}"
+                );
+                assert!(
+                    err <= TOLERANCE,
+                    "{name} ×{scale}, one colour {one_colour}: {err:e}"
+                );
+                if one_colour {
+                    // Independently of the reference: the coverage mask of the same shapes
+                    // (opaque, no background) times the colour, over the background.
+                    scene.background = [0.0; 4];
+                    let b = [0.05, 0.1, 0.2, 0.25];
+                    for shape in &mut scene.shapes {
+                        shape.fill = Fill::Solid([1.0; 4]);
+                    }
+                    // Fills are straight RGBA, the background too; both premultiplied,
+                    // the sum composited over the background.
+                    let mask = render::render_mask(&scene, kernels).expect("renders");
+                    let c = colour;
+                    let c = [c[0] * c[3], c[1] * c[3], c[2] * c[3], c[3]];
+                    let b = [b[0] * b[3], b[1] * b[3], b[2] * b[3], b[3]];
+                    for (p, m) in image.pixels.iter().zip(&mask) {
+                        for k in 0..4 {
+                            let want = c[k] * m + (1.0 - c[3] * m) * b[k];
+                            assert!(
+                                (p[k] - want).abs() <= 1e-14,
+                                "{name} ×{scale}: {p:?} vs {want} from coverage {m}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

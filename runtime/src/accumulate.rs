@@ -582,7 +582,19 @@ impl Accumulator {
     ///
     /// The values are stored as `T` ([`Sample::from_f64`] of each sum).
     pub fn drain_into<T: Sample>(&mut self, out: &mut [T]) {
+        self.drain_scaled(out.as_chunks_mut::<1>().0, [1.0]);
+    }
+
+    /// [`Accumulator::drain_into`] of the coverage times the colour `colour` (`N` channels,
+    /// one pixel's `N` values after another): pixel value `v` stored as `colour[k] × v` in
+    /// channel `k` (`T::from_f64` of each product; `1 × v` is `v`).
+    pub fn drain_scaled<T: Sample, const N: usize>(
+        &mut self,
+        out: &mut [[T; N]],
+        colour: [f64; N],
+    ) {
         let width = self.width;
+        let px = |v: f64| colour.map(|c| T::from_f64(c * v));
         // The row's runs longer than 8, their first 8 values stored: `(lo, hi, v)`, the rest
         // to fill at the row's end; a slot written for every run and kept for the long ones.
         let mut runs = std::mem::take(&mut self.long_runs);
@@ -592,7 +604,7 @@ impl Accumulator {
         self.sweep::<true, _>(
             true,
             (out, width),
-            |row, c, v| row[c] = T::from_f64(v),
+            |row, c, v| row[c] = px(v),
             |row, (_, lo, hi), v| {
                 if hi >= 8 {
                     // Every run (empty ones too, between adjacent touched columns) as one
@@ -605,18 +617,18 @@ impl Accumulator {
                     // at scale 8 rendered alternately with a copy moved by (0.37, 0.26) px:
                     // 0.298 → 0.273 ms a render, one thread, pinned, medians of three runs of
                     // 3000; renders of the one scene unchanged, 0.209 ms; the values the same).
-                    row[hi - 8..hi].copy_from_slice(&[T::from_f64(v); 8]);
+                    row[hi - 8..hi].copy_from_slice(&[px(v); 8]);
                     long[n.get()].set((lo, hi - 8, v));
                     n.set(n.get() + (hi - lo > 8) as usize);
                 } else {
-                    row[lo..hi].fill(T::from_f64(v));
+                    row[lo..hi].fill(px(v));
                 }
             },
             |row, _| {
                 for run in &long[..n.get()] {
                     let (lo, hi, v) = run.get();
                     // Zeros (most of an empty row) and long runs by `memset` or a loop.
-                    row[lo..hi].fill(T::from_f64(v));
+                    row[lo..hi].fill(px(v));
                 }
                 n.set(0);
             },
@@ -801,6 +813,9 @@ pub(crate) trait Target {
         offset: f64,
         weight: f64,
     );
+    /// `add_area`: a piece of the box filter's area path, its in-cell value `value` and its
+    /// propagated value `dy`, times `weight` (a colour accumulator's colours constant).
+    fn area(&mut self, cell: (i64, i64), value: f64, dy: f64, weight: f64);
 }
 
 /// [`Target`] for an accumulator type, by its methods of the same names' prefix `add_`.
@@ -821,6 +836,11 @@ macro_rules! target {
                 K: FilterKernels + ?Sized,
             {
                 self.add_rows_right_of(k, c, run, offset, w)
+            }
+
+            #[inline(always)]
+            fn area(&mut self, cell: (i64, i64), value: f64, dy: f64, weight: f64) {
+                self.add_area(cell, value, dy, weight)
             }
         }
     };
@@ -908,6 +928,8 @@ pub struct ColourAccumulator {
     sloped: bool,
     colour: Vec<ColourPoly>,
     degree: Degree,
+    /// The colours' constant terms (the colours themselves where [`Degree::Constant`]).
+    constant: [f64; MAX_CHANNELS],
     /// Per row, the pixels whose values pieces touched, `(lo, hi)` inclusive (in-cell values
     /// at a pixel, deposits at the pixels left of theirs); `(usize::MAX, 0)` for none.
     extent: Vec<(usize, usize)>,
@@ -967,6 +989,7 @@ impl ColourAccumulator {
             sloped: false,
             colour: vec![[0.0; 6]; channels],
             degree: Degree::Constant,
+            constant: [0.0; MAX_CHANNELS],
             extent: vec![NO_EXTENT; height],
             marks: vec![0; words(width) * height],
             zeroed: true,
@@ -1025,6 +1048,7 @@ impl ColourAccumulator {
         self.colour.clear();
         self.colour.resize(channels, [0.0; 6]);
         self.degree = Degree::Constant;
+        self.constant = [0.0; MAX_CHANNELS];
     }
 
     /// Sets the colour polynomials (one per channel) of the pieces added next.
@@ -1036,6 +1060,10 @@ impl ColourAccumulator {
         );
         self.colour.clear();
         self.colour.extend_from_slice(colour);
+        self.constant = [0.0; MAX_CHANNELS];
+        for (k, c) in self.constant.iter_mut().zip(colour) {
+            *k = c[0];
+        }
         self.degree = if colour.iter().any(|c| c[3..].iter().any(|&v| v != 0.0)) {
             Degree::Quadratic
         } else if colour.iter().any(|c| c[1..3].iter().any(|&v| v != 0.0)) {
@@ -1193,6 +1221,38 @@ impl ColourAccumulator {
                 let (quad, prop) = (take(&mut self.quad), take(&mut self.quad_prop));
                 self.add_parts(info, cell, weight, (&quad, &prop));
                 (self.quad, self.quad_prop) = (quad, prop);
+            }
+        }
+    }
+
+    /// [`Accumulator::add_area`] in the constant colours last set: a piece of the box filter's
+    /// area path in `cell` (the walks of [`crate::cut::Cutter`]), its in-cell value `value` and
+    /// its propagated value `dy`, times `weight` and each channel's colour. For filters of one
+    /// piece at `(0, 0)`, whose pixel is the piece's cell, as [`ColourAccumulator::add_curve`]
+    /// with the kernels' values given.
+    #[inline(always)]
+    pub fn add_area(&mut self, cell: (i64, i64), value: f64, dy: f64, weight: f64) {
+        debug_assert!(self.degree == Degree::Constant, "constant colours");
+        let (w, h, nc) = (self.width as i64, self.height as i64, self.channels);
+        let (px, py) = (cell.0 - self.col0, cell.1 - self.row0);
+        if py < 0 || py >= h || px < 0 {
+            return;
+        }
+        self.zeroed = false;
+        let (row, width) = (py as usize, self.width);
+        touch(&mut self.extent[row], px, width);
+        mark(&mut self.marks, row, px, width);
+        let (value, dy) = (weight * value, weight * dy);
+        if px < w {
+            let at = (row * width + px as usize) * nc;
+            for (d, c) in self.in_cell[at..at + nc].iter_mut().zip(&self.constant) {
+                *d += c * value;
+            }
+        }
+        if px > 0 {
+            let at = (row * (width + 1) + px.min(w) as usize) * nc;
+            for (d, c) in self.deposit[at..at + nc].iter_mut().zip(&self.constant) {
+                *d += c * dy;
             }
         }
     }

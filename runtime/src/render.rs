@@ -263,21 +263,22 @@ impl Prepared {
         }
     }
 
-    /// Cuts every contour as [`Prepared::cut_into`] into a coverage accumulator, each piece
-    /// weighted by its contour's weight times `alpha`. With the box filter's kernels (`area[3]`,
-    /// see [`area_degrees`]: one filter piece, in-cell value `∫ (x − x_c) dy`, propagated value
-    /// `Δy`) each piece is added as its value ([`Accumulator::add_area`]): quadratic Béziers,
-    /// cubics and those of degree 4 to 7 are walked cell by cell ([`Cutter::walk_area`],
-    /// [`Cutter::walk_cubic`], [`Cutter::walk_high`]), all with their pieces' values from the
-    /// antiderivative (those of degree `n` where `area[n]`), lines theirs from the line kernel
-    /// without building the pieces ([`Cutter::cut_line_ends`]), conics walked with the conic
-    /// kernel's values ([`Cutter::walk_conic`]). Other filters' pieces go through
-    /// [`Accumulator::add_curve`]'s way (lines' unbuilt, [`cut_curve`]).
-    fn cut_coverage<K: FilterKernels + ?Sized>(
+    /// Cuts every contour as [`Prepared::cut_into`] in a constant colour, into a coverage
+    /// accumulator or a colour accumulator whose colours are set constant ([`Target`]), each
+    /// piece weighted by its contour's weight times `alpha`. With the box filter's kernels
+    /// (`area[3]`, see [`area_degrees`]: one filter piece, in-cell value `∫ (x − x_c) dy`,
+    /// propagated value `Δy`) each piece is added as its value ([`Target::area`]): quadratic
+    /// Béziers, cubics and those of degree 4 to 7 are walked cell by cell
+    /// ([`Cutter::walk_area`], [`Cutter::walk_cubic`], [`Cutter::walk_high`]), all with their
+    /// pieces' values from the antiderivative (those of degree `n` where `area[n]`), lines
+    /// theirs from the line kernel without building the pieces ([`Cutter::cut_line_ends`]),
+    /// conics walked with the conic kernel's values ([`Cutter::walk_conic`]). Other filters'
+    /// pieces go through [`Accumulator::add_curve`]'s way (lines' unbuilt, [`cut_curve`]).
+    fn cut_solid<K: FilterKernels + ?Sized, A: Target>(
         &self,
         (cutter, kernels, area): (&mut Cutter, &K, &[bool; 8]),
         (cols, rows): ((i64, usize), (i64, usize)),
-        coverage: &mut Accumulator,
+        coverage: &mut A,
         alpha: f64,
     ) {
         let info = kernels.info();
@@ -294,7 +295,7 @@ impl Prepared {
                     continue;
                 } else if !area[3] {
                     cut_curve(cutter, (c, turns), offset, &window, |cell, piece| {
-                        coverage.add_piece(kernels, cell, piece, w)
+                        coverage.piece(kernels, cell, piece, w)
                     });
                     continue;
                 }
@@ -358,20 +359,20 @@ fn area_degrees(kernels: &dyn FilterKernels) -> [bool; 8] {
     })
 }
 
-/// The area path's pieces into a coverage accumulator, times a weight.
-struct Weighted<'a>(&'a mut Accumulator, f64);
+/// The area path's pieces into an accumulator ([`Target::area`]), times a weight.
+struct Weighted<'a, A>(&'a mut A, f64);
 
-impl AreaSink for Weighted<'_> {
+impl<A: Target> AreaSink for Weighted<'_, A> {
     #[inline(always)]
     fn piece(&mut self, cell: (i64, i64), value: f64, y0: f64, y1: f64) {
-        self.0.add_area(cell, value, y1 - y0, self.1)
+        self.0.area(cell, value, y1 - y0, self.1)
     }
 }
 
 /// A line's pieces valued by the box filter's line kernel into a [`Weighted`] accumulator;
 /// right of the window only their `Δy`, which is all the accumulator keeps of them there
 /// ([`Accumulator::add_area`]).
-struct LineArea<'a, 'b, K: ?Sized>(&'a K, Weighted<'b>);
+struct LineArea<'a, 'b, K: ?Sized, A>(&'a K, Weighted<'b, A>);
 
 /// The conic kernel's values for [`Cutter::walk_conic`], inlined into its walk.
 struct ConicSolid<'a, K: ?Sized>(&'a K);
@@ -385,7 +386,7 @@ impl<K: FilterKernels + ?Sized> ConicArea for ConicSolid<'_, K> {
     }
 }
 
-impl<K: FilterKernels + ?Sized> LinePieces for LineArea<'_, '_, K> {
+impl<K: FilterKernels + ?Sized, A: Target> LinePieces for LineArea<'_, '_, K, A> {
     const INLINE: bool = true;
 
     #[inline(always)]
@@ -403,7 +404,7 @@ impl<K: FilterKernels + ?Sized> LinePieces for LineArea<'_, '_, K> {
     #[inline(always)]
     fn rows(&mut self, cell: (i64, i64), n: usize, step: i64, offset: f64) {
         let Weighted(acc, w) = &mut self.1;
-        acc.add_rows_right_of(self.0, cell, (n, step), offset, *w)
+        acc.rows(self.0, cell, (n, step), offset, *w)
     }
 }
 
@@ -707,6 +708,13 @@ fn accumulate_scene<T: Sample>(
         constant: colours
             .iter()
             .all(|c| c.iter().all(|c| c[1..].iter().all(|&v| v == 0.0))),
+        solid: match colours.first() {
+            // An RGBA sum of one colour: its coverage times the colour.
+            Some(c) if channels == 4 && colours.iter().all(|d| d == c) => {
+                std::array::from_fn(|k| c[k][0])
+            }
+            _ => [1.0, 0.0, 0.0, 0.0],
+        },
         area: area_degrees(kernels),
     };
     // A coverage sum writes every value of its band itself (`Accumulator::drain_into`): its
@@ -735,7 +743,7 @@ fn accumulate_scene<T: Sample>(
             }
             kernels.render_band(&job, scratch, r0, rows, values);
             if sum {
-                scratch.coverage.drain_into(values);
+                job.drain_sum(&mut scratch.coverage, values);
             }
             if lazy && !keep_lazy {
                 scratch.settled.materialize_all(values, width);
@@ -748,7 +756,7 @@ fn accumulate_scene<T: Sample>(
             Some(values) => f64s(scratch, values, false),
             None if sum && finish.is_none() => {
                 kernels.render_band(&job, scratch, r0, rows, &mut []);
-                scratch.coverage.drain_into(out);
+                job.drain_sum(&mut scratch.coverage, out);
             }
             None => {
                 let mut values = std::mem::take(&mut scratch.band);
@@ -787,15 +795,31 @@ pub struct BandJob<'a> {
     offset: f64,
     /// Whether every colour is constant.
     constant: bool,
+    /// A [`BandJob::coverage_sum`]'s colour, which its coverage is drained times: `[1, …]`
+    /// for a mask, the one colour of every shape for RGBA.
+    solid: [f64; 4],
     /// [`area_degrees`] of the kernels.
     area: [bool; 8],
 }
 
 impl BandJob<'_> {
-    /// Whether the job is a coverage mask summing constant alphas: one accumulator for all
-    /// shapes, drained into every value of the band (which is then not cleared first).
+    /// Whether the job is a coverage mask summing constant alphas, or an RGBA sum of shapes of
+    /// one constant colour: one accumulator for all shapes (each weighted by its alpha in a
+    /// mask), drained into every value of the band ([`BandJob::drain_sum`], which is then
+    /// not cleared first).
     fn coverage_sum(&self) -> bool {
-        matches!(self.compose, Compose::Sum) && self.channels == 1 && self.constant
+        let one_colour = self.channels == 1 || self.colours.iter().all(|c| c == &self.colours[0]);
+        matches!(self.compose, Compose::Sum) && self.constant && one_colour
+    }
+
+    /// A [`BandJob::coverage_sum`]'s accumulator drained into every value of its band `out`,
+    /// times the colour for RGBA ([`Accumulator::drain_scaled`]).
+    fn drain_sum<T: Sample>(&self, coverage: &mut Accumulator, out: &mut [T]) {
+        match self.channels {
+            1 => coverage.drain_into(out),
+            4 => coverage.drain_scaled(out.as_chunks_mut::<4>().0, self.solid),
+            _ => unreachable!("coverage or RGBA"),
+        }
     }
 }
 
@@ -824,6 +848,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         span,
         offset,
         constant: _,
+        solid: _,
         ref area,
     } = job;
     let Scratch {
@@ -844,8 +869,10 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 if !shape.reaches(offset, span, width, (r0, r0 + rows)) {
                     continue;
                 }
-                let (a, window) = (colour[0][0], ((0, width), (r0 as i64, rows)));
-                shape.cut_coverage((cutter, kernels, area), window, coverage, a);
+                // A mask's pieces times the alpha; an RGBA sum's drained times the colour.
+                let a = if channels == 1 { colour[0][0] } else { 1.0 };
+                let window = ((0, width), (r0 as i64, rows));
+                shape.cut_solid((cutter, kernels, area), window, coverage, a);
             }
             // Drained by the caller into every value of the band (`accumulate_scene`).
         }
@@ -857,7 +884,13 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 }
                 acc.set_colour(colour);
                 let window = ((0, width), (r0 as i64, rows));
-                shape.cut_into(cutter, kernels, window, acc);
+                if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
+                    // A constant colour: the coverage's cutting (the box filter's walks),
+                    // each piece times the colour.
+                    shape.cut_solid((cutter, kernels, area), window, acc, 1.0);
+                } else {
+                    shape.cut_into(cutter, kernels, window, acc);
+                }
             }
             // Into the zeroed band: only the rows' touched runs (and left of them) are written.
             acc.drain_rows(true, |y, x0, run| {
@@ -910,7 +943,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 let left_open = shape.left_cell(offset) - span.0.1 < 0;
                 if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
                     coverage.reset(x0, x1 - x0, y0, y1 - y0);
-                    shape.cut_coverage((cutter, kernels, area), window, coverage, 1.0);
+                    shape.cut_solid((cutter, kernels, area), window, coverage, 1.0);
                     let mut c = [0.0; 4];
                     for (c, k) in c.iter_mut().zip(colour.iter()) {
                         *c = k[0];
