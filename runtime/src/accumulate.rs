@@ -1380,6 +1380,81 @@ impl ColourAccumulator {
         out
     }
 
+    /// Every pixel value of the target into `out` (`height × width × channels`, row-major),
+    /// open on the left (as [`ColourAccumulator::drain_rows`] with `left_open`), leaving the
+    /// target zeroed. Colours without slopes are swept straight into `out`, right to left
+    /// over the touched columns, the runs between them and left of them written with the
+    /// accumulated constant (zero right of them and in untouched rows), so that `out` need not
+    /// be cleared first nor a row's values be copied (Fig. 7's 16 colours at scale 8 spent 31 %
+    /// of their render copying rows and 13 % clearing the band); colours with slopes by
+    /// [`ColourAccumulator::drain_rows`] into `out` cleared.
+    pub fn drain_band(&mut self, out: &mut [f64]) {
+        let (nc, width) = (self.channels, self.width);
+        let out = &mut out[..self.height * width * nc];
+        if self.sloped {
+            out.fill(0.0);
+            self.drain_rows(true, |y, x0, run| {
+                let at = (y * width + x0) * nc;
+                match run {
+                    Run::Values(v) => out[at..at + v.len()].copy_from_slice(v),
+                    Run::Constant(n, v) => {
+                        for p in out[at..at + n * nc].chunks_exact_mut(nc) {
+                            p.copy_from_slice(v)
+                        }
+                    }
+                }
+            });
+            return;
+        }
+        match nc {
+            1 => self.drain_band_n::<1>(out),
+            2 => self.drain_band_n::<2>(out),
+            3 => self.drain_band_n::<3>(out),
+            _ => self.drain_band_n::<4>(out),
+        }
+    }
+
+    /// [`ColourAccumulator::drain_band`] of constant colours in `N` channels.
+    fn drain_band_n<const N: usize>(&mut self, out: &mut [f64]) {
+        debug_assert!(self.channels == N && !self.sloped);
+        let (width, words) = (self.width, words(self.width));
+        let out = out.as_chunks_mut::<N>().0;
+        for (y, row) in out.chunks_exact_mut(width).enumerate() {
+            let (lo, hi) = std::mem::replace(&mut self.extent[y], NO_EXTENT);
+            if lo > hi {
+                row.fill([0.0; N]);
+                continue;
+            }
+            let marks = &mut self.marks[y * words..][..words];
+            let dep = self.deposit[y * (width + 1) * N..][..(width + 1) * N].as_chunks_mut::<N>();
+            let cells = self.in_cell[y * width * N..][..width * N].as_chunks_mut::<N>();
+            let (dep, cells) = (dep.0, cells.0);
+            // Columns right to left, as `drain_rows`: `next` is the last column visited, the
+            // columns from the one right of a mark to `next` (within the row) have the sum of
+            // the deposits right of them.
+            let (mut acc, mut next) = ([0.0; N], width);
+            for word in (0..words).rev() {
+                let mut bits = std::mem::take(&mut marks[word]);
+                while bits != 0 {
+                    let c = word * 64 + 63 - bits.leading_zeros() as usize;
+                    bits &= !(1 << (c % 64));
+                    if c + 1 < next {
+                        row[c + 1..next].fill(acc);
+                    }
+                    if c < width {
+                        let v = std::mem::replace(&mut cells[c], [0.0; N]);
+                        row[c] = std::array::from_fn(|k| v[k] + acc[k]);
+                        next = c;
+                    }
+                    let d = std::mem::replace(&mut dep[c], [0.0; N]);
+                    acc = std::array::from_fn(|k| acc[k] + d[k]);
+                }
+            }
+            row[..next].fill(acc);
+        }
+        self.zeroed = true;
+    }
+
     /// The pixel values row by row, handed to `row(y, x0, run)` as runs of pixels from column
     /// `x0` that may be non-zero ([`Run`], `channels` values per pixel): the pixels pieces
     /// touched, the pixels between them, and, when `left_open`, all pixels left of them (where

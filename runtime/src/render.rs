@@ -738,7 +738,9 @@ fn accumulate_scene<T: Sample>(
         // source-over mask's lazy runs left out of `values`, for `Settled::convert`, and
         // `values` zero already (`Written`).
         let f64s = |scratch: &mut Scratch, values: &mut [f64], keep_lazy: bool| {
-            if !sum && !keep_lazy {
+            // A sum writes every value of its band itself (`Accumulator::drain_into`,
+            // `ColourAccumulator::drain_band`).
+            if compose != Compose::Sum && !keep_lazy {
                 values.fill(0.0);
             }
             kernels.render_band(&job, scratch, r0, rows, values);
@@ -892,18 +894,8 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                     shape.cut_into(cutter, kernels, window, acc);
                 }
             }
-            // Into the zeroed band: only the rows' touched runs (and left of them) are written.
-            acc.drain_rows(true, |y, x0, run| {
-                let at = (y * width + x0) * channels;
-                match run {
-                    Run::Values(v) => out[at..at + v.len()].copy_from_slice(v),
-                    Run::Constant(n, v) => {
-                        for p in out[at..at + n * channels].chunks_exact_mut(channels) {
-                            p.copy_from_slice(v)
-                        }
-                    }
-                }
-            });
+            // Every value of the band (which is then not cleared first).
+            acc.drain_band(out);
         }
         Compose::Over => {
             if channels == 1 {
@@ -1723,12 +1715,12 @@ mod tests {
     }
 
     /// A target holding NaNs gives the same bits as a fresh one: every value of an `over`
-    /// render written, none read before. Scenes: a first shape across the image's left edge
+    /// render, and of a `sum`, written, none read before. Scenes: a first shape across the image's left edge
     /// (the run left of its pieces open) and not reaching the right, shapes stacked over it,
     /// bands no shape reaches (the lower rows of a tall image), and the icon (a gradient first
     /// in RGBA, constant alphas in the mask), with and without a background.
     #[test]
-    fn an_over_band_writes_every_value_whatever_the_target_held() {
+    fn a_band_writes_every_value_whatever_the_target_held() {
         let tall = Scene {
             width: 48,
             height: 300,
@@ -1752,7 +1744,25 @@ mod tests {
         let mut with_bg = crate::paper::gradient_icon().scaled(3.0);
         with_bg.background = [0.2, 0.4, 0.6, 0.5];
         let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-        for scene in [tall, crate::paper::gradient_icon().scaled(3.0), with_bg] {
+        // The same summed: constant colours into the colour accumulator, drained into every
+        // value (`ColourAccumulator::drain_band`), gradients in x too (its sloped drain).
+        let mut sloped = crate::paper::gradient_icon().scaled(3.0);
+        for shape in &mut sloped.shapes {
+            if let Fill::Linear { dx, .. } = &mut shape.fill {
+                *dx = [0.01, -0.005, 0.002, -0.003];
+            }
+        }
+        let scenes = [
+            tall,
+            crate::paper::gradient_icon().scaled(3.0),
+            with_bg,
+            sloped,
+        ];
+        let summed = scenes.clone().map(|s| Scene {
+            compose: Compose::Sum,
+            ..s
+        });
+        for scene in scenes.into_iter().chain(summed) {
             let prepared = PreparedScene::new(&scene).unwrap();
             let n = scene.width * scene.height;
             for k in [
