@@ -1476,7 +1476,6 @@ impl ColourAccumulator {
             if self.sloped {
                 marks.fill(0);
                 let lo = if left_open { 0 } else { lo };
-                values.clear();
                 values.resize((hi + 1 - lo) * nc, 0.0);
                 self.sweep_sloped(y, (lo, hi), &mut values);
                 row(y, lo, Run::Values(&values));
@@ -1526,23 +1525,49 @@ impl ColourAccumulator {
         self.zeroed = true;
     }
 
-    /// The values of row `y`'s pixels `lo ..= hi` into `values` (zeroed, `channels` per pixel)
+    /// The values of row `y`'s pixels `lo ..= hi` into `values` (each written, `channels` per
+    /// pixel)
     /// for colours with slopes: the sweep of the constant, slope and curvature deposits, which
     /// it clears with the in-cell values.
-    fn sweep_sloped(&mut self, y: usize, (lo, hi): (usize, usize), values: &mut [f64]) {
-        let (nc, width) = (self.channels, self.width);
-        for ch in 0..nc {
-            let (mut k, mut s, mut t) = (0.0, 0.0, 0.0);
-            for x in (lo..=hi).rev() {
-                let d = (y * (width + 1) + x + 1) * nc + ch;
-                let at = (y * width + x) * nc + ch;
-                k += std::mem::take(&mut self.deposit[d]);
-                let st = std::mem::take(&mut self.deposit_st[d]);
-                s += st[0];
-                t += st[1];
-                let xf = (self.col0 + x as i64) as f64;
-                values[(x - lo) * nc + ch] =
-                    std::mem::take(&mut self.in_cell[at]) + k + (s + t * xf) * xf;
+    fn sweep_sloped(&mut self, y: usize, span: (usize, usize), values: &mut [f64]) {
+        match self.channels {
+            1 => self.sweep_sloped_n::<1>(y, span, values),
+            2 => self.sweep_sloped_n::<2>(y, span, values),
+            3 => self.sweep_sloped_n::<3>(y, span, values),
+            _ => self.sweep_sloped_n::<4>(y, span, values),
+        }
+    }
+
+    /// [`ColourAccumulator::sweep_sloped`] in `N` channels, all of a pixel's at once (each
+    /// channel's sums as one channel's alone).
+    fn sweep_sloped_n<const N: usize>(
+        &mut self,
+        y: usize,
+        (lo, hi): (usize, usize),
+        values: &mut [f64],
+    ) {
+        debug_assert!(self.channels == N);
+        let width = self.width;
+        let (dep, st) = (
+            &mut self.deposit[y * (width + 1) * N..][..(width + 1) * N],
+            &mut self.deposit_st[y * (width + 1) * N..][..(width + 1) * N],
+        );
+        let (dep, st) = (dep.as_chunks_mut::<N>().0, st.as_chunks_mut::<N>().0);
+        let cells = self.in_cell[y * width * N..][..width * N]
+            .as_chunks_mut::<N>()
+            .0;
+        let values = values[..(hi + 1 - lo) * N].as_chunks_mut::<N>().0;
+        let (mut k, mut s, mut t) = ([0.0; N], [0.0; N], [0.0; N]);
+        for x in (lo..=hi).rev() {
+            let d = std::mem::replace(&mut dep[x + 1], [0.0; N]);
+            let e = std::mem::replace(&mut st[x + 1], [[0.0; 2]; N]);
+            let c = std::mem::replace(&mut cells[x], [0.0; N]);
+            let xf = (self.col0 + x as i64) as f64;
+            for ch in 0..N {
+                k[ch] += d[ch];
+                s[ch] += e[ch][0];
+                t[ch] += e[ch][1];
+                values[x - lo][ch] = c[ch] + k[ch] + (s[ch] + t[ch] * xf) * xf;
             }
         }
     }
