@@ -186,12 +186,12 @@ fn render_svg(
             Ok(())
         })?;
     }
-    let img = doc.render_threads(kernels, threads)?;
+    let pool = polyraster::render::thread_pool(threads)?;
     if coverage {
-        let alpha: Vec<f64> = img.pixels.iter().map(|p| p[3]).collect();
-        return polyraster::output::write_mask(&alpha, img.width, img.height, output);
+        let mask = pool.install(|| doc.render_mask(kernels))?;
+        return polyraster::output::write_mask(&mask, doc.width, doc.height, output);
     }
-    polyraster::output::write_image(&img, output)
+    polyraster::output::write_image(&pool.install(|| doc.render(kernels))?, output)
 }
 
 fn run(cli: Cli) -> Result<(), String> {

@@ -1064,17 +1064,63 @@ pub fn load(path: &Path, size: OutputSize) -> Result<Document, String> {
     parse(&data, path.parent(), size).map_err(named)
 }
 
+/// A canvas pixel of [`Document::render_items`]: premultiplied RGBA, or the alpha alone (a
+/// coverage mask, [`Document::render_mask`]), which source-over composites by the same
+/// formula as RGBA's alpha channel.
+trait Pixel: Copy + Send {
+    const ZERO: Self;
+    /// `opacity · s + (1 − opacity · s_alpha) · self` (premultiplied).
+    fn over(&mut self, s: &Self, opacity: f64);
+    /// A scene (resolved) rendered in these pixels.
+    fn scene(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<Self>, String>;
+    /// The premultiplied pixel of the straight colour `c` with the coverage `v`.
+    fn painted(c: [f64; 4], v: f64) -> Self;
+}
+
+impl Pixel for [f64; 4] {
+    const ZERO: Self = [0.0; 4];
+
+    fn over(&mut self, s: &Self, opacity: f64) {
+        let keep = 1.0 - opacity * s[3];
+        for k in 0..4 {
+            self[k] = opacity * s[k] + keep * self[k];
+        }
+    }
+
+    fn scene(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<Self>, String> {
+        Ok(render::render_resolved(scene, kernels)?.pixels)
+    }
+
+    fn painted(c: [f64; 4], v: f64) -> Self {
+        let a = c[3] * v;
+        [c[0] * a, c[1] * a, c[2] * a, a]
+    }
+}
+
+impl Pixel for f64 {
+    const ZERO: Self = 0.0;
+
+    fn over(&mut self, s: &Self, opacity: f64) {
+        *self = opacity * s + (1.0 - opacity * s) * *self;
+    }
+
+    fn scene(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<Self>, String> {
+        render::render_mask_resolved(scene, kernels)
+    }
+
+    fn painted(c: [f64; 4], v: f64) -> Self {
+        c[3] * v
+    }
+}
+
 /// `dst = opacity · src + (1 − opacity · src.alpha) · dst` per pixel (premultiplied), `src`
 /// covering the window `[x0, y0, x1, y1)` of `dst`, whose rows are `width` long.
-fn composite(dst: &mut [[f64; 4]], width: usize, src: &[[f64; 4]], win: [usize; 4], opacity: f64) {
+fn composite<P: Pixel>(dst: &mut [P], width: usize, src: &[P], win: [usize; 4], opacity: f64) {
     let ww = win[2] - win[0];
     for (y, row) in src.chunks(ww).enumerate() {
         let at = (win[1] + y) * width + win[0];
         for (d, s) in dst[at..at + ww].iter_mut().zip(row) {
-            let keep = 1.0 - opacity * s[3];
-            for k in 0..4 {
-                d[k] = opacity * s[k] + keep * d[k];
-            }
+            d.over(s, opacity);
         }
     }
 }
@@ -1083,19 +1129,21 @@ impl Document {
     /// Renders the document with a filter on the current rayon pool: premultiplied RGBA on a
     /// transparent background.
     pub fn render(&self, kernels: &dyn FilterKernels) -> Result<Image, String> {
-        if kernels.info().max_curve_degree < 3 {
-            return Err(format!(
-                "filter '{}' supports Béziers up to degree {}, SVG needs cubics",
-                kernels.info().name,
-                kernels.info().max_curve_degree
-            ));
-        }
         let pixels = self.render_items(&self.items, kernels)?;
         Ok(Image {
             width: self.width,
             height: self.height,
             pixels,
         })
+    }
+
+    /// The alpha channel of [`Document::render`] alone, row-major, rendered as coverage masks
+    /// (one `f64` a pixel rather than four, [`render::render_mask_resolved`]) and composited
+    /// as the alpha channel is: a 4096² render of the tiger held 1.2 GB at its peak as RGBA,
+    /// 0.2 GB so. Equal to that alpha channel but for rounding (a mask's exact 1s, see
+    /// `render::unsettled_rows`).
+    pub fn render_mask(&self, kernels: &dyn FilterKernels) -> Result<Vec<f64>, String> {
+        self.render_items(&self.items, kernels)
     }
 
     /// [`Document::render`] on `threads` threads (0: one per core).
@@ -1122,20 +1170,32 @@ impl Document {
         count(&self.items)
     }
 
-    fn render_items(
+    fn render_items<P: Pixel>(
         &self,
         items: &[Item],
         kernels: &dyn FilterKernels,
-    ) -> Result<Vec<[f64; 4]>, String> {
+    ) -> Result<Vec<P>, String> {
+        if kernels.info().max_curve_degree < 3 {
+            return Err(format!(
+                "filter '{}' supports Béziers up to degree {}, SVG needs cubics",
+                kernels.info().name,
+                kernels.info().max_curve_degree
+            ));
+        }
         let (w, h) = (self.width, self.height);
         let full = [0, 0, w, h];
-        let mut canvas = vec![[0.0; 4]; w * h];
+        let mut canvas = vec![P::ZERO; w * h];
         let radius = kernels.info().radius;
-        for item in items {
+        for (k, item) in items.iter().enumerate() {
             match item {
+                Item::Over(scene) if k == 0 => {
+                    // Over the blank canvas: the image itself (`s + (1 − s_a)·0 = s`), not a
+                    // second image-sized buffer.
+                    canvas = P::scene(scene, kernels)?;
+                }
                 Item::Over(scene) => {
-                    let img = render::render_resolved(scene, kernels)?;
-                    composite(&mut canvas, w, &img.pixels, full, 1.0);
+                    let img = P::scene(scene, kernels)?;
+                    composite(&mut canvas, w, &img, full, 1.0);
                 }
                 Item::Sum(scene) => {
                     // Only the pixels the pieces can reach: the pieces moved by a whole number
@@ -1150,8 +1210,8 @@ impl Document {
                         background: scene.background,
                         compose: scene.compose,
                     };
-                    let img = render::render_resolved(&local, kernels)?;
-                    composite(&mut canvas, w, &img.pixels, win, 1.0);
+                    let img = P::scene(&local, kernels)?;
+                    composite(&mut canvas, w, &img, win, 1.0);
                 }
                 Item::Radial(shape, paint) => {
                     let Some(win) = window(std::slice::from_ref(shape), radius, w, h) else {
@@ -1159,20 +1219,18 @@ impl Document {
                     };
                     let ww = win[2] - win[0];
                     let cov = render::coverage(&shifted(shape, win), kernels, ww, win[3] - win[1]);
-                    let img: Vec<[f64; 4]> = cov
+                    let img: Vec<P> = cov
                         .iter()
                         .enumerate()
                         .map(|(k, &v)| {
                             if v == 0.0 {
-                                return [0.0; 4];
+                                return P::ZERO;
                             }
                             let centre = [
                                 (win[0] + k % ww) as f64 + 0.5,
                                 (win[1] + k / ww) as f64 + 0.5,
                             ];
-                            let c = paint.colour_at(centre);
-                            let a = c[3] * v;
-                            [c[0] * a, c[1] * a, c[2] * a, a]
+                            P::painted(paint.colour_at(centre), v)
                         })
                         .collect();
                     composite(&mut canvas, w, &img, win, 1.0);
@@ -1493,6 +1551,44 @@ mod tests {
             .unwrap()
             .render(BOX)
             .unwrap()
+    }
+
+    /// The mask of a document is the alpha channel of its RGBA render: paths over one another
+    /// (translucent and opaque, and with curves), a linear gradient whose alpha varies (a sum
+    /// of pieces), a radial gradient, and a group with opacity; with the box filter and
+    /// Mitchell's (values outside [0, 1]). Independently, the alpha of the half-opaque group
+    /// over nothing is exactly ½ where its squares cover whole pixels.
+    #[test]
+    fn a_document_mask_is_its_alpha_channel() {
+        let body = r##"<defs>
+            <linearGradient id="l" x1="0" x2="1"><stop offset="0" stop-color="red" stop-opacity="0.2"/><stop offset="1" stop-color="blue"/></linearGradient>
+            <radialGradient id="r"><stop offset="0" stop-color="green"/><stop offset="1" stop-color="white" stop-opacity="0.4"/></radialGradient>
+            </defs>
+            <rect x="1.5" y="2.25" width="20" height="14" fill="url(#l)"/>
+            <circle cx="14.3" cy="12.1" r="7.7" fill="url(#r)"/>
+            <path d="M 3 20 C 10 5, 20 30, 28 9 L 30 28 Z" fill="orange" fill-opacity="0.7"/>
+            <rect x="4" y="4" width="5" height="5" fill="black"/>
+            <g opacity="0.5"><rect x="22" y="1" width="6" height="6" fill="red"/><rect x="24" y="3" width="6" height="6" fill="blue"/></g>"##;
+        let text = format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="32">{body}</svg>"#
+        );
+        let doc = parse(text.as_bytes(), None, OutputSize::Original).unwrap();
+        for k in [BOX, crate::filters::by_name("mitchell").unwrap()] {
+            let img = doc.render(k).unwrap();
+            let mask = doc.render_mask(k).unwrap();
+            assert_eq!(mask.len(), 32 * 32);
+            for (n, (p, m)) in img.pixels.iter().zip(&mask).enumerate() {
+                assert!(
+                    (p[3] - m).abs() <= 1e-14,
+                    "pixel {n}: alpha {} vs mask {m}",
+                    p[3]
+                );
+            }
+            if k.info().name == "box" {
+                assert_eq!((mask[2 * 32 + 23], mask[5 * 32 + 27]), (0.5, 0.5));
+                assert_eq!(mask[5 * 32 + 5], 1.0);
+            }
+        }
     }
 
     #[test]
