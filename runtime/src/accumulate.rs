@@ -867,6 +867,22 @@ fn touch(e: &mut (usize, usize), px: i64, width: usize) {
     }
 }
 
+/// The columns marked in one row's `marks` ([`mark`]), right to left, each mark cleared as
+/// its column is taken.
+#[inline(always)]
+fn take_marks(marks: &mut [u64]) -> impl Iterator<Item = usize> + '_ {
+    marks.iter_mut().enumerate().rev().flat_map(|(word, bits)| {
+        let mut bits = std::mem::take(bits);
+        std::iter::from_fn(move || {
+            (bits != 0).then(|| {
+                let c = 63 - bits.leading_zeros() as usize;
+                bits &= !(1 << c);
+                word * 64 + c
+            })
+        })
+    })
+}
+
 /// Marks in `marks` (rows of [`words`]`(width)` words) what a filter piece whose pixel is `px`
 /// puts in row `row`: its in-cell value's column (if inside) and its deposit's (if any pixel
 /// is left of it).
@@ -1433,22 +1449,17 @@ impl ColourAccumulator {
             // columns from the one right of a mark to `next` (within the row) have the sum of
             // the deposits right of them.
             let (mut acc, mut next) = ([0.0; N], width);
-            for word in (0..words).rev() {
-                let mut bits = std::mem::take(&mut marks[word]);
-                while bits != 0 {
-                    let c = word * 64 + 63 - bits.leading_zeros() as usize;
-                    bits &= !(1 << (c % 64));
-                    if c + 1 < next {
-                        row[c + 1..next].fill(acc);
-                    }
-                    if c < width {
-                        let v = std::mem::replace(&mut cells[c], [0.0; N]);
-                        row[c] = std::array::from_fn(|k| v[k] + acc[k]);
-                        next = c;
-                    }
-                    let d = std::mem::replace(&mut dep[c], [0.0; N]);
-                    acc = std::array::from_fn(|k| acc[k] + d[k]);
+            for c in take_marks(marks) {
+                if c + 1 < next {
+                    row[c + 1..next].fill(acc);
                 }
+                if c < width {
+                    let v = std::mem::replace(&mut cells[c], [0.0; N]);
+                    row[c] = std::array::from_fn(|k| v[k] + acc[k]);
+                    next = c;
+                }
+                let d = std::mem::replace(&mut dep[c], [0.0; N]);
+                acc = std::array::from_fn(|k| acc[k] + d[k]);
             }
             row[..next].fill(acc);
         }
@@ -1488,31 +1499,26 @@ impl ColourAccumulator {
             // visited, `end` the end of the run of touched columns since the last gap (their
             // values written at their columns in `values`).
             let (mut acc, mut next, mut end) = ([0.0; MAX_CHANNELS], width + 1, width);
-            for word in (0..words).rev() {
-                let mut bits = std::mem::take(&mut marks[word]);
-                while bits != 0 {
-                    let c = word * 64 + 63 - bits.leading_zeros() as usize;
-                    bits &= !(1 << (c % 64));
-                    if c + 1 < next {
-                        if next < end {
-                            row(y, next, Run::Values(&values[next * nc..end * nc]));
-                        }
-                        let gap = next.min(width);
-                        if acc[..nc].iter().any(|&a| a != 0.0) && c + 1 < gap {
-                            row(y, c + 1, Run::Constant(gap - c - 1, &acc[..nc]));
-                        }
-                        end = c + 1;
+            for c in take_marks(marks) {
+                if c + 1 < next {
+                    if next < end {
+                        row(y, next, Run::Values(&values[next * nc..end * nc]));
                     }
-                    if c < width {
-                        for ch in 0..nc {
-                            values[c * nc + ch] = std::mem::take(&mut cells[c * nc + ch]) + acc[ch];
-                        }
+                    let gap = next.min(width);
+                    if acc[..nc].iter().any(|&a| a != 0.0) && c + 1 < gap {
+                        row(y, c + 1, Run::Constant(gap - c - 1, &acc[..nc]));
                     }
-                    for (a, d) in acc.iter_mut().zip(&mut dep[c * nc..(c + 1) * nc]) {
-                        *a += std::mem::take(d);
-                    }
-                    next = c;
+                    end = c + 1;
                 }
+                if c < width {
+                    for ch in 0..nc {
+                        values[c * nc + ch] = std::mem::take(&mut cells[c * nc + ch]) + acc[ch];
+                    }
+                }
+                for (a, d) in acc.iter_mut().zip(&mut dep[c * nc..(c + 1) * nc]) {
+                    *a += std::mem::take(d);
+                }
+                next = c;
             }
             if next < end {
                 row(y, next, Run::Values(&values[next * nc..end * nc]));
