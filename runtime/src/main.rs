@@ -186,12 +186,12 @@ fn render_svg(
             Ok(())
         })?;
     }
-    let pool = polyraster::render::thread_pool(threads)?;
     if coverage {
+        let pool = polyraster::render::thread_pool(threads)?;
         let mask = pool.install(|| doc.render_mask(kernels))?;
         return polyraster::output::write_mask(&mask, doc.width, doc.height, output);
     }
-    polyraster::output::write_image(&pool.install(|| doc.render(kernels))?, output)
+    polyraster::output::write_image(&doc.render_threads(kernels, threads)?, output)
 }
 
 fn run(cli: Cli) -> Result<(), String> {

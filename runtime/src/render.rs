@@ -705,16 +705,7 @@ fn accumulate_scene<T: Sample>(
         channels,
         span: piece_span(kernels),
         offset: kernels.info().offset,
-        constant: colours
-            .iter()
-            .all(|c| c.iter().all(|c| c[1..].iter().all(|&v| v == 0.0))),
-        solid: match colours.first() {
-            // An RGBA sum of one colour: its coverage times the colour.
-            Some(c) if channels == 4 && colours.iter().all(|d| d == c) => {
-                std::array::from_fn(|k| c[k][0])
-            }
-            _ => [1.0, 0.0, 0.0, 0.0],
-        },
+        constant: colours.iter().all(|c| constant_colour(c)),
         area: area_degrees(kernels),
     };
     // A coverage sum writes every value of its band itself (`Accumulator::drain_into`): its
@@ -785,6 +776,11 @@ fn accumulate_scene<T: Sample>(
     })
 }
 
+/// Whether a shape's colour polynomials are all constant (their terms in `x` and `y` zero).
+fn constant_colour(colour: &[ColourPoly]) -> bool {
+    colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0))
+}
+
 /// What every band of one render shares (see [`render_band`]).
 #[doc(hidden)]
 pub struct BandJob<'a> {
@@ -797,9 +793,6 @@ pub struct BandJob<'a> {
     offset: f64,
     /// Whether every colour is constant.
     constant: bool,
-    /// A [`BandJob::coverage_sum`]'s colour, which its coverage is drained times: `[1, …]`
-    /// for a mask, the one colour of every shape for RGBA.
-    solid: [f64; 4],
     /// [`area_degrees`] of the kernels.
     area: [bool; 8],
 }
@@ -815,11 +808,16 @@ impl BandJob<'_> {
     }
 
     /// A [`BandJob::coverage_sum`]'s accumulator drained into every value of its band `out`,
-    /// times the colour for RGBA ([`Accumulator::drain_scaled`]).
+    /// times the one colour of every shape for RGBA ([`Accumulator::drain_scaled`]; with no
+    /// shape the coverage is zero whatever the colour).
     fn drain_sum<T: Sample>(&self, coverage: &mut Accumulator, out: &mut [T]) {
         match self.channels {
             1 => coverage.drain_into(out),
-            4 => coverage.drain_scaled(out.as_chunks_mut::<4>().0, self.solid),
+            4 => {
+                let c =
+                    (self.colours.first()).map_or([0.0; 4], |c| std::array::from_fn(|k| c[k][0]));
+                coverage.drain_scaled(out.as_chunks_mut::<4>().0, c)
+            }
             _ => unreachable!("coverage or RGBA"),
         }
     }
@@ -850,7 +848,6 @@ pub fn render_band<K: FilterKernels + ?Sized>(
         span,
         offset,
         constant: _,
-        solid: _,
         ref area,
     } = job;
     let Scratch {
@@ -886,7 +883,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 }
                 acc.set_colour(colour);
                 let window = ((0, width), (r0 as i64, rows));
-                if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
+                if constant_colour(colour) {
                     // A constant colour: the coverage's cutting (the box filter's walks),
                     // each piece times the colour.
                     shape.cut_solid((cutter, kernels, area), window, acc, 1.0);
@@ -933,7 +930,7 @@ pub fn render_band<K: FilterKernels + ?Sized>(
                 // Drains skip the run left of a row's pieces, valid when no piece of the shape
                 // was dropped left of the window (the hull starts inside the image).
                 let left_open = shape.left_cell(offset) - span.0.1 < 0;
-                if colour.iter().all(|c| c[1..].iter().all(|&v| v == 0.0)) {
+                if constant_colour(colour) {
                     coverage.reset(x0, x1 - x0, y0, y1 - y0);
                     shape.cut_solid((cutter, kernels, area), window, coverage, 1.0);
                     let mut c = [0.0; 4];
@@ -1715,10 +1712,10 @@ mod tests {
     }
 
     /// A target holding NaNs gives the same bits as a fresh one: every value of an `over`
-    /// render, and of a `sum`, written, none read before. Scenes: a first shape across the image's left edge
-    /// (the run left of its pieces open) and not reaching the right, shapes stacked over it,
-    /// bands no shape reaches (the lower rows of a tall image), and the icon (a gradient first
-    /// in RGBA, constant alphas in the mask), with and without a background.
+    /// render, and of a `sum`, written, none read before. Scenes: a first shape across the
+    /// image's left edge (the run left of its pieces open) and not reaching the right, shapes
+    /// stacked over it, bands no shape reaches (the lower rows of a tall image), and the icon
+    /// (a gradient first in RGBA, constant alphas in the mask), with and without a background.
     #[test]
     fn a_band_writes_every_value_whatever_the_target_held() {
         let tall = Scene {

@@ -1139,8 +1139,8 @@ impl Document {
 
     /// The alpha channel of [`Document::render`] alone, row-major, rendered as coverage masks
     /// (one `f64` a pixel rather than four, [`render::render_mask_resolved`]) and composited
-    /// as the alpha channel is: a 4096² render of the tiger held 1.2 GB at its peak as RGBA,
-    /// 0.2 GB so. Equal to that alpha channel but for rounding (a mask's exact 1s, see
+    /// as the alpha channel is: `polyraster render --coverage` of the tiger 4096 pixels wide
+    /// peaked at 1.24 GB resident as RGBA, 0.33 GB so. Equal to that alpha channel but for rounding (a mask's exact 1s, see
     /// `render::unsettled_rows`).
     pub fn render_mask(&self, kernels: &dyn FilterKernels) -> Result<Vec<f64>, String> {
         self.render_items(&self.items, kernels)
