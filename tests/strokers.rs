@@ -17,8 +17,10 @@
 //! * **Segments** of the outline: lines, quadratics, cubics.
 //!
 //! Both strokers work at the same nominal tolerance, `TOL` = 1/4096 device pixel: tiny-skia
-//! on the path scaled up by `polyraster::svg::STROKE_OVERSAMPLING` (its tolerance is a quarter
-//! of a unit), kurbo in f64 with `tolerance = TOL` in the path's space. The table is printed
+//! on the path moved to its centre and scaled up by `polyraster::svg::STROKE_OVERSAMPLING`
+//! (its tolerance is a quarter of a unit; for outlines that would then reach past
+//! `polyraster::svg::STROKE_MAGNITUDE`, less, [`tol`]), kurbo in f64 with `tolerance = TOL` in
+//! the path's space. The table is printed
 //! with `cargo test -p polyraster-tests --test strokers -- --nocapture`.
 //!
 //! What it shows (and why `polyraster::svg` keeps tiny-skia's stroker): on offset curves both
@@ -435,12 +437,53 @@ fn outline_length(outline: &[Contour]) -> f64 {
 // ---------------------------------------------------------------------------------------------
 // The two strokers.
 
-/// tiny-skia's stroker as `polyraster::svg` sets it up: dashed at resolution scale `k`, the
-/// path scaled by `k = OVERSAMPLING × device scale`, stroked at resolution scale 1, scaled
-/// back.
-fn tiny_skia(case: &Case) -> Vec<Contour> {
+/// The frame `polyraster::svg` strokes a case's path in ([`polyraster::svg::stroke_frame`]):
+/// the centre the path is moved from and the scale `k` (`OVERSAMPLING × device scale` but for
+/// outlines that would reach past [`polyraster::svg::STROKE_MAGNITUDE`]).
+fn frame(case: &Case) -> (P, f64) {
     let device = case.scale[0].max(case.scale[1]);
-    let k = (OVERSAMPLING * device) as f32;
+    let mut bounds = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for p in case
+        .path
+        .iter()
+        .flat_map(|s| s.segs.iter().flat_map(seg_points))
+    {
+        let p = pt(p[0], p[1]);
+        bounds = [
+            bounds[0].min(p[0]),
+            bounds[1].min(p[1]),
+            bounds[2].max(p[0]),
+            bounds[3].max(p[1]),
+        ];
+    }
+    let reach = case.width * case.miter_limit.max(1.5);
+    let (centre, k) = polyraster::svg::stroke_frame(bounds, reach, device);
+    assert!(
+        k <= OVERSAMPLING * device,
+        "{}: no finer than asked",
+        case.name
+    );
+    (centre.map(f32r), k)
+}
+
+/// The tolerance tiny-skia is asked for on a case, in device pixels: its quarter unit at the
+/// frame's scale, `TOL` unless the outline is too large for that ([`frame`]).
+fn tol(case: &Case) -> f64 {
+    let device = case.scale[0].max(case.scale[1]);
+    device / (4.0 * frame(case).1)
+}
+
+/// tiny-skia's stroker as `polyraster::svg` sets it up: moved from its centre to the origin,
+/// dashed at resolution scale `k`, scaled by `k`, stroked at resolution scale 1, scaled and
+/// moved back.
+fn tiny_skia(case: &Case) -> Vec<Contour> {
+    let (centre, k) = frame(case);
+    let k = k as f32;
     let mut b = tsp::PathBuilder::new();
     for sub in &case.path {
         let p0 = seg_points(&sub.segs[0])[0];
@@ -462,7 +505,14 @@ fn tiny_skia(case: &Case) -> Vec<Contour> {
             b.close();
         }
     }
-    let mut path = b.finish().expect("a path");
+    let mut path = b
+        .finish()
+        .expect("a path")
+        .transform(tsp::Transform::from_translate(
+            -centre[0] as f32,
+            -centre[1] as f32,
+        ))
+        .expect("a moved path");
     if let Some((array, offset)) = &case.dash {
         let dash = tsp::StrokeDash::new(array.iter().map(|&v| v as f32).collect(), *offset as f32)
             .expect("a dash pattern");
@@ -485,7 +535,12 @@ fn tiny_skia(case: &Case) -> Vec<Contour> {
         dash: None,
     };
     let outline = path.stroke(&pen, 1.0).expect("an outline");
-    let back = |p: tsp::Point| [f64::from(p.x) / f64::from(k), f64::from(p.y) / f64::from(k)];
+    let back = |p: tsp::Point| {
+        [
+            f64::from(p.x) / f64::from(k) + centre[0],
+            f64::from(p.y) / f64::from(k) + centre[1],
+        ]
+    };
     let mut out = Vec::new();
     let mut cur: Contour = Vec::new();
     let (mut start, mut last) = ([0.0; 2], [0.0; 2]);
@@ -815,6 +870,27 @@ fn cases() -> Vec<Case> {
         c.tube = Some(circ.clone());
         out.push(c);
     }
+    // The same circle 3600 device pixels across, 3 px wide: at `OVERSAMPLING` × its scale its
+    // outline would reach 4.9e6 units from the origin (1.9e6 from its centre), where `f32`'s
+    // spacing (0.5, 0.125) is at or near the stroker's quarter unit; the frame bounds it to
+    // `STROKE_MAGNITUDE` (a tolerance of 8.7e-4 px).
+    {
+        let mut c = base(
+            "circle r = 30, scale(60, 60)".into(),
+            vec![Sub {
+                segs: circ.clone(),
+                closed: true,
+            }],
+            0.05,
+            Join::Round,
+            Cap::Round,
+        );
+        c.scale = [60.0, 60.0];
+        c.area = Some(0.05 * circ_len);
+        c.tube = Some(circ.clone());
+        assert!(tol(&c) > 3.0 * TOL, "the frame bounds the outline");
+        out.push(c);
+    }
     // An S of two tight cubics meeting at a corner (the S of tests/svg_reference.rs, doubled).
     let s_curve = vec![
         Seg::Cubic([pt(16.0, 60.0), pt(28.0, 8.0), pt(48.0, 8.0), pt(48.0, 48.0)]),
@@ -967,12 +1043,12 @@ fn fmt_opt(v: Option<f64>) -> String {
 /// largest coordinate of the oversampled path.
 fn f32_slack(case: &Case) -> f64 {
     let device = case.scale[0].max(case.scale[1]);
-    let k = OVERSAMPLING * device;
+    let (centre, k) = frame(case);
     let big = case
         .path
         .iter()
         .flat_map(|s| s.segs.iter().flat_map(seg_points))
-        .map(|p| p[0].abs().max(p[1].abs()))
+        .map(|p| (p[0] - centre[0]).abs().max((p[1] - centre[1]).abs()))
         .fold(0.0, f64::max)
         + case.width;
     let ulp = 2f64.powi((big * k).log2().floor() as i32 - 23);
@@ -1035,7 +1111,8 @@ fn compare_strokers() {
         }
         // The chosen stroker, tiny-skia's (see the module docs of `polyraster::svg`).
         let slack = f32_slack(&case);
-        let (mid_bound, dist_bound) = (TOL + slack, UNCHECKED * TOL + slack);
+        let tol = tol(&case);
+        let (mid_bound, dist_bound) = (tol + slack, UNCHECKED * tol + slack);
         if let Some((d, mid)) = ts.dist {
             if mid > mid_bound {
                 failures.push(format!(

@@ -180,18 +180,43 @@ fn render_svg(
     repeat: Option<usize>,
     output: &std::path::Path,
 ) -> Result<(), String> {
+    if coverage {
+        // As a scene's mask: f32 for OpenEXR (each value rounded once), f64 for PNG.
+        use polyraster::output::Format;
+        return match polyraster::output::format(output)? {
+            Format::Png => svg_mask::<f64>(doc, kernels, threads, repeat, output),
+            Format::Exr => svg_mask::<f32>(doc, kernels, threads, repeat, output),
+        };
+    }
     if let Some(n) = repeat {
         time_renders(threads, n, || {
             std::hint::black_box(doc.render(kernels)?);
             Ok(())
         })?;
     }
-    if coverage {
-        let pool = polyraster::render::thread_pool(threads)?;
-        let mask = pool.install(|| doc.render_mask(kernels))?;
-        return polyraster::output::write_mask(&mask, doc.width, doc.height, output);
-    }
     polyraster::output::write_image(&doc.render_threads(kernels, threads)?, output)
+}
+
+/// Renders an SVG document's coverage mask stored as `T` (timed first, into one target, when
+/// `repeat`) and writes it.
+fn svg_mask<T: polyraster::output::Sample>(
+    doc: &polyraster::svg::Document,
+    kernels: &dyn polyraster::kernel::FilterKernels,
+    threads: usize,
+    repeat: Option<usize>,
+    output: &std::path::Path,
+) -> Result<(), String> {
+    let mut mask: Vec<T> = Vec::new();
+    if let Some(n) = repeat {
+        time_renders(threads, n, || {
+            doc.render_mask_into(kernels, &mut mask)?;
+            std::hint::black_box(&mask);
+            Ok(())
+        })?;
+    }
+    let pool = polyraster::render::thread_pool(threads)?;
+    pool.install(|| doc.render_mask_into(kernels, &mut mask))?;
+    polyraster::output::write_mask(&mask, doc.width, doc.height, output)
 }
 
 fn run(cli: Cli) -> Result<(), String> {

@@ -87,6 +87,18 @@ pub fn winding(contour: &[Segment], p: Point) -> i32 {
     twice / 2
 }
 
+/// Whether a contour whose control points lie in `hull` (`[x0, y0, x1, y1]`) can wind around
+/// `p` ([`winding`] not 0): only if the ray from `p` towards `+x` can meet the hull. Above or
+/// below it every segment's crossing coefficients have one sign (no roots) and no end lies on
+/// the ray; left of it (by more than the rounding of a point of a segment, far below the
+/// margin) every crossing lies behind `p`. With 740 contours in one stroke of the tiger (its
+/// outline's crossings resolved), testing each contour's point against every other contour
+/// took 60 ms of the tiger's 140 ms preparation at 1024 pixels wide.
+fn may_wind(hull: [f64; 4], p: Point) -> bool {
+    let margin = 1e-9 * (1.0 + p[0].abs());
+    p[1] >= hull[1] && p[1] <= hull[3] && p[0] < hull[2] + margin
+}
+
 /// The weight of every contour of a shape under its fill rule (see the module docs).
 pub fn contour_weights(shape: &Shape) -> Vec<f64> {
     let filled = |w: i32| -> i32 {
@@ -109,6 +121,29 @@ pub fn contour_weights(shape: &Shape) -> Vec<f64> {
             }
         })
         .collect();
+    // Each contour's control points' hull: a point whose ray misses it is wound 0 times.
+    let hulls: Vec<[f64; 4]> = shape
+        .contours
+        .iter()
+        .map(|c| {
+            c.iter().flat_map(Segment::points).fold(
+                [
+                    f64::INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::NEG_INFINITY,
+                ],
+                |h, q| {
+                    [
+                        h[0].min(q[0]),
+                        h[1].min(q[1]),
+                        h[2].max(q[0]),
+                        h[3].max(q[1]),
+                    ]
+                },
+            )
+        })
+        .collect();
     shape
         .contours
         .iter()
@@ -122,7 +157,7 @@ pub fn contour_weights(shape: &Shape) -> Vec<f64> {
                 .contours
                 .iter()
                 .enumerate()
-                .filter(|(m, _)| *m != k)
+                .filter(|&(m, _)| m != k && may_wind(hulls[m], p))
                 .map(|(_, d)| winding(d, p))
                 .sum();
             let s = filled(w_out + orient[k]) - filled(w_out);
@@ -1549,6 +1584,55 @@ pub fn render_prepared_into(scene: &PreparedScene, kernels: &dyn FilterKernels, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_contour_winds_only_around_points_its_hull_may() {
+        // Every contour of the paper's scenes against points on a quarter-pixel grid around it
+        // and at its own control points (ends on the ray, hull edges): `may_wind` false means
+        // 0 turns.
+        let (mut tested, mut winding_some) = (0, 0);
+        for (_, scene) in crate::paper::all() {
+            let contours: Vec<_> = scene.shapes.iter().flat_map(|s| &s.contours).collect();
+            // At most a dozen contours a scene, spread over it.
+            for c in contours.iter().step_by(contours.len().div_ceil(12)) {
+                let hull = c.iter().flat_map(Segment::points).fold(
+                    [
+                        f64::INFINITY,
+                        f64::INFINITY,
+                        f64::NEG_INFINITY,
+                        f64::NEG_INFINITY,
+                    ],
+                    |h, q| {
+                        [
+                            h[0].min(q[0]),
+                            h[1].min(q[1]),
+                            h[2].max(q[0]),
+                            h[3].max(q[1]),
+                        ]
+                    },
+                );
+                // Around the hull, a pixel either side.
+                let (x0, y0) = ((hull[0] - 1.0).floor(), (hull[1] - 1.0).floor());
+                let (nx, ny) = (
+                    (hull[2] + 1.0 - x0) as usize * 4,
+                    (hull[3] + 1.0 - y0) as usize * 4,
+                );
+                let grid = (0..=ny).flat_map(move |j| {
+                    (0..=nx).map(move |i| [x0 + i as f64 / 4.0, y0 + j as f64 / 4.0])
+                });
+                for p in grid.chain(c.iter().flat_map(Segment::points).copied()) {
+                    let w = winding(c, p);
+                    assert!(w == 0 || may_wind(hull, p), "{p:?}: {w} turns");
+                    tested += 1;
+                    winding_some += usize::from(w != 0);
+                }
+            }
+        }
+        assert!(
+            winding_some > tested / 100,
+            "{winding_some} of {tested} points wound"
+        );
+    }
 
     fn rect(x0: f64, y0: f64, x1: f64, y1: f64, ccw: bool) -> Vec<Segment> {
         let mut p = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]];

@@ -33,11 +33,14 @@
 //! * **Strokes.** A stroke becomes a fill outline through tiny-skia's stroker (re-exported by
 //!   usvg): widths, joins (`miter-clip` included), caps, miter limits and dashes. The stroker
 //!   works in the path's own coordinates (the pen is round in user space; a non-uniform
-//!   transform maps the outline afterwards), on the path scaled up by `STROKE_OVERSAMPLING` ×
-//!   the device scale so that its tolerances (offset curves and round joins are approximated by
-//!   quadratics within a quarter of a unit) are `1 / (4 · STROKE_OVERSAMPLING)` = 1/4096 device
-//!   pixels. The outline is filled with the nonzero rule. The stroker routes inner joins
-//!   through the path's vertex, which makes a small self-overlapping loop at every corner;
+//!   transform maps the outline afterwards), on the path moved to its centre and scaled up by
+//!   `STROKE_OVERSAMPLING` × the device scale so that its tolerances (offset curves and round
+//!   joins are approximated by quadratics within a quarter of a unit) are
+//!   `1 / (4 · STROKE_OVERSAMPLING)` = 1/4096 device pixels; for outlines more than about 1000
+//!   pixels across, whose `f32` coordinates would then be too coarse for that tolerance, by
+//!   less ([`stroke_frame`], [`STROKE_MAGNITUDE`]). The outline is filled with the nonzero
+//!   rule. The stroker routes inner joins through the path's vertex, which makes a small
+//!   self-overlapping loop at every corner;
 //!   between two straight segments that loop is removed exactly by trimming both offset lines
 //!   to their intersection ([`trim_inner_joins`]), so stroked polygons (every rectangle frame)
 //!   stay exact lines and need no boolean operation. The overlaps that remain (inner joins next
@@ -75,7 +78,8 @@
 
 use crate::curve::{Point, Segment};
 use crate::kernel::FilterKernels;
-use crate::render::{self, Image};
+use crate::output::Sample;
+use crate::render::{self, Image, PreparedScene};
 use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
 use std::path::Path;
 use usvg::tiny_skia_path as tsp;
@@ -101,6 +105,33 @@ pub enum OutputSize {
 /// 1e-3 per pixel the tests ask of strokes; at 1024, at most 2.9e-4 px: tiny-skia checks its
 /// tolerance only at the middle of each quadratic, `tests/strokers.rs`.)
 pub const STROKE_OVERSAMPLING: f64 = 1024.0;
+
+/// The largest coordinate, in the stroker's units, of a path handed to tiny-skia's stroker
+/// ([`stroke_frame`]): 2¹⁹, where `f32`'s spacing is 1/16, a quarter of the stroker's
+/// quarter-unit tolerance. Past about 2²¹ the spacing reaches the tolerance, which the stroker
+/// then cannot meet: it subdivides without end and misses it. The tiger's strokes (its
+/// coordinates scaled by [`STROKE_OVERSAMPLING`] from the origin, up to 7e6 units at 4096 pixels
+/// wide) had 16 411, 27 327, 179 230 and 521 496 outline segments at 1024, 2048, 4096 and 8192
+/// pixels wide, moved to their centres and so bounded 12 511, 13 174, 14 620 and 15 636; the
+/// largest outline at 4096 took 108 MB to resolve. A circle 3600 pixels across stroked 3 px
+/// wide had 7243 segments up to 7.8e-3 px from the true outline, 254 within 9.1e-4 px so
+/// (`tests/strokers.rs`).
+pub const STROKE_MAGNITUDE: f64 = 524_288.0;
+
+/// How [`Document`]'s strokes set up tiny-skia's stroker for a path whose control points lie
+/// in `bounds` (`[x0, y0, x1, y1]`, user space) and whose outline reaches at most `reach`
+/// beyond them, at `device` pixels a user unit: the centre the path is moved from (to the
+/// origin) and the scale `k` it is then stroked at, [`STROKE_OVERSAMPLING`] × `device` (the
+/// stroker's tolerance 1/4096 of a device pixel) unless the outline would reach past
+/// [`STROKE_MAGNITUDE`], where `k` is the largest that stays within it (the tolerance
+/// `reach_px / 2²¹` pixels for an outline reaching `reach_px` device pixels from its centre: a
+/// path more than 1000 pixels across).
+pub fn stroke_frame(bounds: [f64; 4], reach: f64, device: f64) -> (Point, f64) {
+    let centre = [0.5 * (bounds[0] + bounds[2]), 0.5 * (bounds[1] + bounds[3])];
+    let half = 0.5 * (bounds[2] - bounds[0]).max(bounds[3] - bounds[1]) + reach;
+    let k = (STROKE_OVERSAMPLING * device).min(STROKE_MAGNITUDE / half);
+    (centre, k)
+}
 
 /// The largest number of pixels of an output image.
 const MAX_PIXELS: u64 = 1 << 26;
@@ -695,8 +726,19 @@ fn stroke_outline(data: &tsp::Path, stroke: &usvg::Stroke, m: &Affine) -> Vec<Ve
     if !(device.is_finite() && device > 0.0) {
         return Vec::new();
     }
-    let k = (STROKE_OVERSAMPLING * device) as f32;
-    let mut path = data.clone();
+    let b = data.bounds();
+    let bounds = [b.left(), b.top(), b.right(), b.bottom()].map(f64::from);
+    let reach = f64::from(stroke.width().get()) * f64::from(stroke.miterlimit().get()).max(1.5);
+    let (centre, k) = stroke_frame(bounds, reach, device);
+    let centre = centre.map(|c| c as f32);
+    let k = k as f32;
+    // Moved first (the translation exact or nearly: the moved path is no larger), then scaled.
+    let Some(mut path) = data
+        .clone()
+        .transform(tsp::Transform::from_translate(-centre[0], -centre[1]))
+    else {
+        return Vec::new();
+    };
     if let Some(array) = stroke.dasharray()
         && let Some(dash) = tsp::StrokeDash::new(array.to_vec(), stroke.dashoffset())
     {
@@ -719,7 +761,10 @@ fn stroke_outline(data: &tsp::Path, stroke: &usvg::Stroke, m: &Affine) -> Vec<Ve
     for c in &mut cs {
         trim_inner_joins(c, radius);
     }
-    let back = m.then_after(&Affine::scale(1.0 / f64::from(k), 1.0 / f64::from(k)));
+    let [cx, cy] = centre.map(f64::from);
+    let back = m
+        .then_after(&Affine([1.0, 0.0, 0.0, 1.0, cx, cy]))
+        .then_after(&Affine::scale(1.0 / f64::from(k), 1.0 / f64::from(k)));
     cs.iter()
         .map(|c| c.iter().map(|s| s.map(|p| back.apply(p))).collect())
         .collect()
@@ -1139,11 +1184,35 @@ impl Document {
 
     /// The alpha channel of [`Document::render`] alone, row-major, rendered as coverage masks
     /// (one `f64` a pixel rather than four, [`render::render_mask_resolved`]) and composited
-    /// as the alpha channel is: `polyraster render --coverage` of the tiger 4096 pixels wide
-    /// peaked at 1.24 GB resident as RGBA, 0.33 GB so. Equal to that alpha channel but for rounding (a mask's exact 1s, see
-    /// `render::unsettled_rows`).
+    /// as the alpha channel is. Equal to that alpha channel but for rounding (a mask's exact
+    /// 1s, see `render::unsettled_rows`). [`Document::render_mask_into`] stores it in other
+    /// sample types, for most documents with less memory.
     pub fn render_mask(&self, kernels: &dyn FilterKernels) -> Result<Vec<f64>, String> {
         self.render_items(&self.items, kernels)
+    }
+
+    /// [`Document::render_mask`] stored as `T` in `out` (resized to `width × height`, every
+    /// value overwritten): each value rounded once from the `f64` mask. A document of solid
+    /// shapes alone (one source-over scene, as the tiger is) renders straight into `out` band
+    /// by band as a native scene does ([`render::render_mask_prepared_into`]), with no
+    /// image-sized `f64` canvas: `polyraster render --coverage` of the tiger 4096 pixels wide
+    /// into OpenEXR (`f32`, 64 MiB) peaked at 1.24 GB resident as RGBA, 0.33 GB as an `f64`
+    /// mask, 95 MB so (with its strokes' outlines bounded, [`STROKE_MAGNITUDE`]). Other
+    /// documents composite their items on the canvas, converted at the end.
+    pub fn render_mask_into<T: Sample>(
+        &self,
+        kernels: &dyn FilterKernels,
+        out: &mut Vec<T>,
+    ) -> Result<(), String> {
+        if let [Item::Over(scene)] = &self.items[..] {
+            supports_cubics(kernels)?;
+            render::render_mask_prepared_into(&PreparedScene::resolved(scene), kernels, out);
+            return Ok(());
+        }
+        let mask = self.render_mask(kernels)?;
+        out.clear();
+        out.extend(mask.iter().map(|&v| T::from_f64(v)));
+        Ok(())
     }
 
     /// [`Document::render`] on `threads` threads (0: one per core).
@@ -1175,13 +1244,7 @@ impl Document {
         items: &[Item],
         kernels: &dyn FilterKernels,
     ) -> Result<Vec<P>, String> {
-        if kernels.info().max_curve_degree < 3 {
-            return Err(format!(
-                "filter '{}' supports Béziers up to degree {}, SVG needs cubics",
-                kernels.info().name,
-                kernels.info().max_curve_degree
-            ));
-        }
+        supports_cubics(kernels)?;
         let (w, h) = (self.width, self.height);
         let full = [0, 0, w, h];
         let mut canvas = vec![P::ZERO; w * h];
@@ -1243,6 +1306,18 @@ impl Document {
         }
         Ok(canvas)
     }
+}
+
+/// An error unless `kernels` take cubic Béziers (as SVG paths are).
+fn supports_cubics(kernels: &dyn FilterKernels) -> Result<(), String> {
+    let info = kernels.info();
+    if info.max_curve_degree < 3 {
+        return Err(format!(
+            "filter '{}' supports Béziers up to degree {}, SVG needs cubics",
+            info.name, info.max_curve_degree
+        ));
+    }
+    Ok(())
 }
 
 /// The pixels `[x0, y0, x1, y1)` that `shapes` can change through a filter of radius `radius`
@@ -1587,6 +1662,45 @@ mod tests {
             if k.info().name == "box" {
                 assert_eq!((mask[2 * 32 + 23], mask[5 * 32 + 27]), (0.5, 0.5));
                 assert_eq!(mask[5 * 32 + 5], 1.0);
+            }
+        }
+    }
+
+    #[test]
+    fn a_document_mask_in_samples_is_its_mask_rounded_once() {
+        // Solid paint alone (one source-over scene: rendered straight into the samples), and
+        // with a linear gradient (several items: through the canvas).
+        let solid = r##"<path d="M 3 20 C 10 5, 20 30, 28 9 L 30 28 Z" fill="orange" fill-opacity="0.7"/>
+            <rect x="4" y="4" width="5" height="5" fill="black"/>
+            <circle cx="16" cy="15" r="9.3" fill="none" stroke="navy" stroke-width="2.5" stroke-opacity="0.6"/>"##;
+        let gradient = format!(
+            r##"<defs><linearGradient id="l" x1="0" x2="1"><stop offset="0" stop-color="red" stop-opacity="0.2"/><stop offset="1" stop-color="blue"/></linearGradient></defs>
+            <rect x="1.5" y="2.25" width="20" height="14" fill="url(#l)"/>{solid}"##
+        );
+        for body in [solid, &gradient] {
+            let text = format!(
+                r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="32">{body}</svg>"#
+            );
+            let doc = parse(text.as_bytes(), None, OutputSize::Original).unwrap();
+            assert_eq!(doc.items.len(), if body == solid { 1 } else { 2 });
+            for k in [BOX, crate::filters::by_name("mitchell").unwrap()] {
+                let mask = doc.render_mask(k).unwrap();
+                let img = doc.render(k).unwrap();
+                // Targets holding other values, longer than the image: resized, all overwritten.
+                let (mut f64s, mut f32s) = (vec![f64::NAN; 5000], vec![f32::NAN; 5000]);
+                doc.render_mask_into(k, &mut f64s).unwrap();
+                doc.render_mask_into(k, &mut f32s).unwrap();
+                assert_eq!((f64s.len(), f32s.len()), (32 * 32, 32 * 32));
+                for (n, ((&m, &v), &f)) in mask.iter().zip(&f64s).zip(&f32s).enumerate() {
+                    assert_eq!(v.to_bits(), m.to_bits(), "pixel {n}: {v} vs the mask's {m}");
+                    assert_eq!(f, m as f32, "pixel {n}: {f} vs the mask's {m}");
+                    // And the alpha of the RGBA render, within the rounding to f32.
+                    let a = img.pixels[n][3];
+                    assert!(
+                        (f64::from(f) - a).abs() <= 1e-14 + a.abs() * f64::from(f32::EPSILON),
+                        "pixel {n}: {f} vs alpha {a}"
+                    );
+                }
             }
         }
     }
