@@ -20,6 +20,7 @@
 //! between the scene and a copy moved by [`SHIFT`] (rows "… (moving)"), where no renderer's
 //! time profits from its branches being learned over one scene's repeated renders.
 
+mod memory;
 mod peers;
 mod plots;
 mod tiger;
@@ -55,6 +56,21 @@ struct Args {
     /// `polyraster render … --repeat N`).
     #[arg(long, value_name = "FILE")]
     dump_tiger: Option<std::path::PathBuf>,
+    /// Measure only the peak memory of the 4096² tiger's coverage renders (writes memory.md).
+    #[arg(long)]
+    memory_only: bool,
+    /// One route of the memory measurement, in this process (run by the bench itself).
+    #[arg(long, hide = true, value_name = "ROUTE")]
+    memory_probe: Option<String>,
+}
+
+/// Measures the peak memory of the tiger's coverage renders ([`memory`]) and writes
+/// `memory.md` into `out`.
+fn write_memory(out: &std::path::Path) {
+    let section = memory::section(&memory::measure());
+    std::fs::create_dir_all(out).expect("output directory");
+    std::fs::write(out.join("memory.md"), &section).expect("write memory.md");
+    println!("{section}");
 }
 
 /// The ratios of one filter's coverage renders of one scene, each the median over the rounds
@@ -332,6 +348,14 @@ struct Case {
 
 fn main() {
     let args = Args::parse();
+    if let Some(route) = &args.memory_probe {
+        memory::probe(route);
+        return;
+    }
+    if args.memory_only {
+        write_memory(&args.out);
+        return;
+    }
     if let Some(path) = &args.dump_tiger {
         std::fs::write(path, polyraster::scene::to_json(&tiger::scene(1024))).expect("write");
         return;
@@ -683,4 +707,5 @@ fn main() {
     std::fs::write(args.out.join("report.md"), &report).expect("write report");
     plots::write_all(&rows, &by_pixels, &args.out).expect("plots");
     println!("{report}");
+    write_memory(&args.out);
 }
