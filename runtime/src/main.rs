@@ -147,26 +147,24 @@ fn time_renders(
     Ok(())
 }
 
-/// Renders a prepared scene's coverage mask stored as `T` (timed first, into one target, when
-/// `repeat`) and writes it.
+/// Renders a coverage mask `width × height` stored as `T` by `render` (timed first, into one
+/// target, when `repeat`), then once more on `pool` for the file, and writes it.
 fn mask_file<T: polyraster::output::Sample>(
-    prepared: &polyraster::render::PreparedScene,
-    kernels: &dyn polyraster::kernel::FilterKernels,
+    mut render: impl FnMut(&mut Vec<T>) -> Result<(), String> + Send,
     (pool, threads): (&rayon::ThreadPool, usize),
     repeat: Option<usize>,
+    (width, height): (usize, usize),
     output: &std::path::Path,
 ) -> Result<(), String> {
-    use polyraster::render::render_mask_prepared_into;
     let mut mask: Vec<T> = Vec::new();
     if let Some(n) = repeat {
         time_renders(threads, n, || {
-            render_mask_prepared_into(prepared, kernels, &mut mask);
+            render(&mut mask)?;
             std::hint::black_box(&mask);
             Ok(())
         })?;
     }
-    pool.install(|| render_mask_prepared_into(prepared, kernels, &mut mask));
-    let (width, height) = prepared.size();
+    pool.install(|| render(&mut mask))?;
     polyraster::output::write_mask(&mask, width, height, output)
 }
 
@@ -197,8 +195,7 @@ fn render_svg(
     polyraster::output::write_image(&doc.render_threads(kernels, threads)?, output)
 }
 
-/// Renders an SVG document's coverage mask stored as `T` (timed first, into one target, when
-/// `repeat`) and writes it.
+/// Renders an SVG document's coverage mask stored as `T` ([`mask_file`]) and writes it.
 fn svg_mask<T: polyraster::output::Sample>(
     doc: &polyraster::svg::Document,
     kernels: &dyn polyraster::kernel::FilterKernels,
@@ -206,17 +203,15 @@ fn svg_mask<T: polyraster::output::Sample>(
     repeat: Option<usize>,
     output: &std::path::Path,
 ) -> Result<(), String> {
-    let mut mask: Vec<T> = Vec::new();
-    if let Some(n) = repeat {
-        time_renders(threads, n, || {
-            doc.render_mask_into(kernels, &mut mask)?;
-            std::hint::black_box(&mask);
-            Ok(())
-        })?;
-    }
     let pool = polyraster::render::thread_pool(threads)?;
-    pool.install(|| doc.render_mask_into(kernels, &mut mask))?;
-    polyraster::output::write_mask(&mask, doc.width, doc.height, output)
+    let render = |mask: &mut Vec<T>| doc.render_mask_into(kernels, mask);
+    mask_file(
+        render,
+        (&pool, threads),
+        repeat,
+        (doc.width, doc.height),
+        output,
+    )
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -326,9 +321,31 @@ fn run(cli: Cli) -> Result<(), String> {
                 // for coverage sums but slower for `over` scenes (`output::Sample`).
                 use polyraster::output::Format;
                 let on = (&pool, threads);
+                fn rendered<T: polyraster::output::Sample>(
+                    prepared: &PreparedScene,
+                    kernels: &dyn polyraster::kernel::FilterKernels,
+                ) -> impl FnMut(&mut Vec<T>) -> Result<(), String> + Send {
+                    move |mask| {
+                        polyraster::render::render_mask_prepared_into(prepared, kernels, mask);
+                        Ok(())
+                    }
+                }
+                let size = prepared.size();
                 return match format {
-                    Format::Png => mask_file::<f64>(&prepared, kernels, on, repeat, &output),
-                    Format::Exr => mask_file::<f32>(&prepared, kernels, on, repeat, &output),
+                    Format::Png => mask_file(
+                        rendered::<f64>(&prepared, kernels),
+                        on,
+                        repeat,
+                        size,
+                        &output,
+                    ),
+                    Format::Exr => mask_file(
+                        rendered::<f32>(&prepared, kernels),
+                        on,
+                        repeat,
+                        size,
+                        &output,
+                    ),
                 };
             }
             // Into one target, cleared by every render, as a program drawing frames would.

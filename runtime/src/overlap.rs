@@ -139,8 +139,9 @@ pub fn resolve(shape: &Shape) -> Result<Option<Shape>, String> {
 /// `[x_min, y_min, x_max, y_max]` of points.
 type Bbox = [f64; 4];
 
-fn bbox(points: &[Point]) -> Bbox {
-    points.iter().fold(
+/// The hull `[x0, y0, x1, y1]` of some points.
+pub(crate) fn bbox<'a>(points: impl IntoIterator<Item = &'a Point>) -> Bbox {
+    points.into_iter().fold(
         [
             f64::INFINITY,
             f64::INFINITY,
@@ -167,13 +168,7 @@ fn boxes_meet(a: &Bbox, b: &Bbox) -> bool {
 fn widened(contours: &[Vec<Segment>], group: &[usize], replaced: &[bool]) -> Vec<usize> {
     let boxes: Vec<Bbox> = contours
         .iter()
-        .map(|c| {
-            bbox(
-                &c.iter()
-                    .flat_map(|s| s.points().to_vec())
-                    .collect::<Vec<_>>(),
-            )
-        })
+        .map(|c| bbox(c.iter().flat_map(Segment::points)))
         .collect();
     let mut inside: Vec<bool> = (0..contours.len()).map(|c| group.contains(&c)).collect();
     loop {

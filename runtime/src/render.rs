@@ -21,6 +21,7 @@ use crate::cut::{AreaSink, ConicArea, Cutter, LinePieces, Turns, Window, crossin
 use crate::filters::BOX;
 use crate::kernel::FilterKernels;
 use crate::output::Sample;
+use crate::overlap::bbox;
 use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
 use rayon::prelude::*;
 use std::cell::Cell;
@@ -67,7 +68,7 @@ pub fn winding(contour: &[Segment], p: Point) -> i32 {
         }
     };
     for seg in contour {
-        if !may_wind(hull(seg.points()), p) {
+        if !may_wind(bbox(seg.points()), p) {
             // Nothing of it on the ray (as `may_wind` finds for contours).
             continue;
         }
@@ -89,26 +90,6 @@ pub fn winding(contour: &[Segment], p: Point) -> i32 {
         }
     }
     twice / 2
-}
-
-/// The hull `[x0, y0, x1, y1]` of some points.
-fn hull<'a>(points: impl IntoIterator<Item = &'a Point>) -> [f64; 4] {
-    points.into_iter().fold(
-        [
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        ],
-        |h, q| {
-            [
-                h[0].min(q[0]),
-                h[1].min(q[1]),
-                h[2].max(q[0]),
-                h[3].max(q[1]),
-            ]
-        },
-    )
 }
 
 /// Whether a contour whose control points lie in `hull` (`[x0, y0, x1, y1]`) can wind around
@@ -151,7 +132,7 @@ pub fn contour_weights(shape: &Shape) -> Vec<f64> {
     let hulls: Vec<[f64; 4]> = shape
         .contours
         .iter()
-        .map(|c| hull(c.iter().flat_map(Segment::points)))
+        .map(|c| bbox(c.iter().flat_map(Segment::points)))
         .collect();
     shape
         .contours
@@ -1604,7 +1585,7 @@ mod tests {
             let contours: Vec<_> = scene.shapes.iter().flat_map(|s| &s.contours).collect();
             // At most a dozen contours a scene, spread over it.
             for c in contours.iter().step_by(contours.len().div_ceil(12)) {
-                let hull = hull(c.iter().flat_map(Segment::points));
+                let hull = bbox(c.iter().flat_map(Segment::points));
                 // Around the hull, a pixel either side.
                 let (x0, y0) = ((hull[0] - 1.0).floor(), (hull[1] - 1.0).floor());
                 let (nx, ny) = (
