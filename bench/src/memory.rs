@@ -39,11 +39,15 @@ pub fn probe(route: &str) {
             doc.render_mask_into(BOX, &mut mask).expect("renders");
             (doc.width, doc.height)
         }
-        _ => {
+        "scene" => {
             let scene = crate::tiger::scene(SIZE);
             let prepared = polyraster::render::PreparedScene::new(&scene).expect("prepares");
             polyraster::render::render_mask_prepared_into(&prepared, BOX, &mut mask);
             prepared.size()
+        }
+        other => {
+            eprintln!("--memory-probe: unknown route '{other}' (known: {ROUTES:?})");
+            std::process::exit(1);
         }
     };
     polyraster::output::write_mask(&mask, w, h, &path).expect("writes");

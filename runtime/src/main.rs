@@ -195,6 +195,21 @@ fn render_svg(
     polyraster::output::write_image(&doc.render_threads(kernels, threads)?, output)
 }
 
+/// Renders a prepared scene's coverage mask stored as `T` ([`mask_file`]) and writes it.
+fn scene_mask<T: polyraster::output::Sample>(
+    prepared: &polyraster::render::PreparedScene,
+    kernels: &dyn polyraster::kernel::FilterKernels,
+    on: (&rayon::ThreadPool, usize),
+    repeat: Option<usize>,
+    output: &std::path::Path,
+) -> Result<(), String> {
+    let render = |mask: &mut Vec<T>| {
+        polyraster::render::render_mask_prepared_into(prepared, kernels, mask);
+        Ok(())
+    };
+    mask_file(render, on, repeat, prepared.size(), output)
+}
+
 /// Renders an SVG document's coverage mask stored as `T` ([`mask_file`]) and writes it.
 fn svg_mask<T: polyraster::output::Sample>(
     doc: &polyraster::svg::Document,
@@ -321,31 +336,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 // for coverage sums but slower for `over` scenes (`output::Sample`).
                 use polyraster::output::Format;
                 let on = (&pool, threads);
-                fn rendered<T: polyraster::output::Sample>(
-                    prepared: &PreparedScene,
-                    kernels: &dyn polyraster::kernel::FilterKernels,
-                ) -> impl FnMut(&mut Vec<T>) -> Result<(), String> + Send {
-                    move |mask| {
-                        polyraster::render::render_mask_prepared_into(prepared, kernels, mask);
-                        Ok(())
-                    }
-                }
-                let size = prepared.size();
                 return match format {
-                    Format::Png => mask_file(
-                        rendered::<f64>(&prepared, kernels),
-                        on,
-                        repeat,
-                        size,
-                        &output,
-                    ),
-                    Format::Exr => mask_file(
-                        rendered::<f32>(&prepared, kernels),
-                        on,
-                        repeat,
-                        size,
-                        &output,
-                    ),
+                    Format::Png => scene_mask::<f64>(&prepared, kernels, on, repeat, &output),
+                    Format::Exr => scene_mask::<f32>(&prepared, kernels, on, repeat, &output),
                 };
             }
             // Into one target, cleared by every render, as a program drawing frames would.

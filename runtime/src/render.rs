@@ -1335,12 +1335,13 @@ pub fn render_mask_resolved(
     Ok(out)
 }
 
-/// [`render_mask_resolved`] into `out` (resized to `width × height`, every value overwritten):
-/// rendering repeatedly into one target allocates nothing of its size again.
-pub fn render_mask_resolved_into(
+/// [`render_mask_resolved`] into `out` (resized to `width × height`, every value overwritten),
+/// stored as `T` (each value rounded once): rendering repeatedly into one target allocates
+/// nothing of its size again.
+pub fn render_mask_resolved_into<T: Sample>(
     scene: &Scene,
     kernels: &dyn FilterKernels,
-    out: &mut Vec<f64>,
+    out: &mut Vec<T>,
 ) -> Result<(), String> {
     mask_shapes(scene, kernels, false, out)
 }
@@ -1369,11 +1370,11 @@ fn resolved(k: usize, shape: &Shape) -> Result<Option<Shape>, String> {
     crate::overlap::resolve(shape).map_err(|e| format!("shape {k}: {e}"))
 }
 
-fn mask_shapes(
+fn mask_shapes<T: Sample>(
     scene: &Scene,
     kernels: &dyn FilterKernels,
     resolve: bool,
-    out: &mut Vec<f64>,
+    out: &mut Vec<T>,
 ) -> Result<(), String> {
     render_mask_prepared_into(&PreparedScene::with(scene, resolve)?, kernels, out);
     Ok(())
@@ -1943,7 +1944,7 @@ mod tests {
         let mut b = crate::paper::gradient_icon();
         b.background = [0.2, 0.4, 0.6, 0.5];
         let k = crate::filters::BOX;
-        let (mut mask, mut image) = (Vec::new(), Image::default());
+        let (mut mask, mut image) = (Vec::<f64>::new(), Image::default());
         for scene in [&a, &b, &a] {
             let scene = resolve_scene(scene).unwrap();
             render_mask_resolved_into(&scene, k, &mut mask).unwrap();

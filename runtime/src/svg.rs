@@ -79,7 +79,7 @@
 use crate::curve::{Point, Segment};
 use crate::kernel::FilterKernels;
 use crate::output::Sample;
-use crate::render::{self, Image, PreparedScene};
+use crate::render::{self, Image};
 use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
 use std::path::Path;
 use usvg::tiny_skia_path as tsp;
@@ -1194,7 +1194,7 @@ impl Document {
     /// [`Document::render_mask`] stored as `T` in `out` (resized to `width × height`, every
     /// value overwritten): each value rounded once from the `f64` mask. A document of solid
     /// shapes alone (one source-over scene, as the tiger is) renders straight into `out` band
-    /// by band as a native scene does ([`render::render_mask_prepared_into`]), with no
+    /// by band as a native scene does ([`render::render_mask_resolved_into`]), with no
     /// image-sized `f64` canvas: `polyraster render --coverage` of the tiger 4096 pixels wide
     /// into OpenEXR (`f32`, 64 MiB) peaked at 1.24 GB resident as RGBA, 0.33 GB as an `f64`
     /// mask, 95 MB so (with its strokes' outlines bounded, [`STROKE_MAGNITUDE`]). Other
@@ -1206,8 +1206,7 @@ impl Document {
     ) -> Result<(), String> {
         if let [Item::Over(scene)] = &self.items[..] {
             supports_cubics(kernels)?;
-            render::render_mask_prepared_into(&PreparedScene::resolved(scene), kernels, out);
-            return Ok(());
+            return render::render_mask_resolved_into(scene, kernels, out);
         }
         let mask = self.render_mask(kernels)?;
         out.clear();
