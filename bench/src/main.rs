@@ -56,7 +56,7 @@ struct Args {
     /// `polyraster render … --repeat N`).
     #[arg(long, value_name = "FILE")]
     dump_tiger: Option<std::path::PathBuf>,
-    /// Measure only the peak memory of the 4096² tiger's coverage renders (writes memory.md).
+    /// Measure only the peak memory of the 4096² tiger's coverage and RGBA renders (writes memory.md).
     #[arg(long)]
     memory_only: bool,
     /// One route of the memory measurement, in this process (run by the bench itself).
@@ -64,7 +64,7 @@ struct Args {
     memory_probe: Option<String>,
 }
 
-/// Measures the peak memory of the tiger's coverage renders ([`memory`]) and writes
+/// Measures the peak memory of the tiger's coverage and RGBA renders ([`memory`]) and writes
 /// `memory.md` into `out`.
 fn write_memory(out: &std::path::Path) {
     let section = memory::section(&memory::measure());

@@ -147,25 +147,51 @@ fn time_renders(
     Ok(())
 }
 
-/// Renders a coverage mask `width × height` stored as `T` by `render` (timed first, into one
-/// target, when `repeat`), then once more on `pool` for the file, and writes it.
-fn mask_file<T: polyraster::output::Sample>(
+/// Renders samples stored as `T` by `render` (a coverage mask or RGBA; timed first, into one
+/// target, when `repeat`), then once more on `pool` for the file, and writes them by `write`.
+fn samples_file<T: polyraster::output::Sample>(
     mut render: impl FnMut(&mut Vec<T>) -> Result<(), String> + Send,
     (pool, threads): (&rayon::ThreadPool, usize),
+    repeat: Option<usize>,
+    write: impl FnOnce(&[T]) -> Result<(), String>,
+) -> Result<(), String> {
+    let mut samples: Vec<T> = Vec::new();
+    if let Some(n) = repeat {
+        time_renders(threads, n, || {
+            render(&mut samples)?;
+            std::hint::black_box(&samples);
+            Ok(())
+        })?;
+    }
+    pool.install(|| render(&mut samples))?;
+    write(&samples)
+}
+
+/// [`samples_file`] for a coverage mask `width × height`.
+fn mask_file<T: polyraster::output::Sample>(
+    render: impl FnMut(&mut Vec<T>) -> Result<(), String> + Send,
+    on: (&rayon::ThreadPool, usize),
     repeat: Option<usize>,
     (width, height): (usize, usize),
     output: &std::path::Path,
 ) -> Result<(), String> {
-    let mut mask: Vec<T> = Vec::new();
-    if let Some(n) = repeat {
-        time_renders(threads, n, || {
-            render(&mut mask)?;
-            std::hint::black_box(&mask);
-            Ok(())
-        })?;
-    }
-    pool.install(|| render(&mut mask))?;
-    polyraster::output::write_mask(&mask, width, height, output)
+    samples_file(render, on, repeat, |mask| {
+        polyraster::output::write_mask(mask, width, height, output)
+    })
+}
+
+/// [`samples_file`] for premultiplied RGBA `width × height` into OpenEXR, rendered as `f32`
+/// (each value rounded once, with no `f64` image).
+fn rgba_exr_file(
+    render: impl FnMut(&mut Vec<f32>) -> Result<(), String> + Send,
+    on: (&rayon::ThreadPool, usize),
+    repeat: Option<usize>,
+    (width, height): (usize, usize),
+    output: &std::path::Path,
+) -> Result<(), String> {
+    samples_file(render, on, repeat, |rgba| {
+        polyraster::output::write_rgba_exr(rgba, width, height, output)
+    })
 }
 
 /// Renders an SVG document (optionally timed, or as a coverage mask: its alpha channel) and
@@ -185,6 +211,12 @@ fn render_svg(
             Format::Png => svg_mask::<f64>(doc, kernels, threads, repeat, output),
             Format::Exr => svg_mask::<f32>(doc, kernels, threads, repeat, output),
         };
+    }
+    if polyraster::output::format(output)? == polyraster::output::Format::Exr {
+        let pool = polyraster::render::thread_pool(threads)?;
+        let render = |rgba: &mut Vec<f32>| doc.render_rgba_into(kernels, rgba);
+        let size = (doc.width, doc.height);
+        return rgba_exr_file(render, (&pool, threads), repeat, size, output);
     }
     if let Some(n) = repeat {
         time_renders(threads, n, || {
@@ -340,6 +372,15 @@ fn run(cli: Cli) -> Result<(), String> {
                     Format::Png => scene_mask::<f64>(&prepared, kernels, on, repeat, &output),
                     Format::Exr => scene_mask::<f32>(&prepared, kernels, on, repeat, &output),
                 };
+            }
+            if format == polyraster::output::Format::Exr {
+                // OpenEXR takes 32-bit floats: rendered as such, band by band (no f64 image).
+                let render = |rgba: &mut Vec<f32>| {
+                    polyraster::render::render_prepared_rgba_into(&prepared, kernels, rgba);
+                    Ok(())
+                };
+                let on = (&pool, threads);
+                return rgba_exr_file(render, on, repeat, prepared.size(), &output);
             }
             // Into one target, cleared by every render, as a program drawing frames would.
             let mut img = polyraster::render::Image::default();

@@ -1,12 +1,13 @@
-//! Output: how a mask's values are stored ([`Sample`]: `f64`, `f32`, `u16` or `u8`, converted
-//! once from the exact `f64` sums as they are written), and image files through the `image`
+//! Output: how a mask's or an image's values are stored ([`Sample`]: `f64`, `f32`, `u16` or
+//! `u8`, converted once from the exact `f64` sums as they are written), and image files through the `image`
 //! crate, written atomically (temporary file, then rename), so that a failure never leaves a
 //! partial file.
 
 use crate::render::Image;
 use std::path::Path;
 
-/// The type a coverage mask stores per pixel ([`crate::render::render_mask_prepared_into`]).
+/// The type a coverage mask stores per pixel ([`crate::render::render_mask_prepared_into`]),
+/// or an RGBA image per channel ([`crate::render::render_prepared_rgba_into`]).
 ///
 /// Every value is computed in `f64` and converted once, when it is written: `f64` keeps it
 /// as computed, `f32` rounds it to nearest, `u16` and `u8` clamp it to [0, 1] (filters with
@@ -259,18 +260,43 @@ pub fn format(path: &Path) -> Result<Format, String> {
 pub fn write_image(img: &Image, path: &Path) -> Result<(), String> {
     match format(path)? {
         Format::Png => write_png_atomic(&to_rgba8(img), path),
-        Format::Exr => {
-            let mut f = image::Rgba32FImage::new(img.width as u32, img.height as u32);
-            for (k, px) in img.pixels.iter().enumerate() {
-                let (x, y) = ((k % img.width) as u32, (k / img.width) as u32);
-                f.put_pixel(x, y, image::Rgba(px.map(|v| v as f32)));
-            }
-            let f = image::DynamicImage::ImageRgba32F(f);
-            save_atomic(path, |tmp| {
-                f.save_with_format(tmp, image::ImageFormat::OpenExr)
-            })
-        }
+        Format::Exr => write_rgba_exr(img.pixels.as_flattened(), img.width, img.height, path),
     }
+}
+
+/// Writes premultiplied RGBA samples (`r, g, b, a` a pixel, row-major, `width × height`
+/// pixels) as OpenEXR: four 32-bit float channels `R`, `G`, `B`, `A` ([`Sample::to_f32`],
+/// unclamped), converted as the encoder reads them (no copy of the image); atomically. The
+/// file [`write_image`] writes for the same values.
+pub fn write_rgba_exr<T: Sample>(
+    values: &[T],
+    width: usize,
+    height: usize,
+    path: &Path,
+) -> Result<(), String> {
+    use exr::prelude::*;
+    if values.len() != width * height * 4 {
+        return Err(format!(
+            "{}: {} samples for a {width} × {height} RGBA image",
+            path.display(),
+            values.len()
+        ));
+    }
+    let channels = SpecificChannels::rgba(|p: Vec2<usize>| {
+        let px = &values[(p.1 * width + p.0) * 4..][..4];
+        (
+            px[0].to_f32(),
+            px[1].to_f32(),
+            px[2].to_f32(),
+            px[3].to_f32(),
+        )
+    });
+    let img = Image::from_channels((width, height), channels);
+    save_atomic(path, |tmp| {
+        img.write()
+            .to_file(tmp)
+            .map_err(|e| image::ImageError::IoError(std::io::Error::other(e.to_string())))
+    })
 }
 
 /// Writes a single-channel coverage mask: PNG as 8-bit grey ([`Sample::to_u8`]: clamped to
@@ -374,5 +400,38 @@ mod tests {
         // 0.49999999999999994 × 1: rounds down (`⌊s + ½⌋` would give 1).
         assert_eq!(quantize(0.5f64.next_down(), 1.0), 0);
         assert_eq!(quantize(0.5, 1.0), 1);
+    }
+
+    /// RGBA samples written as OpenEXR decode (by the `image` crate) to their `f32` values,
+    /// bitwise, outside [0, 1] too, as [`write_image`] writes the same image; a sample count
+    /// that is not the image's is an error naming the file, and writes nothing.
+    #[test]
+    fn rgba_samples_written_as_openexr_read_back_as_their_f32_values() {
+        let dir = std::env::temp_dir().join(format!("polyraster-output-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (w, h) = (5, 3);
+        let values: Vec<f64> = (0..w * h * 4)
+            .map(|k| (k as f64 * 0.37).sin() * 1.3 + 1e-9 * k as f64)
+            .collect();
+        let img = Image {
+            width: w,
+            height: h,
+            pixels: values.as_chunks::<4>().0.to_vec(),
+        };
+        let (a, b) = (dir.join("samples.exr"), dir.join("image.exr"));
+        write_rgba_exr(&values, w, h, &a).unwrap();
+        write_image(&img, &b).unwrap();
+        for path in [&a, &b] {
+            let back = image::open(path).unwrap().into_rgba32f();
+            assert_eq!(back.dimensions(), (w as u32, h as u32));
+            let got: Vec<u32> = back.as_raw().iter().map(|v| v.to_bits()).collect();
+            let expected: Vec<u32> = values.iter().map(|&v| (v as f32).to_bits()).collect();
+            assert_eq!(got, expected, "{}", path.display());
+        }
+        let bad = dir.join("short.exr");
+        let err = write_rgba_exr(&values[4..], w, h, &bad).unwrap_err();
+        assert!(err.contains("short.exr") && err.contains("5 × 3"), "{err}");
+        assert!(!bad.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -1551,6 +1551,42 @@ pub fn render_prepared_into(scene: &PreparedScene, kernels: &dyn FilterKernels, 
     let (w, h) = (scene.width, scene.height);
     (image.width, image.height) = (w, h);
     image.pixels.resize(w * h, [0.0; 4]);
+    rgba_into(scene, kernels, image.pixels.as_flattened_mut());
+}
+
+/// [`render_prepared_into`]'s premultiplied RGBA stored as `T` in `out` (resized to `4 ×
+/// width × height` values, row-major, `r, g, b, a` a pixel; every value overwritten): `f64` as
+/// computed, or converted once from it ([`Sample`]), bitwise what converting the `f64` image
+/// gives. No image of `f64` is made: each band is accumulated in `f64` in the thread's scratch
+/// and converted into `out` (as [`render_mask_prepared_into`] does), so a render into `f32`
+/// for OpenEXR takes the output's memory and a few bands': the 4096² tiger's `polyraster
+/// render` into OpenEXR peaked at 808 MB resident through the `f64` image (512 MiB) and its
+/// `f32` copy, 298 MB so (its 256 MiB output), in 1.12 s rather than 1.77 (the whole
+/// command).
+pub fn render_prepared_rgba_into<T: Sample>(
+    scene: &PreparedScene,
+    kernels: &dyn FilterKernels,
+    out: &mut Vec<T>,
+) {
+    out.resize(scene.width * scene.height * 4, T::default());
+    rgba_into(scene, kernels, out);
+}
+
+/// [`render_prepared_rgba_into`] of a scene whose shapes have no crossing contours (as
+/// [`render_resolved`] takes them), prepared for this render alone.
+pub fn render_resolved_rgba_into<T: Sample>(
+    scene: &Scene,
+    kernels: &dyn FilterKernels,
+    out: &mut Vec<T>,
+) -> Result<(), String> {
+    render_prepared_rgba_into(&PreparedScene::with(scene, false)?, kernels, out);
+    Ok(())
+}
+
+/// The premultiplied RGBA of a prepared scene over its background into `out` (`4 × width ×
+/// height` values, all overwritten).
+fn rgba_into<T: Sample>(scene: &PreparedScene, kernels: &dyn FilterKernels, out: &mut [T]) {
+    debug_assert_eq!(out.len(), scene.width * scene.height * 4);
     // Everything over the background.
     let b = scene.background;
     let bg = [b[0] * b[3], b[1] * b[3], b[2] * b[3], b[3]];
@@ -1559,8 +1595,8 @@ pub fn render_prepared_into(scene: &PreparedScene, kernels: &dyn FilterKernels, 
         &scene.colours,
         scene.compose,
         kernels,
-        (w, 4),
-        image.pixels.as_flattened_mut(),
+        (scene.width, 4),
+        out,
         (bg[3] != 0.0).then_some(|band: &mut [f64]| {
             for px in band.chunks_exact_mut(4) {
                 let a = px[3];
@@ -2008,5 +2044,68 @@ mod tests {
         }
         // The clamping was exercised.
         assert!(outside > 0);
+    }
+
+    /// RGBA stored as `f32` or `u8` holds exactly what converting the `f64` image gives, and
+    /// as `f64` the image itself, bitwise: coverage sums of one colour (drained straight into
+    /// the samples), sums of several colours and `over` scenes, gradients, backgrounds (each
+    /// band's `f64` values converted), a filter with negative lobes; each render into a target
+    /// of another size holding other values, between masks rendered on the same threads (whose
+    /// bands are left zero for the next, `Scratch::band_zero`).
+    #[test]
+    fn rgba_in_samples_is_the_f64_image_converted() {
+        fn check<T: Sample + PartialEq + std::fmt::Debug>(
+            prepared: &PreparedScene,
+            k: &dyn FilterKernels,
+            image: &Image,
+            out: &mut Vec<T>,
+        ) {
+            out.fill(T::from_f64(0.5));
+            render_prepared_rgba_into(prepared, k, out);
+            let values = image.pixels.as_flattened();
+            let expected: Vec<T> = values.iter().map(|&v| T::from_f64(v)).collect();
+            assert!(out == &expected, "{} differs", std::any::type_name::<T>());
+        }
+        let (mut f64s, mut f32s, mut u8s) =
+            (vec![f64::NAN; 7], Vec::<f32>::new(), Vec::<u8>::new());
+        let mut mask = Vec::<f32>::new();
+        let mut scenes: Vec<Scene> = crate::paper::all()
+            .into_iter()
+            .map(|(_, s)| s.scaled(1.5))
+            .collect();
+        let mut lit = crate::paper::gradient_icon();
+        lit.background = [0.2, 0.4, 0.6, 0.5];
+        scenes.push(lit);
+        for (_, mut scene) in crate::paper::all() {
+            scene.background = [0.0; 4];
+            scenes.push(scene.scaled(2.5));
+        }
+        let mut kinds = std::collections::BTreeSet::new();
+        for scene in &scenes {
+            let one_colour = scene.shapes.iter().all(|s| s.fill == scene.shapes[0].fill);
+            kinds.insert((
+                scene.compose == Compose::Sum,
+                one_colour,
+                scene.background[3] > 0.0,
+            ));
+            let prepared = PreparedScene::new(scene).unwrap();
+            for name in ["box", "mitchell"] {
+                let k = crate::filters::by_name(name).unwrap();
+                let image = render(scene, k).unwrap();
+                check(&prepared, k, &image, &mut f64s);
+                render_mask_prepared_into(&prepared, k, &mut mask);
+                check(&prepared, k, &image, &mut f32s);
+                check(&prepared, k, &image, &mut u8s);
+            }
+        }
+        // Sums of one colour and of several, source-over, with and without a background.
+        for kind in [
+            (true, true, false),
+            (true, false, false),
+            (false, false, false),
+        ] {
+            assert!(kinds.contains(&kind), "{kind:?} not rendered");
+        }
+        assert!(kinds.iter().any(|k| k.2));
     }
 }

@@ -1214,6 +1214,29 @@ impl Document {
         Ok(())
     }
 
+    /// [`Document::render`]'s premultiplied RGBA stored as `T` in `out` (resized to `4 ×
+    /// width × height` values, `r, g, b, a` a pixel; every value overwritten): each value
+    /// rounded once from the `f64` image. A document of solid shapes alone (one source-over
+    /// scene, as the tiger is) renders straight into `out` band by band as a native scene
+    /// does ([`render::render_resolved_rgba_into`]), with no image-sized `f64` canvas: the
+    /// tiger 4096 pixels wide into OpenEXR (`f32`, 256 MiB) peaked at 806 MB resident through
+    /// [`Document::render`], 305 MB so. Other documents composite their items on the canvas,
+    /// converted at the end.
+    pub fn render_rgba_into<T: Sample>(
+        &self,
+        kernels: &dyn FilterKernels,
+        out: &mut Vec<T>,
+    ) -> Result<(), String> {
+        if let [Item::Over(scene)] = &self.items[..] {
+            supports_cubics(kernels)?;
+            return render::render_resolved_rgba_into(scene, kernels, out);
+        }
+        let image = self.render(kernels)?;
+        out.clear();
+        out.extend(image.pixels.as_flattened().iter().map(|&v| T::from_f64(v)));
+        Ok(())
+    }
+
     /// [`Document::render`] on `threads` threads (0: one per core).
     pub fn render_threads(
         &self,
@@ -1699,6 +1722,42 @@ mod tests {
                         (f64::from(f) - a).abs() <= 1e-14 + a.abs() * f64::from(f32::EPSILON),
                         "pixel {n}: {f} vs alpha {a}"
                     );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_document_rgba_in_samples_is_its_image_rounded_once() {
+        // One source-over scene (rendered straight into the samples, band by band), and a
+        // gradient and a group's opacity below and above it (several items: the canvas).
+        let solid = r##"<path d="M 3 20 C 10 5, 20 30, 28 9 L 30 28 Z" fill="orange" fill-opacity="0.7"/>
+            <rect x="4" y="4" width="5" height="5" fill="black"/>
+            <circle cx="16" cy="15" r="9.3" fill="none" stroke="navy" stroke-width="2.5" stroke-opacity="0.6"/>"##;
+        let layered = format!(
+            r##"<defs><linearGradient id="l" x1="0" x2="1"><stop offset="0" stop-color="red" stop-opacity="0.2"/><stop offset="1" stop-color="blue"/></linearGradient></defs>
+            <rect x="1.5" y="2.25" width="20" height="14" fill="url(#l)"/>{solid}
+            <g opacity="0.5"><rect x="10" y="12" width="15" height="9" fill="green"/></g>"##
+        );
+        for body in [solid, &layered] {
+            let text = format!(
+                r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="24">{body}</svg>"#
+            );
+            let doc = parse(text.as_bytes(), None, OutputSize::Original).unwrap();
+            assert_eq!(doc.items.len(), if body == solid { 1 } else { 3 });
+            for k in [BOX, crate::filters::by_name("mitchell").unwrap()] {
+                let img = doc.render(k).unwrap();
+                let values = img.pixels.as_flattened();
+                assert!(values.iter().any(|&v| v > 0.1) && values.contains(&0.0));
+                // Targets holding other values, longer than the image: resized, all overwritten.
+                let (mut f64s, mut f32s) = (vec![f64::NAN; 5000], vec![f32::NAN; 5000]);
+                doc.render_rgba_into(k, &mut f64s).unwrap();
+                doc.render_rgba_into(k, &mut f32s).unwrap();
+                assert_eq!((f64s.len(), f32s.len()), (32 * 24 * 4, 32 * 24 * 4));
+                for (n, ((&c, &v), &f)) in values.iter().zip(&f64s).zip(&f32s).enumerate() {
+                    let at = (n / 4 % 32, n / 128, n % 4);
+                    assert_eq!(v.to_bits(), c.to_bits(), "{at:?}: {v} vs the image's {c}");
+                    assert_eq!(f.to_bits(), (c as f32).to_bits(), "{at:?}: {f} vs {c}");
                 }
             }
         }

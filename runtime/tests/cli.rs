@@ -204,6 +204,65 @@ fn coverage_masks_are_one_channel_and_equal_the_alpha_of_the_colour_render() {
     assert_eq!(image::open(&png).unwrap().color(), image::ColorType::L8);
 }
 
+/// The RGBA channels of an OpenEXR file, pixel by pixel, as the `image` crate decodes them.
+fn exr_rgba(path: &Path) -> Vec<[f32; 4]> {
+    let img = image::open(path).unwrap().into_rgba32f();
+    img.pixels().map(|p| p.0).collect()
+}
+
+#[test]
+fn colour_exr_is_the_library_render_rounded_once() {
+    // A native scene (a sum) and an SVG file of one source-over scene, rendered band by band
+    // into `f32`, and an SVG file with a group's opacity, composited on an `f64` canvas; each
+    // equal to the library's `f64` render rounded once, and so too when timed (`--repeat`).
+    let scene = temp("rgba.json");
+    std::fs::write(&scene, GOOD).unwrap();
+    let solid = SVG.replace(r#"<g opacity="0.5">"#, "<g>");
+    let (svg_solid, svg_layered) = (temp("rgba-solid.svg"), temp("rgba-layered.svg"));
+    std::fs::write(&svg_solid, &solid).unwrap();
+    std::fs::write(&svg_layered, SVG).unwrap();
+    let k = polyraster::filters::by_name("mitchell").unwrap();
+    let parsed = polyraster::scene::parse(GOOD, 7).unwrap();
+    let svg = |text: &str| {
+        let size = polyraster::svg::OutputSize::Original;
+        let doc = polyraster::svg::parse(text.as_bytes(), None, size).unwrap();
+        doc.render(k).unwrap()
+    };
+    let cases = [
+        (&scene, polyraster::render::render(&parsed, k).unwrap()),
+        (&svg_solid, svg(&solid)),
+        (&svg_layered, svg(SVG)),
+    ];
+    for (input, image) in cases {
+        let expected: Vec<[f32; 4]> = image.pixels.iter().map(|p| p.map(|v| v as f32)).collect();
+        assert!(expected.iter().any(|p| p[3] > 0.5) && expected.iter().any(|p| p[3] == 0.0));
+        for repeat in [None, Some("2")] {
+            let out = temp("rgba.exr");
+            let _ = std::fs::remove_file(&out);
+            let r = render(input, &out, |c| {
+                c.args(["--filter", "mitchell"]);
+                if let Some(n) = repeat {
+                    c.args(["--repeat", n]);
+                }
+                c
+            });
+            assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+            let timed = String::from_utf8_lossy(&r.stderr).contains("render median");
+            assert_eq!(timed, repeat.is_some());
+            let got = exr_rgba(&out);
+            assert_eq!(got.len(), expected.len(), "{}", input.display());
+            for (n, (g, e)) in got.iter().zip(&expected).enumerate() {
+                assert_eq!(
+                    g.map(f32::to_bits),
+                    e.map(f32::to_bits),
+                    "{}: pixel {n}",
+                    input.display()
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn scenes_writes_the_paper_scenes_as_native_files() {
     let dir = temp("scenes");
