@@ -264,6 +264,14 @@ pub fn write_image(img: &Image, path: &Path) -> Result<(), String> {
     }
 }
 
+/// How the OpenEXR files are encoded: the `exr` crate's default (RLE in 64 × 64 tiles) with
+/// its tiles in increasing order, so that the same image gives the same file (the blocks are
+/// compressed in parallel, and in no set order they were written as they were done).
+const EXR_ENCODING: exr::image::Encoding = exr::image::Encoding {
+    line_order: exr::meta::attribute::LineOrder::Increasing,
+    ..exr::image::Encoding::FAST_LOSSLESS
+};
+
 /// Writes premultiplied RGBA samples (`r, g, b, a` a pixel, row-major, `width × height`
 /// pixels) as OpenEXR: four 32-bit float channels `R`, `G`, `B`, `A` ([`Sample::to_f32`],
 /// unclamped), converted as the encoder reads them (no copy of the image); atomically. The
@@ -291,7 +299,7 @@ pub fn write_rgba_exr<T: Sample>(
             px[3].to_f32(),
         )
     });
-    let img = Image::from_channels((width, height), channels);
+    let img = Image::from_encoded_channels((width, height), EXR_ENCODING, channels);
     save_atomic(path, |tmp| {
         img.write()
             .to_file(tmp)
@@ -322,7 +330,7 @@ pub fn write_mask<T: Sample>(
             let channels = SpecificChannels::build()
                 .with_channel("Y")
                 .with_pixel_fn(|p: Vec2<usize>| (values[p.1 * width + p.0].to_f32(),));
-            let img = Image::from_channels((width, height), channels);
+            let img = Image::from_encoded_channels((width, height), EXR_ENCODING, channels);
             save_atomic(path, |tmp| {
                 img.write()
                     .to_file(tmp)
@@ -400,6 +408,38 @@ mod tests {
         // 0.49999999999999994 × 1: rounds down (`⌊s + ½⌋` would give 1).
         assert_eq!(quantize(0.5f64.next_down(), 1.0), 0);
         assert_eq!(quantize(0.5, 1.0), 1);
+    }
+
+    /// OpenEXR files are the same bytes each time the same values are written, their blocks
+    /// compressed in parallel (`EXR_ENCODING`); before, the order of the blocks in the file
+    /// was the order they were done in.
+    #[test]
+    fn the_same_image_gives_the_same_openexr_file() {
+        let dir = std::env::temp_dir().join(format!("polyraster-exr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // Many 64 × 64 tiles, each compressing to a different length.
+        let (w, h) = (700, 450);
+        let mask: Vec<f32> = (0..w * h)
+            .map(|k| ((k % w) as f32 * 0.01).sin() * ((k / w) as f32 * 0.013).cos())
+            .collect();
+        let rgba: Vec<f32> = (0..w * h * 4)
+            .map(|k| mask[k / 4] * (k % 4) as f32)
+            .collect();
+        let files = |name: &str, write: &dyn Fn(&Path)| -> Vec<Vec<u8>> {
+            (0..4)
+                .map(|n| {
+                    let path = dir.join(format!("{name}{n}.exr"));
+                    write(&path);
+                    std::fs::read(path).unwrap()
+                })
+                .collect()
+        };
+        let masks = files("mask", &|p| write_mask(&mask, w, h, p).unwrap());
+        let images = files("rgba", &|p| write_rgba_exr(&rgba, w, h, p).unwrap());
+        for written in [masks, images] {
+            assert!(written.windows(2).all(|f| f[0] == f[1]));
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     /// RGBA samples written as OpenEXR decode (by the `image` crate) to their `f32` values,
