@@ -55,6 +55,12 @@ pub fn signed_area(contour: &[Segment]) -> f64 {
 /// segment lies on, so that a contour passing through a vertex on the ray counts once and one
 /// touching it counts zero.
 pub fn winding(contour: &[Segment], p: Point) -> i32 {
+    winding_of(contour.iter().map(|seg| (seg, bbox(seg.points()))), p)
+}
+
+/// [`winding`] of the contour whose segments are given each with its control points' hull
+/// (found once for the many points [`contour_weights`] tests).
+fn winding_of<'a>(contour: impl Iterator<Item = (&'a Segment, [f64; 4])>, p: Point) -> i32 {
     let mut twice = 0;
     let side = |seg: &Segment, t: f64| -> i32 {
         // Which side of the ray the segment is on just inside its end at t ∈ {0, 1}.
@@ -67,8 +73,8 @@ pub fn winding(contour: &[Segment], p: Point) -> i32 {
             0
         }
     };
-    for seg in contour {
-        if !may_wind(bbox(seg.points()), p) {
+    for (seg, hull) in contour {
+        if !may_wind(hull, p) {
             // Nothing of it on the ray (as `may_wind` finds for contours).
             continue;
         }
@@ -128,7 +134,15 @@ pub fn contour_weights(shape: &Shape) -> Vec<f64> {
             }
         })
         .collect();
-    // Each contour's control points' hull: a point whose ray misses it is wound 0 times.
+    // Each segment's control points' hull, and each contour's, their union: a point whose ray
+    // misses one is wound 0 times by it. Found once: the hulls of its segments found for each
+    // point tested took 90 % of `winding`'s time, and `winding` 32 % of the tiger SVG's
+    // preparation and render at 1024 pixels wide (24.2 ms a render).
+    let segment_hulls: Vec<Vec<[f64; 4]>> = shape
+        .contours
+        .iter()
+        .map(|c| c.iter().map(|seg| bbox(seg.points())).collect())
+        .collect();
     let hulls: Vec<[f64; 4]> = shape
         .contours
         .iter()
@@ -148,7 +162,7 @@ pub fn contour_weights(shape: &Shape) -> Vec<f64> {
                 .iter()
                 .enumerate()
                 .filter(|&(m, _)| m != k && may_wind(hulls[m], p))
-                .map(|(_, d)| winding(d, p))
+                .map(|(m, d)| winding_of(d.iter().zip(segment_hulls[m].iter().copied()), p))
                 .sum();
             let s = filled(w_out + orient[k]) - filled(w_out);
             (s * orient[k]) as f64
