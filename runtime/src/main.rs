@@ -167,33 +167,6 @@ fn samples_file<T: polyraster::output::Sample>(
     write(&samples)
 }
 
-/// [`samples_file`] for a coverage mask `width × height`.
-fn mask_file<T: polyraster::output::Sample>(
-    render: impl FnMut(&mut Vec<T>) -> Result<(), String> + Send,
-    on: (&rayon::ThreadPool, usize),
-    repeat: Option<usize>,
-    (width, height): (usize, usize),
-    output: &std::path::Path,
-) -> Result<(), String> {
-    samples_file(render, on, repeat, |mask| {
-        polyraster::output::write_mask(mask, width, height, output)
-    })
-}
-
-/// [`samples_file`] for premultiplied RGBA `width × height` into OpenEXR, rendered as `f32`
-/// (each value rounded once, with no `f64` image).
-fn rgba_exr_file(
-    render: impl FnMut(&mut Vec<f32>) -> Result<(), String> + Send,
-    on: (&rayon::ThreadPool, usize),
-    repeat: Option<usize>,
-    (width, height): (usize, usize),
-    output: &std::path::Path,
-) -> Result<(), String> {
-    samples_file(render, on, repeat, |rgba| {
-        polyraster::output::write_rgba_exr(rgba, width, height, output)
-    })
-}
-
 /// Renders an SVG document (optionally timed, or as a coverage mask: its alpha channel) and
 /// writes it.
 fn render_svg(
@@ -213,10 +186,12 @@ fn render_svg(
         };
     }
     if polyraster::output::format(output)? == polyraster::output::Format::Exr {
+        // OpenEXR takes 32-bit floats: rendered as such (no f64 image for one scene).
         let pool = polyraster::render::thread_pool(threads)?;
         let render = |rgba: &mut Vec<f32>| doc.render_rgba_into(kernels, rgba);
-        let size = (doc.width, doc.height);
-        return rgba_exr_file(render, (&pool, threads), repeat, size, output);
+        let write =
+            |rgba: &[f32]| polyraster::output::write_rgba_exr(rgba, doc.width, doc.height, output);
+        return samples_file(render, (&pool, threads), repeat, write);
     }
     if let Some(n) = repeat {
         time_renders(threads, n, || {
@@ -227,7 +202,7 @@ fn render_svg(
     polyraster::output::write_image(&doc.render_threads(kernels, threads)?, output)
 }
 
-/// Renders a prepared scene's coverage mask stored as `T` ([`mask_file`]) and writes it.
+/// Renders a prepared scene's coverage mask stored as `T` ([`samples_file`]) and writes it.
 fn scene_mask<T: polyraster::output::Sample>(
     prepared: &polyraster::render::PreparedScene,
     kernels: &dyn polyraster::kernel::FilterKernels,
@@ -239,10 +214,12 @@ fn scene_mask<T: polyraster::output::Sample>(
         polyraster::render::render_mask_prepared_into(prepared, kernels, mask);
         Ok(())
     };
-    mask_file(render, on, repeat, prepared.size(), output)
+    let (width, height) = prepared.size();
+    let write = |mask: &[T]| polyraster::output::write_mask(mask, width, height, output);
+    samples_file(render, on, repeat, write)
 }
 
-/// Renders an SVG document's coverage mask stored as `T` ([`mask_file`]) and writes it.
+/// Renders an SVG document's coverage mask stored as `T` ([`samples_file`]) and writes it.
 fn svg_mask<T: polyraster::output::Sample>(
     doc: &polyraster::svg::Document,
     kernels: &dyn polyraster::kernel::FilterKernels,
@@ -252,13 +229,8 @@ fn svg_mask<T: polyraster::output::Sample>(
 ) -> Result<(), String> {
     let pool = polyraster::render::thread_pool(threads)?;
     let render = |mask: &mut Vec<T>| doc.render_mask_into(kernels, mask);
-    mask_file(
-        render,
-        (&pool, threads),
-        repeat,
-        (doc.width, doc.height),
-        output,
-    )
+    let write = |mask: &[T]| polyraster::output::write_mask(mask, doc.width, doc.height, output);
+    samples_file(render, (&pool, threads), repeat, write)
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -379,8 +351,10 @@ fn run(cli: Cli) -> Result<(), String> {
                     polyraster::render::render_prepared_rgba_into(&prepared, kernels, rgba);
                     Ok(())
                 };
-                let on = (&pool, threads);
-                return rgba_exr_file(render, on, repeat, prepared.size(), &output);
+                let (width, height) = prepared.size();
+                let write =
+                    |rgba: &[f32]| polyraster::output::write_rgba_exr(rgba, width, height, &output);
+                return samples_file(render, (&pool, threads), repeat, write);
             }
             // Into one target, cleared by every render, as a program drawing frames would.
             let mut img = polyraster::render::Image::default();

@@ -2014,6 +2014,24 @@ mod tests {
         }
     }
 
+    /// The scenes rendered into other sample types: the paper's at scale 1.5, the gradient icon
+    /// over a translucent background, and the paper's at scale 2.5 without their backgrounds
+    /// (the coverage sums then drain straight into the samples).
+    fn sample_scenes() -> Vec<Scene> {
+        let mut scenes: Vec<Scene> = crate::paper::all()
+            .into_iter()
+            .map(|(_, s)| s.scaled(1.5))
+            .collect();
+        let mut lit = crate::paper::gradient_icon();
+        lit.background = [0.2, 0.4, 0.6, 0.5];
+        scenes.push(lit);
+        for (_, mut scene) in crate::paper::all() {
+            scene.background = [0.0; 4];
+            scenes.push(scene.scaled(2.5));
+        }
+        scenes
+    }
+
     /// A mask stored as `f32`, `u16` or `u8` holds exactly what converting the `f64` mask
     /// gives (`Sample::from_f64` of each value), bitwise: for coverage sums (drained straight
     /// into the narrower type) and `over` scenes, gradients (through an `f64` band), with and
@@ -2032,20 +2050,8 @@ mod tests {
             assert!(mask == &expected, "{} differs", std::any::type_name::<T>());
         }
         let (mut m32, mut m16, mut m8) = (Vec::<f32>::new(), Vec::<u16>::new(), Vec::<u8>::new());
-        let mut scenes: Vec<Scene> = crate::paper::all()
-            .into_iter()
-            .map(|(_, s)| s.scaled(1.5))
-            .collect();
-        let mut lit = crate::paper::gradient_icon();
-        lit.background = [0.2, 0.4, 0.6, 0.5];
-        scenes.push(lit);
-        // Without their backgrounds: the coverage sums drain straight into the narrower types.
-        for (_, mut scene) in crate::paper::all() {
-            scene.background = [0.0; 4];
-            scenes.push(scene.scaled(2.5));
-        }
         let mut outside = 0;
-        for scene in &scenes {
+        for scene in &sample_scenes() {
             let prepared = PreparedScene::new(scene).unwrap();
             for name in ["box", "mitchell"] {
                 let k = crate::filters::by_name(name).unwrap();
@@ -2083,19 +2089,8 @@ mod tests {
         let (mut f64s, mut f32s, mut u8s) =
             (vec![f64::NAN; 7], Vec::<f32>::new(), Vec::<u8>::new());
         let mut mask = Vec::<f32>::new();
-        let mut scenes: Vec<Scene> = crate::paper::all()
-            .into_iter()
-            .map(|(_, s)| s.scaled(1.5))
-            .collect();
-        let mut lit = crate::paper::gradient_icon();
-        lit.background = [0.2, 0.4, 0.6, 0.5];
-        scenes.push(lit);
-        for (_, mut scene) in crate::paper::all() {
-            scene.background = [0.0; 4];
-            scenes.push(scene.scaled(2.5));
-        }
         let mut kinds = std::collections::BTreeSet::new();
-        for scene in &scenes {
+        for scene in &sample_scenes() {
             let one_colour = scene.shapes.iter().all(|s| s.fill == scene.shapes[0].fill);
             kinds.insert((
                 scene.compose == Compose::Sum,

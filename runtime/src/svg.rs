@@ -1204,14 +1204,8 @@ impl Document {
         kernels: &dyn FilterKernels,
         out: &mut Vec<T>,
     ) -> Result<(), String> {
-        if let [Item::Over(scene)] = &self.items[..] {
-            supports_cubics(kernels)?;
-            return render::render_mask_resolved_into(scene, kernels, out);
-        }
-        let mask = self.render_mask(kernels)?;
-        out.clear();
-        out.extend(mask.iter().map(|&v| T::from_f64(v)));
-        Ok(())
+        let canvas = || self.render_mask(kernels);
+        self.samples_into(kernels, out, render::render_mask_resolved_into, canvas)
     }
 
     /// [`Document::render`]'s premultiplied RGBA stored as `T` in `out` (resized to `4 ×
@@ -1227,13 +1221,27 @@ impl Document {
         kernels: &dyn FilterKernels,
         out: &mut Vec<T>,
     ) -> Result<(), String> {
-        if let [Item::Over(scene)] = &self.items[..] {
+        let canvas = || Ok(self.render(kernels)?.pixels.into_flattened());
+        self.samples_into(kernels, out, render::render_resolved_rgba_into, canvas)
+    }
+
+    /// [`Document::render_mask_into`] and [`Document::render_rgba_into`]: a document of one
+    /// source-over scene by `scene` (the render into samples), any other through `canvas`
+    /// (its `f64` values), converted.
+    fn samples_into<T: Sample>(
+        &self,
+        kernels: &dyn FilterKernels,
+        out: &mut Vec<T>,
+        scene: fn(&Scene, &dyn FilterKernels, &mut Vec<T>) -> Result<(), String>,
+        canvas: impl FnOnce() -> Result<Vec<f64>, String>,
+    ) -> Result<(), String> {
+        if let [Item::Over(one)] = &self.items[..] {
             supports_cubics(kernels)?;
-            return render::render_resolved_rgba_into(scene, kernels, out);
+            return scene(one, kernels, out);
         }
-        let image = self.render(kernels)?;
+        let values = canvas()?;
         out.clear();
-        out.extend(image.pixels.as_flattened().iter().map(|&v| T::from_f64(v)));
+        out.extend(values.iter().map(|&v| T::from_f64(v)));
         Ok(())
     }
 
@@ -1688,17 +1696,21 @@ mod tests {
         }
     }
 
+    /// Solid paint of a 32-pixel document: a filled Bézier path, a square, a stroked circle.
+    const SOLID: &str = r##"<path d="M 3 20 C 10 5, 20 30, 28 9 L 30 28 Z" fill="orange" fill-opacity="0.7"/>
+            <rect x="4" y="4" width="5" height="5" fill="black"/>
+            <circle cx="16" cy="15" r="9.3" fill="none" stroke="navy" stroke-width="2.5" stroke-opacity="0.6"/>"##;
+
+    /// A rectangle painted with a linear gradient (one item of its own).
+    const GRADIENT: &str = r##"<defs><linearGradient id="l" x1="0" x2="1"><stop offset="0" stop-color="red" stop-opacity="0.2"/><stop offset="1" stop-color="blue"/></linearGradient></defs>
+            <rect x="1.5" y="2.25" width="20" height="14" fill="url(#l)"/>"##;
+
     #[test]
     fn a_document_mask_in_samples_is_its_mask_rounded_once() {
         // Solid paint alone (one source-over scene: rendered straight into the samples), and
         // with a linear gradient (several items: through the canvas).
-        let solid = r##"<path d="M 3 20 C 10 5, 20 30, 28 9 L 30 28 Z" fill="orange" fill-opacity="0.7"/>
-            <rect x="4" y="4" width="5" height="5" fill="black"/>
-            <circle cx="16" cy="15" r="9.3" fill="none" stroke="navy" stroke-width="2.5" stroke-opacity="0.6"/>"##;
-        let gradient = format!(
-            r##"<defs><linearGradient id="l" x1="0" x2="1"><stop offset="0" stop-color="red" stop-opacity="0.2"/><stop offset="1" stop-color="blue"/></linearGradient></defs>
-            <rect x="1.5" y="2.25" width="20" height="14" fill="url(#l)"/>{solid}"##
-        );
+        let solid = SOLID;
+        let gradient = format!("{GRADIENT}{solid}");
         for body in [solid, &gradient] {
             let text = format!(
                 r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="32">{body}</svg>"#
@@ -1731,13 +1743,9 @@ mod tests {
     fn a_document_rgba_in_samples_is_its_image_rounded_once() {
         // One source-over scene (rendered straight into the samples, band by band), and a
         // gradient and a group's opacity below and above it (several items: the canvas).
-        let solid = r##"<path d="M 3 20 C 10 5, 20 30, 28 9 L 30 28 Z" fill="orange" fill-opacity="0.7"/>
-            <rect x="4" y="4" width="5" height="5" fill="black"/>
-            <circle cx="16" cy="15" r="9.3" fill="none" stroke="navy" stroke-width="2.5" stroke-opacity="0.6"/>"##;
+        let solid = SOLID;
         let layered = format!(
-            r##"<defs><linearGradient id="l" x1="0" x2="1"><stop offset="0" stop-color="red" stop-opacity="0.2"/><stop offset="1" stop-color="blue"/></linearGradient></defs>
-            <rect x="1.5" y="2.25" width="20" height="14" fill="url(#l)"/>{solid}
-            <g opacity="0.5"><rect x="10" y="12" width="15" height="9" fill="green"/></g>"##
+            r#"{GRADIENT}{solid}<g opacity="0.5"><rect x="10" y="12" width="15" height="9" fill="green"/></g>"#
         );
         for body in [solid, &layered] {
             let text = format!(
