@@ -175,17 +175,17 @@ fn render_svg(
     threads: usize,
     coverage: bool,
     repeat: Option<usize>,
-    output: &std::path::Path,
+    (output, format): (&std::path::Path, polyraster::output::Format),
 ) -> Result<(), String> {
+    use polyraster::output::Format;
     if coverage {
         // As a scene's mask: f32 for OpenEXR (each value rounded once), f64 for PNG.
-        use polyraster::output::Format;
-        return match polyraster::output::format(output)? {
+        return match format {
             Format::Png => svg_mask::<f64>(doc, kernels, threads, repeat, output),
             Format::Exr => svg_mask::<f32>(doc, kernels, threads, repeat, output),
         };
     }
-    if polyraster::output::format(output)? == polyraster::output::Format::Exr {
+    if format == Format::Exr {
         // OpenEXR takes 32-bit floats: rendered as such (no f64 image for one scene).
         let pool = polyraster::render::thread_pool(threads)?;
         let render = |rgba: &mut Vec<f32>| doc.render_rgba_into(kernels, rgba);
@@ -300,7 +300,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 let doc = polyraster::svg::load(&scene, size)?;
                 polyraster::scene::check_pixel_budget(doc.width, doc.height, max_pixels)
                     .map_err(|e| format!("{}: {e}", scene.display()))?;
-                return render_svg(&doc, kernels, threads, coverage, repeat, &output)
+                return render_svg(&doc, kernels, threads, coverage, repeat, (&output, format))
                     .map_err(|e| format!("{}: {e}", scene.display()));
             }
             let bytes = std::fs::read(&scene).map_err(|e| format!("{}: {e}", scene.display()))?;

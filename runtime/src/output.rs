@@ -1,7 +1,7 @@
 //! Output: how a mask's or an image's values are stored ([`Sample`]: `f64`, `f32`, `u16` or
-//! `u8`, converted once from the exact `f64` sums as they are written), and image files through the `image`
-//! crate, written atomically (temporary file, then rename), so that a failure never leaves a
-//! partial file.
+//! `u8`, converted once from the exact `f64` sums as they are written), and image files (PNG
+//! through the `image` crate, OpenEXR through the `exr` crate), written atomically (temporary
+//! file, then rename), so that a failure never leaves a partial file.
 
 use crate::render::Image;
 use std::path::Path;
@@ -300,11 +300,12 @@ pub fn write_rgba_exr<T: Sample>(
         )
     });
     let img = Image::from_encoded_channels((width, height), EXR_ENCODING, channels);
-    save_atomic(path, |tmp| {
-        img.write()
-            .to_file(tmp)
-            .map_err(|e| image::ImageError::IoError(std::io::Error::other(e.to_string())))
-    })
+    save_atomic(path, |tmp| img.write().to_file(tmp).map_err(exr_error))
+}
+
+/// An `exr` crate error as the `image` crate's, for [`save_atomic`].
+fn exr_error(e: exr::error::Error) -> image::ImageError {
+    image::ImageError::IoError(std::io::Error::other(e.to_string()))
 }
 
 /// Writes a single-channel coverage mask: PNG as 8-bit grey ([`Sample::to_u8`]: clamped to
@@ -331,11 +332,7 @@ pub fn write_mask<T: Sample>(
                 .with_channel("Y")
                 .with_pixel_fn(|p: Vec2<usize>| (values[p.1 * width + p.0].to_f32(),));
             let img = Image::from_encoded_channels((width, height), EXR_ENCODING, channels);
-            save_atomic(path, |tmp| {
-                img.write()
-                    .to_file(tmp)
-                    .map_err(|e| image::ImageError::IoError(std::io::Error::other(e.to_string())))
-            })
+            save_atomic(path, |tmp| img.write().to_file(tmp).map_err(exr_error))
         }
     }
 }
