@@ -79,7 +79,7 @@
 use crate::curve::{Point, Segment};
 use crate::kernel::FilterKernels;
 use crate::output::Sample;
-use crate::render::{self, Image};
+use crate::render::{self, Image, PreparedScene};
 use crate::scene::{Compose, Fill, FillRule, Scene, Shape};
 use std::borrow::Cow;
 use std::path::Path;
@@ -155,13 +155,65 @@ pub struct Document {
 #[derive(Clone, Debug)]
 enum Item {
     /// Solid shapes, source-over in order (one native scene in `over` mode).
-    Over(Scene),
+    Over(Part),
     /// One painted element as a sum of signed pieces (a linear gradient cut along its stops).
-    Sum(Scene),
+    Sum(Part),
     /// One shape painted with a radial gradient: exact coverage × colour at pixel centres.
     Radial(Shape, Box<RadialPaint>),
     /// A group with opacity: its content rendered alone, then composited with `opacity`.
     Layer(f64, Vec<Item>),
+}
+
+/// A scene of the document (of its size, in its pixels) and its preparation for the window
+/// it was last rendered in ([`render::PreparedScene`]: its curves, fill-rule weights and colour
+/// polynomials, found once): a document rendered again (`render --repeat`, another filter of
+/// the same reach) renders without preparing again. The tiger 1024 pixels wide, coverage on
+/// one thread (`polyraster render ghostscript-tiger.svg --width 1024 --coverage --threads 1
+/// --repeat 20`): 21.7–23.1 ms a render preparing each time, 9.2–9.6 ms so (its strokes'
+/// outlines have hundreds of contours whose weights take winding tests).
+struct Part {
+    scene: Scene,
+    prepared: std::sync::Mutex<Option<([usize; 4], std::sync::Arc<PreparedScene>)>>,
+}
+
+impl Part {
+    fn new(scene: Scene) -> Part {
+        Part {
+            scene,
+            prepared: Default::default(),
+        }
+    }
+
+    /// The shapes, to add to (the preparation forgotten).
+    fn shapes_mut(&mut self) -> &mut Vec<Shape> {
+        *self.prepared.get_mut().unwrap_or_else(|e| e.into_inner()) = None;
+        &mut self.scene.shapes
+    }
+
+    /// The scene in the window `win` of the document ([`local`]) prepared; once for each
+    /// window in a row. The lock is not held while preparing (which runs on the rayon pool,
+    /// whose workers may take up another render of the same document meanwhile).
+    fn prepared(&self, win: [usize; 4]) -> std::sync::Arc<PreparedScene> {
+        let cached = || self.prepared.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, p)) = cached().as_ref().filter(|(w, _)| *w == win) {
+            return p.clone();
+        }
+        let p = std::sync::Arc::new(PreparedScene::resolved(&local(&self.scene, win)));
+        *cached() = Some((win, p.clone()));
+        p
+    }
+}
+
+impl Clone for Part {
+    fn clone(&self) -> Part {
+        Part::new(self.scene.clone())
+    }
+}
+
+impl std::fmt::Debug for Part {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.scene.fmt(f)
+    }
 }
 
 /// A radial gradient in pixel coordinates.
@@ -957,10 +1009,10 @@ impl Converter {
         match paint {
             usvg::Paint::Color(c) => {
                 let s = shape(Fill::Solid(colour(*c, opacity)));
-                if let Some(Item::Over(scene)) = out.last_mut() {
-                    scene.shapes.push(s);
+                if let Some(Item::Over(part)) = out.last_mut() {
+                    part.shapes_mut().push(s);
                 } else {
-                    out.push(Item::Over(self.scene(Compose::Over, vec![s])));
+                    out.push(Item::Over(Part::new(self.scene(Compose::Over, vec![s]))));
                 }
             }
             usvg::Paint::LinearGradient(g) => {
@@ -984,7 +1036,7 @@ impl Converter {
                         fill: Fill::Solid(c),
                         ..s
                     };
-                    out.push(Item::Over(self.scene(Compose::Over, vec![s])));
+                    out.push(Item::Over(Part::new(self.scene(Compose::Over, vec![s]))));
                     return Ok(());
                 }
                 // u(q) = ((q − p1) · d) / |d|² in gradient space, q = inv(p).
@@ -997,7 +1049,7 @@ impl Converter {
                 let pieces = gradient_pieces(&s, u, &ramp)
                     .map_err(|e| format!("linear gradient '{}': {e}", g.id()))?;
                 if !pieces.is_empty() {
-                    out.push(Item::Sum(self.scene(Compose::Sum, pieces)));
+                    out.push(Item::Sum(Part::new(self.scene(Compose::Sum, pieces))));
                 }
             }
             usvg::Paint::RadialGradient(g) => {
@@ -1117,8 +1169,8 @@ trait Pixel: Copy + Send {
     const ZERO: Self;
     /// `opacity · s + (1 − opacity · s_alpha) · self` (premultiplied).
     fn over(&mut self, s: &Self, opacity: f64);
-    /// A scene (resolved) rendered in these pixels.
-    fn scene(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<Self>, String>;
+    /// A prepared scene rendered in these pixels.
+    fn scene(scene: &PreparedScene, kernels: &dyn FilterKernels) -> Vec<Self>;
     /// The premultiplied pixel of the straight colour `c` with the coverage `v`.
     fn painted(c: [f64; 4], v: f64) -> Self;
 }
@@ -1133,8 +1185,10 @@ impl Pixel for [f64; 4] {
         }
     }
 
-    fn scene(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<Self>, String> {
-        Ok(render::render_resolved(scene, kernels)?.pixels)
+    fn scene(scene: &PreparedScene, kernels: &dyn FilterKernels) -> Vec<Self> {
+        let mut image = Image::default();
+        render::render_prepared_into(scene, kernels, &mut image);
+        image.pixels
     }
 
     fn painted(c: [f64; 4], v: f64) -> Self {
@@ -1150,8 +1204,10 @@ impl Pixel for f64 {
         *self = opacity * s + (1.0 - opacity * s) * *self;
     }
 
-    fn scene(scene: &Scene, kernels: &dyn FilterKernels) -> Result<Vec<Self>, String> {
-        render::render_mask_resolved(scene, kernels)
+    fn scene(scene: &PreparedScene, kernels: &dyn FilterKernels) -> Vec<Self> {
+        let mut mask = Vec::new();
+        render::render_mask_prepared_into(scene, kernels, &mut mask);
+        mask
     }
 
     fn painted(c: [f64; 4], v: f64) -> Self {
@@ -1195,7 +1251,7 @@ impl Document {
     /// [`Document::render_mask`] stored as `T` in `out` (resized to `width × height`, every
     /// value overwritten): each value rounded once from the `f64` mask. A document of solid
     /// shapes alone (one source-over scene, as the tiger is) renders straight into `out` band
-    /// by band as a native scene does ([`render::render_mask_resolved_into`]), with no
+    /// by band as a native scene does ([`render::render_mask_prepared_into`]), with no
     /// image-sized `f64` canvas: `polyraster render --coverage` of the tiger 4096 pixels wide
     /// into OpenEXR (`f32`, 64 MiB) peaked at 1.24 GB resident as RGBA, 0.33 GB as an `f64`
     /// mask, 95 MB so (with its strokes' outlines bounded, [`STROKE_MAGNITUDE`]). Other
@@ -1206,14 +1262,14 @@ impl Document {
         out: &mut Vec<T>,
     ) -> Result<(), String> {
         let canvas = || self.render_mask(kernels);
-        self.samples_into(kernels, out, render::render_mask_resolved_into, canvas)
+        self.samples_into(kernels, out, render::render_mask_prepared_into, canvas)
     }
 
     /// [`Document::render`]'s premultiplied RGBA stored as `T` in `out` (resized to `4 ×
     /// width × height` values, `r, g, b, a` a pixel; every value overwritten): each value
     /// rounded once from the `f64` image. A document of solid shapes alone (one source-over
     /// scene, as the tiger is) renders straight into `out` band by band as a native scene
-    /// does ([`render::render_resolved_rgba_into`]), with no image-sized `f64` canvas: the
+    /// does ([`render::render_prepared_rgba_into`]), with no image-sized `f64` canvas: the
     /// tiger 4096 pixels wide into OpenEXR (`f32`, 256 MiB) peaked at 806 MB resident through
     /// [`Document::render`], 305 MB so. Other documents composite their items on the canvas,
     /// converted at the end.
@@ -1223,22 +1279,24 @@ impl Document {
         out: &mut Vec<T>,
     ) -> Result<(), String> {
         let canvas = || Ok(self.render(kernels)?.pixels.into_flattened());
-        self.samples_into(kernels, out, render::render_resolved_rgba_into, canvas)
+        self.samples_into(kernels, out, render::render_prepared_rgba_into, canvas)
     }
 
     /// [`Document::render_mask_into`] and [`Document::render_rgba_into`]: a document of one
-    /// source-over scene by `scene` (the render into samples), any other through `canvas`
-    /// (its `f64` values), converted.
+    /// source-over scene by `scene` (the render of its prepared scene into samples), any
+    /// other through `canvas` (its `f64` values), converted.
     fn samples_into<T: Sample>(
         &self,
         kernels: &dyn FilterKernels,
         out: &mut Vec<T>,
-        scene: fn(&Scene, &dyn FilterKernels, &mut Vec<T>) -> Result<(), String>,
+        scene: fn(&PreparedScene, &dyn FilterKernels, &mut Vec<T>),
         canvas: impl FnOnce() -> Result<Vec<f64>, String>,
     ) -> Result<(), String> {
         if let [Item::Over(one)] = &self.items[..] {
             supports_cubics(kernels)?;
-            return scene(one, kernels, out);
+            let scene_px = [0, 0, self.width, self.height];
+            scene(&one.prepared(scene_px), kernels, out);
+            return Ok(());
         }
         let values = canvas()?;
         out.clear();
@@ -1261,7 +1319,7 @@ impl Document {
             items
                 .iter()
                 .map(|i| match i {
-                    Item::Over(s) | Item::Sum(s) => s.shapes.len(),
+                    Item::Over(s) | Item::Sum(s) => s.scene.shapes.len(),
                     Item::Radial(..) => 1,
                     Item::Layer(_, inner) => count(inner),
                 })
@@ -1310,9 +1368,7 @@ impl Document {
             }
             let (ww, wh) = (win[2] - win[0], win[3] - win[1]);
             let (img, opacity) = match item {
-                Item::Over(scene) | Item::Sum(scene) => {
-                    (P::scene(&local(scene, win), kernels)?, 1.0)
-                }
+                Item::Over(part) | Item::Sum(part) => (P::scene(&part.prepared(win), kernels), 1.0),
                 Item::Radial(shape, paint) => {
                     let cov = render::coverage(&shifted(shape, win), kernels, ww, wh);
                     let img = cov
@@ -1371,7 +1427,7 @@ fn local(scene: &Scene, win: [usize; 4]) -> Cow<'_, Scene> {
 /// ([`window`]; a group's: its items' together), `None` if none.
 fn item_window(item: &Item, radius: f64, frame: [usize; 4]) -> Option<[usize; 4]> {
     match item {
-        Item::Over(scene) | Item::Sum(scene) => window(&scene.shapes, radius, frame),
+        Item::Over(part) | Item::Sum(part) => window(&part.scene.shapes, radius, frame),
         Item::Radial(shape, _) => window(std::slice::from_ref(shape), radius, frame),
         Item::Layer(_, inner) => inner
             .iter()
@@ -1827,9 +1883,10 @@ mod tests {
         let mut canvas = vec![[0.0; 4]; w * h];
         for item in items {
             let (img, opacity): (Vec<[f64; 4]>, f64) = match item {
-                Item::Over(s) | Item::Sum(s) => {
-                    (render::render_resolved(s, kernels).unwrap().pixels, 1.0)
-                }
+                Item::Over(s) | Item::Sum(s) => (
+                    render::render_resolved(&s.scene, kernels).unwrap().pixels,
+                    1.0,
+                ),
                 Item::Radial(shape, paint) => {
                     let cov = render::coverage(shape, kernels, w, h);
                     let img = cov
@@ -1900,6 +1957,48 @@ mod tests {
         let box_radius = BOX.info().radius;
         let win = item_window(&doc.items[1], box_radius, [0, 0, 48, 36]).unwrap();
         assert!(win[2] - win[0] <= 12 && win[3] - win[1] <= 12, "{win:?}");
+    }
+
+    #[test]
+    fn a_document_rendered_again_renders_the_same() {
+        // Its scenes' preparations are kept for the window they were rendered in: rendered
+        // again, with filters of other reaches in between (other windows), and as a clone,
+        // bit for bit what a freshly parsed document renders. The layered body (several
+        // items) and the solid one (one scene: straight into the samples).
+        let layered = format!(
+            r#"{GRADIENT}{SOLID}<g opacity="0.5"><rect x="10" y="12" width="15" height="9" fill="green"/></g>"#
+        );
+        for body in [SOLID, &layered] {
+            let text = format!(
+                r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="24">{body}</svg>"#
+            );
+            let fresh = || parse(text.as_bytes(), None, OutputSize::Original).unwrap();
+            let doc = fresh();
+            for name in ["box", "lanczos3", "box", "mitchell", "mitchell", "box"] {
+                let k = crate::filters::by_name(name).unwrap();
+                let want = fresh().render(k).unwrap().pixels;
+                let bits = |p: &[[f64; 4]]| {
+                    p.as_flattened()
+                        .iter()
+                        .map(|v| v.to_bits())
+                        .collect::<Vec<_>>()
+                };
+                assert_eq!(bits(&doc.render(k).unwrap().pixels), bits(&want), "{name}");
+                assert_eq!(
+                    bits(&doc.clone().render(k).unwrap().pixels),
+                    bits(&want),
+                    "{name}"
+                );
+                let mut mask: Vec<f64> = Vec::new();
+                doc.render_mask_into(k, &mut mask).unwrap();
+                let want = fresh().render_mask(k).unwrap();
+                assert_eq!(
+                    mask.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    "{name}"
+                );
+            }
+        }
     }
 
     #[test]
