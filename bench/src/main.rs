@@ -1,5 +1,6 @@
 //! `cargo run --release -p polyraster-bench -- --out docs/bench`: renders the paper's scenes
-//! (at scales 1 and 8) and the Ghostscript tiger (1024²) with every standard filter, serial and
+//! (at scales 1 and 8) and the Ghostscript tiger (1024²: its fills, and whole with its strokes'
+//! outlines as polyraster's SVG route makes them) with every standard filter, serial and
 //! parallel, coverage-only and RGBA, and the same geometry with tiny-skia, zeno and
 //! vello_common, all in one run; prints a markdown table (median times and ratios to tiny-skia
 //! and vello_common) and writes it with plots under `--out`.
@@ -49,7 +50,7 @@ struct Args {
     /// Scenes to time (comma-separated names, e.g. `fig6_star,tiger`; default: all).
     #[arg(long, value_delimiter = ',')]
     scenes: Vec<String>,
-    /// Leave out the tiger.
+    /// Leave out the tiger (its fills, and stroked).
     #[arg(long)]
     no_tiger: bool,
     /// Write the tiger's fills at 1024² as a native scene file and exit (for profiling with
@@ -390,6 +391,11 @@ fn main() {
             name: "tiger".into(),
             scale: 1.0,
             scene: tiger::scene(1024),
+        });
+        cases.push(Case {
+            name: "tiger_stroked".into(),
+            scale: 1.0,
+            scene: tiger::with_strokes(1024),
         });
     }
     if !args.scenes.is_empty() {

@@ -1,7 +1,8 @@
 //! The Ghostscript tiger as a scene: usvg resolves the SVG (transforms applied here to the
 //! control points, exactly), and each filled path becomes a shape with its colour times its
-//! fill opacity, composited source-over. Strokes are left out until polyraster strokes (the
-//! SVG issue); every renderer gets the same fills.
+//! fill opacity, composited source-over ([`scene`]: the fills alone, as the report has timed
+//! them from the start); and the whole tiger, its strokes too, as polyraster's SVG route
+//! converts it ([`with_strokes`]). Every renderer gets the same shapes.
 
 use polyraster::curve::{Point, Segment};
 use polyraster::scene::{Compose, Fill, FillRule, Scene, Shape};
@@ -104,4 +105,14 @@ pub fn scene(size: usize) -> Scene {
         compose: Compose::Over,
         shapes,
     }
+}
+
+/// The whole tiger, fills and strokes, `size` pixels wide as polyraster's SVG route converts it
+/// ([`polyraster::svg::Document::scene`]): one source-over scene in which each stroke is its
+/// outline (joins and caps included, crossing contours resolved), which the peers fill as they
+/// fill any path.
+pub fn with_strokes(size: usize) -> Scene {
+    let width = polyraster::svg::OutputSize::Width(size as u32);
+    let doc = polyraster::svg::parse(TIGER.as_bytes(), None, width).expect("the tiger parses");
+    doc.scene().expect("the tiger is solid paint alone").clone()
 }

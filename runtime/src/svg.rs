@@ -1228,6 +1228,18 @@ fn composite<P: Pixel>(dst: &mut [P], width: usize, src: &[P], win: [usize; 4], 
 }
 
 impl Document {
+    /// The document as one native scene of its size, if it is one: solid paint alone (fills,
+    /// and strokes as their outlines; crossing contours resolved), source-over, as the tiger
+    /// is. `None` for a document with gradients or groups with opacity (several items
+    /// composited) and for an empty one. Rendering it ([`render::render`]) gives what
+    /// [`Document::render`] does.
+    pub fn scene(&self) -> Option<&Scene> {
+        match &self.items[..] {
+            [Item::Over(part)] => Some(&part.scene),
+            _ => None,
+        }
+    }
+
     /// Renders the document with a filter on the current rayon pool: premultiplied RGBA on a
     /// transparent background.
     pub fn render(&self, kernels: &dyn FilterKernels) -> Result<Image, String> {
@@ -1998,6 +2010,39 @@ mod tests {
                     "{name}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn a_document_of_solid_paint_is_one_scene() {
+        let text = |body: &str| {
+            format!(
+                r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="24">{body}</svg>"#
+            )
+        };
+        let doc = parse(text(SOLID).as_bytes(), None, OutputSize::Original).unwrap();
+        let scene = doc.scene().expect("solid paint alone");
+        assert_eq!((scene.width, scene.height, scene.shapes.len()), (32, 24, 3));
+        for name in ["box", "mitchell"] {
+            let k = crate::filters::by_name(name).unwrap();
+            let bits = |p: &[[f64; 4]]| {
+                p.as_flattened()
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect::<Vec<_>>()
+            };
+            let direct = render::render(scene, k).unwrap().pixels;
+            assert_eq!(
+                bits(&direct),
+                bits(&doc.render(k).unwrap().pixels),
+                "{name}"
+            );
+        }
+        let layered = format!("{GRADIENT}{SOLID}");
+        let group = format!(r#"<g opacity="0.5">{SOLID}</g>"#);
+        for body in [&layered[..], &group, ""] {
+            let doc = parse(text(body).as_bytes(), None, OutputSize::Original).unwrap();
+            assert!(doc.scene().is_none(), "{body}");
         }
     }
 
