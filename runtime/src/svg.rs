@@ -1776,6 +1776,12 @@ mod tests {
             .unwrap()
     }
 
+    /// A linear gradient `l` whose alpha varies and a radial one `r`.
+    const DEFS: &str = r##"<defs>
+            <linearGradient id="l" x1="0" x2="1"><stop offset="0" stop-color="red" stop-opacity="0.2"/><stop offset="1" stop-color="blue"/></linearGradient>
+            <radialGradient id="r"><stop offset="0" stop-color="green"/><stop offset="1" stop-color="white" stop-opacity="0.4"/></radialGradient>
+            </defs>"##;
+
     /// The mask of a document is the alpha channel of its RGBA render: paths over one another
     /// (translucent and opaque, and with curves), a linear gradient whose alpha varies (a sum
     /// of pieces), a radial gradient, and a group with opacity; with the box filter and
@@ -1783,15 +1789,14 @@ mod tests {
     /// over nothing is exactly ½ where its squares cover whole pixels.
     #[test]
     fn a_document_mask_is_its_alpha_channel() {
-        let body = r##"<defs>
-            <linearGradient id="l" x1="0" x2="1"><stop offset="0" stop-color="red" stop-opacity="0.2"/><stop offset="1" stop-color="blue"/></linearGradient>
-            <radialGradient id="r"><stop offset="0" stop-color="green"/><stop offset="1" stop-color="white" stop-opacity="0.4"/></radialGradient>
-            </defs>
+        let body = format!(
+            r##"{DEFS}
             <rect x="1.5" y="2.25" width="20" height="14" fill="url(#l)"/>
             <circle cx="14.3" cy="12.1" r="7.7" fill="url(#r)"/>
             <path d="M 3 20 C 10 5, 20 30, 28 9 L 30 28 Z" fill="orange" fill-opacity="0.7"/>
             <rect x="4" y="4" width="5" height="5" fill="black"/>
-            <g opacity="0.5"><rect x="22" y="1" width="6" height="6" fill="red"/><rect x="24" y="3" width="6" height="6" fill="blue"/></g>"##;
+            <g opacity="0.5"><rect x="22" y="1" width="6" height="6" fill="red"/><rect x="24" y="3" width="6" height="6" fill="blue"/></g>"##
+        );
         let text = format!(
             r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="32">{body}</svg>"#
         );
@@ -1926,17 +1931,16 @@ mod tests {
         // Small items (solid, fill-opacity, linear and radial gradients) over a background,
         // groups with opacity, one nested in another and reaching past its sibling and past
         // the document's edge; filters reaching ½, 2 and 3 pixels.
-        let body = r##"<defs>
-            <linearGradient id="l" x1="0" x2="1"><stop offset="0" stop-color="red" stop-opacity="0.2"/><stop offset="1" stop-color="blue"/></linearGradient>
-            <radialGradient id="r"><stop offset="0" stop-color="green"/><stop offset="1" stop-color="white" stop-opacity="0.4"/></radialGradient>
-            </defs>
+        let body = format!(
+            r##"{DEFS}
             <rect width="48" height="36" fill="khaki" fill-opacity="0.9"/>
             <circle cx="9.3" cy="8.2" r="4.1" fill="url(#l)"/>
             <rect x="30.5" y="3.25" width="9" height="7" fill="url(#r)"/>
             <g opacity="0.6"><rect x="5" y="20" width="6" height="5" fill="navy"/>
               <g opacity="0.5"><circle cx="20" cy="24" r="5.5" fill="red"/><circle cx="45.5" cy="33" r="6" fill="url(#l)"/></g></g>
             <path d="M 26 14 C 30 10, 36 22, 40 15 L 38 26 Z" fill="orange" fill-opacity="0.7"/>
-            <circle cx="-1" cy="18" r="3.2" fill="teal" fill-opacity="0.5"/>"##;
+            <circle cx="-1" cy="18" r="3.2" fill="teal" fill-opacity="0.5"/>"##
+        );
         let text = format!(
             r#"<svg xmlns="http://www.w3.org/2000/svg" width="48" height="36">{body}</svg>"#
         );
