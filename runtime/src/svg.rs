@@ -1008,12 +1008,7 @@ impl Converter {
         };
         match paint {
             usvg::Paint::Color(c) => {
-                let s = shape(Fill::Solid(colour(*c, opacity)));
-                if let Some(Item::Over(part)) = out.last_mut() {
-                    part.shapes_mut().push(s);
-                } else {
-                    out.push(Item::Over(Part::new(self.scene(Compose::Over, vec![s]))));
-                }
+                self.push_solid(shape(Fill::Solid(colour(*c, opacity))), out);
             }
             usvg::Paint::LinearGradient(g) => {
                 let ramp = ramp(g, opacity)?;
@@ -1036,7 +1031,7 @@ impl Converter {
                         fill: Fill::Solid(c),
                         ..s
                     };
-                    out.push(Item::Over(Part::new(self.scene(Compose::Over, vec![s]))));
+                    self.push_solid(s, out);
                     return Ok(());
                 }
                 // u(q) = ((q − p1) · d) / |d|² in gradient space, q = inv(p).
@@ -1077,6 +1072,16 @@ impl Converter {
             }
         }
         Ok(())
+    }
+
+    /// A shape of solid paint source-over onto what `out` paints: into the source-over scene
+    /// just before it, or a new one.
+    fn push_solid(&self, s: Shape, out: &mut Vec<Item>) {
+        if let Some(Item::Over(part)) = out.last_mut() {
+            part.shapes_mut().push(s);
+        } else {
+            out.push(Item::Over(Part::new(self.scene(Compose::Over, vec![s]))));
+        }
     }
 
     fn scene(&self, compose: Compose, shapes: Vec<Shape>) -> Scene {
@@ -1252,7 +1257,7 @@ impl Document {
     }
 
     /// The alpha channel of [`Document::render`] alone, row-major, rendered as coverage masks
-    /// (one `f64` a pixel rather than four, [`render::render_mask_resolved`]) and composited
+    /// (one `f64` a pixel rather than four, [`render::render_mask_prepared_into`]) and composited
     /// as the alpha channel is. Equal to that alpha channel but for rounding (a mask's exact
     /// 1s, see `render::unsettled_rows`). [`Document::render_mask_into`] stores it in other
     /// sample types, for most documents with less memory.
@@ -1355,7 +1360,8 @@ impl Document {
     /// pixels it can change ([`window`]: its shapes' hull widened by the filter's reach) as a
     /// scene of that window's size, its shapes moved by the window's whole pixels
     /// ([`shifted`]), and composited there; a group's items into a canvas of their window's
-    /// size. The pixels outside are what the item leaves unchanged (`s = 0`), so a document
+    /// size (the first source-over scene of a frame is rendered at the frame's size: it is the
+    /// canvas itself). The pixels outside are what the item leaves unchanged (`s = 0`), so a document
     /// of many small items costs their areas, not their number times the document's:
     /// `bench/data/layers.svg` (60 small items, gradients and groups with opacity, over a
     /// 2048² background) renders to RGBA in 0.27 s and 211 MB, 3.96 s and 278 MB when each
@@ -1379,6 +1385,10 @@ impl Document {
                 win = frame;
             }
             let (ww, wh) = (win[2] - win[0], win[3] - win[1]);
+            #[cfg(test)]
+            if !matches!(item, Item::Layer(..)) {
+                tests::RENDERED.with(|n| n.set(n.get() + ww * wh));
+            }
             let (img, opacity) = match item {
                 Item::Over(part) | Item::Sum(part) => (P::scene(&part.prepared(win), kernels), 1.0),
                 Item::Radial(shape, paint) => {
@@ -1581,6 +1591,11 @@ impl RadialPaint {
 mod tests {
     use super::*;
     use crate::filters::BOX;
+
+    thread_local! {
+        /// The pixels [`Document::render_frame`] has rendered items in, on this thread.
+        pub(super) static RENDERED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    }
 
     fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<Segment> {
         let p = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
@@ -1937,7 +1952,7 @@ mod tests {
             <circle cx="9.3" cy="8.2" r="4.1" fill="url(#l)"/>
             <rect x="30.5" y="3.25" width="9" height="7" fill="url(#r)"/>
             <g opacity="0.6"><rect x="5" y="20" width="6" height="5" fill="navy"/>
-              <g opacity="0.5"><circle cx="20" cy="24" r="5.5" fill="red"/><circle cx="45.5" cy="33" r="6" fill="url(#l)"/></g></g>
+              <g opacity="0.5"><circle cx="20" cy="24" r="5.5" fill="red"/><rect x="13.5" y="29" width="7" height="5" fill="url(#r)"/><circle cx="45.5" cy="33" r="6" fill="url(#l)"/></g></g>
             <path d="M 26 14 C 30 10, 36 22, 40 15 L 38 26 Z" fill="orange" fill-opacity="0.7"/>
             <circle cx="-1" cy="18" r="3.2" fill="teal" fill-opacity="0.5"/>"##
         );
@@ -1968,11 +1983,27 @@ mod tests {
                 .filter(|p| (0..4).any(|c| (p[c] - want[0][c]).abs() > 0.05));
             assert!(changed.count() > 300);
         }
-        // The small circle's window: its hull widened by the box's reach and a pixel, not the
-        // document.
+        // Rendered in their windows: the small circle's is its hull widened by the box's reach
+        // and a pixel; all items together render fewer than half the pixels they would at the
+        // document's size (each group's first scene is rendered in the group's window).
         let box_radius = BOX.info().radius;
         let win = item_window(&doc.items[1], box_radius, [0, 0, 48, 36]).unwrap();
         assert!(win[2] - win[0] <= 12 && win[3] - win[1] <= 12, "{win:?}");
+        RENDERED.with(|n| n.set(0));
+        doc.render(BOX).unwrap();
+        let rendered = RENDERED.with(|n| n.get());
+        fn scenes(items: &[Item]) -> usize {
+            let inner = |i: &Item| {
+                if let Item::Layer(_, v) = i {
+                    scenes(v)
+                } else {
+                    1
+                }
+            };
+            items.iter().map(inner).sum()
+        }
+        assert_eq!(scenes(&doc.items), 8);
+        assert!(rendered < 8 * 48 * 36 / 2, "{rendered} pixels rendered");
     }
 
     #[test]
@@ -2042,11 +2073,49 @@ mod tests {
                 "{name}"
             );
         }
+        // A zero-length gradient vector paints the last stop's colour: solid paint too.
+        let zero = r##"<defs><linearGradient id="z" gradientUnits="userSpaceOnUse" x1="3" x2="3" y1="4" y2="4"><stop offset="0" stop-color="red"/><stop offset="1" stop-color="blue"/></linearGradient></defs><rect x="1" y="1" width="9" height="7" fill="url(#z)"/>"##;
+        let doc = parse(
+            text(&format!("{SOLID}{zero}")).as_bytes(),
+            None,
+            OutputSize::Original,
+        )
+        .unwrap();
+        assert_eq!(doc.scene().map(|s| s.shapes.len()), Some(4));
         let layered = format!("{GRADIENT}{SOLID}");
         let group = format!(r#"<g opacity="0.5">{SOLID}</g>"#);
         for body in [&layered[..], &group, ""] {
             let doc = parse(text(body).as_bytes(), None, OutputSize::Original).unwrap();
             assert!(doc.scene().is_none(), "{body}");
+        }
+    }
+
+    #[test]
+    fn a_document_rendered_on_two_threads_at_once_renders_the_same() {
+        // Two renders of one document at the same time under filters of other reaches (other
+        // windows for its scenes' preparations), each bit for bit a fresh document's.
+        let body = format!(
+            r#"{GRADIENT}{SOLID}<g opacity="0.5"><rect x="10" y="12" width="15" height="9" fill="green"/></g>"#
+        );
+        let text = format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="24">{body}</svg>"#
+        );
+        let fresh = || parse(text.as_bytes(), None, OutputSize::Original).unwrap();
+        let doc = fresh();
+        let (a, b) = (BOX, crate::filters::by_name("lanczos3").unwrap());
+        let bits = |i: Image| {
+            i.pixels
+                .as_flattened()
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>()
+        };
+        let pool = render::thread_pool(2).unwrap();
+        for _ in 0..4 {
+            let (x, y) =
+                pool.install(|| rayon::join(|| doc.render(a).unwrap(), || doc.render(b).unwrap()));
+            assert_eq!(bits(x), bits(fresh().render(a).unwrap()));
+            assert_eq!(bits(y), bits(fresh().render(b).unwrap()));
         }
     }
 
