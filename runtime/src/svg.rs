@@ -1843,6 +1843,26 @@ mod tests {
     const GRADIENT: &str = r##"<defs><linearGradient id="l" x1="0" x2="1"><stop offset="0" stop-color="red" stop-opacity="0.2"/><stop offset="1" stop-color="blue"/></linearGradient></defs>
             <rect x="1.5" y="2.25" width="20" height="14" fill="url(#l)"/>"##;
 
+    /// The gradient, the solid paint and a half-opaque group above them: three items.
+    fn layered() -> String {
+        format!(
+            r#"{GRADIENT}{SOLID}<g opacity="0.5"><rect x="10" y="12" width="15" height="9" fill="green"/></g>"#
+        )
+    }
+
+    /// A 32 × 24 document of `body`.
+    fn document(body: &str) -> Document {
+        let text = format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="24">{body}</svg>"#
+        );
+        parse(text.as_bytes(), None, OutputSize::Original).unwrap()
+    }
+
+    /// The values' bits, to compare renders bit for bit.
+    fn bits(values: &[f64]) -> Vec<u64> {
+        values.iter().map(|v| v.to_bits()).collect()
+    }
+
     #[test]
     fn a_document_mask_in_samples_is_its_mask_rounded_once() {
         // Solid paint alone (one source-over scene: rendered straight into the samples), and
@@ -1882,14 +1902,9 @@ mod tests {
         // One source-over scene (rendered straight into the samples, band by band), and a
         // gradient and a group's opacity below and above it (several items: the canvas).
         let solid = SOLID;
-        let layered = format!(
-            r#"{GRADIENT}{solid}<g opacity="0.5"><rect x="10" y="12" width="15" height="9" fill="green"/></g>"#
-        );
+        let layered = layered();
         for body in [solid, &layered] {
-            let text = format!(
-                r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="24">{body}</svg>"#
-            );
-            let doc = parse(text.as_bytes(), None, OutputSize::Original).unwrap();
+            let doc = document(body);
             assert_eq!(doc.items.len(), if body == solid { 1 } else { 3 });
             for k in [BOX, crate::filters::by_name("mitchell").unwrap()] {
                 let img = doc.render(k).unwrap();
@@ -2012,81 +2027,47 @@ mod tests {
         // again, with filters of other reaches in between (other windows), and as a clone,
         // bit for bit what a freshly parsed document renders. The layered body (several
         // items) and the solid one (one scene: straight into the samples).
-        let layered = format!(
-            r#"{GRADIENT}{SOLID}<g opacity="0.5"><rect x="10" y="12" width="15" height="9" fill="green"/></g>"#
-        );
+        let layered = layered();
         for body in [SOLID, &layered] {
-            let text = format!(
-                r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="24">{body}</svg>"#
-            );
-            let fresh = || parse(text.as_bytes(), None, OutputSize::Original).unwrap();
+            let fresh = || document(body);
             let doc = fresh();
+            let rgba = |d: &Document, k| bits(d.render(k).unwrap().pixels.as_flattened());
             for name in ["box", "lanczos3", "box", "mitchell", "mitchell", "box"] {
                 let k = crate::filters::by_name(name).unwrap();
-                let want = fresh().render(k).unwrap().pixels;
-                let bits = |p: &[[f64; 4]]| {
-                    p.as_flattened()
-                        .iter()
-                        .map(|v| v.to_bits())
-                        .collect::<Vec<_>>()
-                };
-                assert_eq!(bits(&doc.render(k).unwrap().pixels), bits(&want), "{name}");
-                assert_eq!(
-                    bits(&doc.clone().render(k).unwrap().pixels),
-                    bits(&want),
-                    "{name}"
-                );
+                let want = rgba(&fresh(), k);
+                assert_eq!(rgba(&doc, k), want, "{name}");
+                assert_eq!(rgba(&doc.clone(), k), want, "{name}");
                 let mut mask: Vec<f64> = Vec::new();
                 doc.render_mask_into(k, &mut mask).unwrap();
                 let want = fresh().render_mask(k).unwrap();
-                assert_eq!(
-                    mask.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                    want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                    "{name}"
-                );
+                assert_eq!(bits(&mask), bits(&want), "{name}");
             }
         }
     }
 
     #[test]
     fn a_document_of_solid_paint_is_one_scene() {
-        let text = |body: &str| {
-            format!(
-                r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="24">{body}</svg>"#
-            )
-        };
-        let doc = parse(text(SOLID).as_bytes(), None, OutputSize::Original).unwrap();
+        let doc = document(SOLID);
         let scene = doc.scene().expect("solid paint alone");
         assert_eq!((scene.width, scene.height, scene.shapes.len()), (32, 24, 3));
         for name in ["box", "mitchell"] {
             let k = crate::filters::by_name(name).unwrap();
-            let bits = |p: &[[f64; 4]]| {
-                p.as_flattened()
-                    .iter()
-                    .map(|v| v.to_bits())
-                    .collect::<Vec<_>>()
-            };
             let direct = render::render(scene, k).unwrap().pixels;
+            let via_doc = doc.render(k).unwrap().pixels;
             assert_eq!(
-                bits(&direct),
-                bits(&doc.render(k).unwrap().pixels),
+                bits(direct.as_flattened()),
+                bits(via_doc.as_flattened()),
                 "{name}"
             );
         }
         // A zero-length gradient vector paints the last stop's colour: solid paint too.
         let zero = r##"<defs><linearGradient id="z" gradientUnits="userSpaceOnUse" x1="3" x2="3" y1="4" y2="4"><stop offset="0" stop-color="red"/><stop offset="1" stop-color="blue"/></linearGradient></defs><rect x="1" y="1" width="9" height="7" fill="url(#z)"/>"##;
-        let doc = parse(
-            text(&format!("{SOLID}{zero}")).as_bytes(),
-            None,
-            OutputSize::Original,
-        )
-        .unwrap();
+        let doc = document(&format!("{SOLID}{zero}"));
         assert_eq!(doc.scene().map(|s| s.shapes.len()), Some(4));
         let layered = format!("{GRADIENT}{SOLID}");
         let group = format!(r#"<g opacity="0.5">{SOLID}</g>"#);
         for body in [&layered[..], &group, ""] {
-            let doc = parse(text(body).as_bytes(), None, OutputSize::Original).unwrap();
-            assert!(doc.scene().is_none(), "{body}");
+            assert!(document(body).scene().is_none(), "{body}");
         }
     }
 
@@ -2094,28 +2075,17 @@ mod tests {
     fn a_document_rendered_on_two_threads_at_once_renders_the_same() {
         // Two renders of one document at the same time under filters of other reaches (other
         // windows for its scenes' preparations), each bit for bit a fresh document's.
-        let body = format!(
-            r#"{GRADIENT}{SOLID}<g opacity="0.5"><rect x="10" y="12" width="15" height="9" fill="green"/></g>"#
-        );
-        let text = format!(
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="32" height="24">{body}</svg>"#
-        );
-        let fresh = || parse(text.as_bytes(), None, OutputSize::Original).unwrap();
+        let body = layered();
+        let fresh = || document(&body);
         let doc = fresh();
         let (a, b) = (BOX, crate::filters::by_name("lanczos3").unwrap());
-        let bits = |i: Image| {
-            i.pixels
-                .as_flattened()
-                .iter()
-                .map(|v| v.to_bits())
-                .collect::<Vec<_>>()
-        };
+        let rgba = |i: Image| bits(i.pixels.as_flattened());
         let pool = render::thread_pool(2).unwrap();
         for _ in 0..4 {
             let (x, y) =
                 pool.install(|| rayon::join(|| doc.render(a).unwrap(), || doc.render(b).unwrap()));
-            assert_eq!(bits(x), bits(fresh().render(a).unwrap()));
-            assert_eq!(bits(y), bits(fresh().render(b).unwrap()));
+            assert_eq!(rgba(x), rgba(fresh().render(a).unwrap()));
+            assert_eq!(rgba(y), rgba(fresh().render(b).unwrap()));
         }
     }
 
