@@ -587,14 +587,41 @@ impl Accumulator {
 
     /// [`Accumulator::drain_into`] of the coverage times the colour `colour` (`N` channels,
     /// one pixel's `N` values after another): pixel value `v` stored as `colour[k] × v` in
-    /// channel `k` (`T::from_f64` of each product; `1 × v` is `v`).
+    /// channel `k` (`T::from_pixel` of the products; `1 × v` is `v`).
     pub fn drain_scaled<T: Sample, const N: usize>(
         &mut self,
         out: &mut [[T; N]],
         colour: [f64; N],
     ) {
+        self.drain_pixels(out, |v| T::from_pixel(colour.map(|c| c * v)));
+    }
+
+    /// [`Accumulator::drain_scaled`] over the premultiplied background `under` (channel `N − 1`
+    /// the alpha): pixel value `v` stored as `c_k + (1 − c_α) b_k` in channel `k`, `c = colour ×
+    /// v`, `b = under` (source-over onto the background; for a mask, `N = 1`, `c + (1 − c) b`),
+    /// with the same operations as compositing the drained `f64` values afterwards, so the same
+    /// values, in one pass and with no `f64` band in between.
+    pub fn drain_under<T: Sample, const N: usize>(
+        &mut self,
+        out: &mut [[T; N]],
+        colour: [f64; N],
+        under: [f64; N],
+    ) {
+        self.drain_pixels(out, |v| {
+            let c = colour.map(|c| c * v);
+            let keep = 1.0 - c[N - 1];
+            T::from_pixel(std::array::from_fn(|k| c[k] + keep * under[k]))
+        });
+    }
+
+    /// [`Accumulator::drain_scaled`]'s sweep, each pixel's sum `v` stored as `px(v)`.
+    #[inline(always)]
+    fn drain_pixels<T: Sample, const N: usize>(
+        &mut self,
+        out: &mut [[T; N]],
+        px: impl Fn(f64) -> [T; N],
+    ) {
         let width = self.width;
-        let px = |v: f64| colour.map(|c| T::from_f64(c * v));
         // The row's runs longer than 8, their first 8 values stored: `(lo, hi, v)`, the rest
         // to fill at the row's end; a slot written for every run and kept for the long ones.
         let mut runs = std::mem::take(&mut self.long_runs);

@@ -185,21 +185,20 @@ fn render_svg(
             Format::Exr => svg_mask::<f32>(doc, kernels, threads, repeat, output),
         };
     }
+    let pool = polyraster::render::thread_pool(threads)?;
+    let (width, height) = (doc.width, doc.height);
     if format == Format::Exr {
         // OpenEXR takes 32-bit floats: rendered as such (no f64 image for one scene).
-        let pool = polyraster::render::thread_pool(threads)?;
         let render = |rgba: &mut Vec<f32>| doc.render_rgba_into(kernels, rgba);
-        let write =
-            |rgba: &[f32]| polyraster::output::write_rgba_exr(rgba, doc.width, doc.height, output);
+        let write = |rgba: &[f32]| polyraster::output::write_rgba_exr(rgba, width, height, output);
         return samples_file(render, (&pool, threads), repeat, write);
     }
-    if let Some(n) = repeat {
-        time_renders(threads, n, || {
-            std::hint::black_box(doc.render(kernels)?);
-            Ok(())
-        })?;
-    }
-    polyraster::output::write_image(&doc.render_threads(kernels, threads)?, output)
+    // PNG takes 8-bit straight RGBA: rendered as such (no f64 image for one scene).
+    use polyraster::output::Straight8;
+    let render = |rgba: &mut Vec<Straight8>| doc.render_rgba_into(kernels, rgba);
+    let write =
+        |rgba: &[Straight8]| polyraster::output::write_straight_png(rgba, width, height, output);
+    samples_file(render, (&pool, threads), repeat, write)
 }
 
 /// Renders a prepared scene's coverage mask stored as `T` ([`samples_file`]) and writes it.
@@ -297,7 +296,9 @@ fn run(cli: Cli) -> Result<(), String> {
                     (None, None) if scale != 1.0 => OutputSize::Scale(scale),
                     (None, None) => OutputSize::Original,
                 };
-                let doc = polyraster::svg::load(&scene, size)?;
+                // Converted on the render's threads too (its outlines in parallel).
+                let pool = polyraster::render::thread_pool(threads)?;
+                let doc = pool.install(|| polyraster::svg::load(&scene, size))?;
                 polyraster::scene::check_pixel_budget(doc.width, doc.height, max_pixels)
                     .map_err(|e| format!("{}: {e}", scene.display()))?;
                 return render_svg(&doc, kernels, threads, coverage, repeat, (&output, format))
@@ -328,12 +329,11 @@ fn run(cli: Cli) -> Result<(), String> {
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
             // The scene is prepared once (crossing contours resolved, curves and fill-rule
             // weights settled), like parsing, outside the timed renders.
-            use polyraster::render::{PreparedScene, render_prepared_into};
+            use polyraster::render::PreparedScene;
             let pool = polyraster::render::thread_pool(threads)?;
             let prepared = pool
                 .install(|| PreparedScene::new(&parsed))
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
-            let place = |e: String| format!("{}: {e}", scene.display());
             if coverage {
                 // OpenEXR takes 32-bit floats: rendered as such (the f64 mask's values rounded
                 // once, half its memory). PNG from the f64 mask: an 8-bit mask renders faster
@@ -356,19 +356,18 @@ fn run(cli: Cli) -> Result<(), String> {
                     |rgba: &[f32]| polyraster::output::write_rgba_exr(rgba, width, height, &output);
                 return samples_file(render, (&pool, threads), repeat, write);
             }
-            // Into one target, cleared by every render, as a program drawing frames would.
-            let mut img = polyraster::render::Image::default();
-            if let Some(n) = repeat {
-                time_renders(threads, n, || {
-                    render_prepared_into(&prepared, kernels, &mut img);
-                    std::hint::black_box(&img);
-                    Ok(())
-                })
-                .map_err(place)?;
-            }
-            pool.install(|| render_prepared_into(&prepared, kernels, &mut img));
-            polyraster::output::write_image(&img, &output)?;
-            Ok(())
+            // PNG takes 8-bit straight RGBA: rendered as such, band by band (no f64 image),
+            // into one target, cleared by every render, as a program drawing frames would.
+            use polyraster::output::Straight8;
+            let render = |rgba: &mut Vec<Straight8>| {
+                polyraster::render::render_prepared_rgba_into(&prepared, kernels, rgba);
+                Ok(())
+            };
+            let (width, height) = prepared.size();
+            let write = |rgba: &[Straight8]| {
+                polyraster::output::write_straight_png(rgba, width, height, &output)
+            };
+            samples_file(render, (&pool, threads), repeat, write)
         }
         Command::Demo { output } => {
             let img = demo::render();

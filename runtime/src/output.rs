@@ -1,5 +1,6 @@
 //! Output: how a mask's or an image's values are stored ([`Sample`]: `f64`, `f32`, `u16` or
-//! `u8`, converted once from the exact `f64` sums as they are written), and image files (PNG
+//! `u8`, and for RGBA [`Straight8`], converted once from the exact `f64` sums as they are
+//! written), and image files (PNG
 //! through the `image` crate, OpenEXR through the `exr` crate), written atomically (temporary
 //! file, then rename), so that a failure never leaves a partial file.
 
@@ -36,6 +37,14 @@ pub trait Sample: Copy + Default + Send + Sync + 'static {
         for (o, &v) in out.iter_mut().zip(values) {
             *o = Self::from_f64(v);
         }
+    }
+
+    /// A pixel's `N` premultiplied values (the last its alpha) in stored form: each value's
+    /// [`Sample::from_f64`], but for a straight-alpha type ([`Straight8`]), whose colour
+    /// channels are un-premultiplied by the pixel's alpha.
+    #[inline(always)]
+    fn from_pixel<const N: usize>(px: [f64; N]) -> [Self; N] {
+        px.map(Self::from_f64)
     }
 
     /// A band of `f64` samples as the `f64` values they are (rendered into directly); `None`
@@ -172,6 +181,111 @@ impl Sample for u8 {
     }
 }
 
+/// One channel of 8-bit straight (not premultiplied) RGBA, as PNG stores it: a pixel's
+/// premultiplied values as [`to_rgba8`] converts them (clamped to [0, 1], the colour channels
+/// divided by the alpha, at most 1 and 0 where the alpha is 0, ×255, rounded half away from
+/// zero), so an RGBA render into these ([`crate::render::render_prepared_rgba_into`],
+/// [`crate::svg::Document::render_rgba_into`]) holds bitwise what [`to_rgba8`] makes of the
+/// `f64` image, with no `f64` image: each band converted as it is done, a pixel at a time
+/// ([`Sample::from_pixel`]; [`Sample::from_f64s`] takes whole pixels). For RGBA alone: one
+/// value by itself ([`Sample::from_f64`]) is taken for an alpha.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(transparent)]
+pub struct Straight8(pub u8);
+
+/// A premultiplied pixel as 8-bit straight RGBA ([`to_rgba8`], [`Straight8`]).
+#[inline(always)]
+fn straight_rgba8(px: [f64; 4]) -> [u8; 4] {
+    let a = px[3].clamp(0.0, 1.0);
+    let c = |v: f64| -> u8 {
+        let straight = if a > 0.0 {
+            (v.clamp(0.0, 1.0) / a).min(1.0)
+        } else {
+            0.0
+        };
+        (straight * 255.0).round() as u8
+    };
+    [c(px[0]), c(px[1]), c(px[2]), (a * 255.0).round() as u8]
+}
+
+impl Sample for Straight8 {
+    /// As an alpha.
+    #[inline(always)]
+    fn from_f64(v: f64) -> Straight8 {
+        Straight8((v.clamp(0.0, 1.0) * 255.0).round() as u8)
+    }
+    #[inline(always)]
+    fn from_pixel<const N: usize>(px: [f64; N]) -> [Straight8; N] {
+        if N == 4 {
+            let s = straight_rgba8([px[0], px[1], px[2], px[3]]);
+            std::array::from_fn(|k| Straight8(s[k]))
+        } else {
+            px.map(Self::from_f64)
+        }
+    }
+    /// Whole pixels, four values each.
+    #[inline(always)]
+    fn from_f64s(out: &mut [Straight8], values: &[f64]) {
+        debug_assert!(out.len().is_multiple_of(4) && values.len().is_multiple_of(4));
+        for (o, v) in out
+            .as_chunks_mut::<4>()
+            .0
+            .iter_mut()
+            .zip(values.as_chunks::<4>().0)
+        {
+            *o = Self::from_pixel(*v);
+        }
+    }
+    #[inline(always)]
+    fn to_u8(self) -> u8 {
+        self.0
+    }
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        (f64::from(self.0) / 255.0) as f32
+    }
+}
+
+/// Writes 8-bit straight RGBA ([`Straight8`]: `r, g, b, a` a pixel, row-major, `width ×
+/// height` pixels) as PNG, atomically: the file [`write_image`] writes for the `f64` image.
+pub fn write_straight_png(
+    values: &[Straight8],
+    width: usize,
+    height: usize,
+    path: &Path,
+) -> Result<(), String> {
+    rgba_samples(values.len(), (width, height), path)?;
+    // SAFETY: `Straight8` is `repr(transparent)` over `u8`: the same bytes, the same length.
+    let bytes = unsafe { std::slice::from_raw_parts(values.as_ptr().cast::<u8>(), values.len()) };
+    let (w, h) = (dimension(width, path)?, dimension(height, path)?);
+    save_atomic(path, |tmp| {
+        image::save_buffer_with_format(
+            tmp,
+            bytes,
+            w,
+            h,
+            image::ExtendedColorType::Rgba8,
+            image::ImageFormat::Png,
+        )
+    })
+}
+
+/// Whether `n` samples make an RGBA image of `width × height` pixels (else the error).
+fn rgba_samples(n: usize, (width, height): (usize, usize), path: &Path) -> Result<(), String> {
+    if n != width * height * 4 {
+        return Err(format!(
+            "{}: {n} samples for a {width} × {height} RGBA image",
+            path.display()
+        ));
+    }
+    Ok(())
+}
+
+/// An image dimension as the `u32` the PNG writer takes.
+fn dimension(n: usize, path: &Path) -> Result<u32, String> {
+    u32::try_from(n).map_err(|_| format!("{}: {n} pixels is too large for PNG", path.display()))
+}
+
 /// Runs `save` on a temporary file beside `path`, then renames it over `path`; on failure the
 /// temporary file is removed and `path` is untouched.
 fn save_atomic(
@@ -214,21 +328,8 @@ pub fn write_png_atomic(img: &image::RgbaImage, path: &Path) -> Result<(), Strin
 pub fn to_rgba8(img: &Image) -> image::RgbaImage {
     let mut out = image::RgbaImage::new(img.width as u32, img.height as u32);
     for (k, px) in img.pixels.iter().enumerate() {
-        let a = px[3].clamp(0.0, 1.0);
-        let c = |v: f64| -> u8 {
-            let straight = if a > 0.0 {
-                (v.clamp(0.0, 1.0) / a).min(1.0)
-            } else {
-                0.0
-            };
-            (straight * 255.0).round() as u8
-        };
         let (x, y) = ((k % img.width) as u32, (k / img.width) as u32);
-        out.put_pixel(
-            x,
-            y,
-            image::Rgba([c(px[0]), c(px[1]), c(px[2]), (a * 255.0).round() as u8]),
-        );
+        out.put_pixel(x, y, image::Rgba(straight_rgba8(*px)));
     }
     out
 }
@@ -283,13 +384,7 @@ pub fn write_rgba_exr<T: Sample>(
     path: &Path,
 ) -> Result<(), String> {
     use exr::prelude::*;
-    if values.len() != width * height * 4 {
-        return Err(format!(
-            "{}: {} samples for a {width} × {height} RGBA image",
-            path.display(),
-            values.len()
-        ));
-    }
+    rgba_samples(values.len(), (width, height), path)?;
     let channels = SpecificChannels::rgba(|p: Vec2<usize>| {
         let px = &values[(p.1 * width + p.0) * 4..][..4];
         (

@@ -721,12 +721,13 @@ fn composite_run<const N: usize>(dst: &mut [f64], run: Run) {
 /// Accumulates shapes band by band ([`render_band`], in parallel) into `channels`
 /// premultiplied channels.
 ///
-/// `out` holds `height × width × channels` values, all overwritten; each band ends with
-/// `finish(band)` on its rows (the background) when there is one. Values are summed in `f64`:
-/// other [`Sample`] types are written once from them, a coverage sum's straight from its
-/// accumulator's sweep ([`Accumulator::drain_into`]) when nothing is to be finished, and
+/// `out` holds `height × width × channels` values, all overwritten; everything is composited
+/// source-over onto the premultiplied background `under` when there is one (for a mask, its
+/// alpha `under[3]`; [`composite_under`]). Values are summed in `f64`: other [`Sample`] types
+/// are written once from them, a coverage sum's straight from its accumulator's sweep
+/// ([`Accumulator::drain_into`], over the background [`Accumulator::drain_under`]), and
 /// otherwise from an `f64` band kept in the thread's scratch (a source-over mask's lazy runs
-/// of 1s, [`Settled::add_lazy`], straight into the output).
+/// of 1s, [`Settled::add_lazy`], straight into the output when there is no background).
 fn accumulate_scene<T: Sample>(
     (shapes, cost): (&[Prepared], &[f64]),
     colours: &[Vec<ColourPoly>],
@@ -734,7 +735,7 @@ fn accumulate_scene<T: Sample>(
     kernels: &dyn FilterKernels,
     (width, channels): (usize, usize),
     out: &mut [T],
-    finish: Option<impl Fn(&mut [f64]) + Sync>,
+    under: Option<[f64; 4]>,
 ) {
     let job = BandJob {
         shapes,
@@ -759,8 +760,18 @@ fn accumulate_scene<T: Sample>(
         // and bottom bands at scale 8: medians 0.190 → 0.177 ms a render, one thread, pinned,
         // ten alternated runs of 20).
         let reached = |s: &Prepared| s.reaches(job.offset, job.span, width, (r0, r0 + rows));
-        if finish.is_none() && !shapes.iter().any(reached) {
-            out.fill(T::from_f64(0.0));
+        if !shapes.iter().any(reached) {
+            // Zeros, or the background alone (`0 + (1 − 0) b` is `b`).
+            match (under, channels) {
+                (None, _) => out.fill(T::from_f64(0.0)),
+                (Some(b), 1) => out.fill(T::from_f64(b[3])),
+                (Some(b), _) => {
+                    let px = T::from_pixel(b);
+                    for o in out.as_chunks_mut::<4>().0 {
+                        *o = px;
+                    }
+                }
+            }
             return;
         }
         // Through the trait: the band's work is compiled once per filter, its kernels called
@@ -775,26 +786,27 @@ fn accumulate_scene<T: Sample>(
             }
             kernels.render_band(&job, scratch, r0, rows, values);
             if sum {
-                job.drain_sum(&mut scratch.coverage, values);
+                job.drain_sum(&mut scratch.coverage, values, under);
+                return;
             }
             if lazy && !keep_lazy {
                 scratch.settled.materialize_all(values, width);
             }
-            if let Some(finish) = &finish {
-                finish(values);
+            if let Some(under) = under {
+                composite_under(values, channels, under);
             }
         };
         match T::as_f64s(out) {
             Some(values) => f64s(scratch, values, false),
-            None if sum && finish.is_none() => {
+            None if sum => {
                 kernels.render_band(&job, scratch, r0, rows, &mut []);
-                job.drain_sum(&mut scratch.coverage, out);
+                job.drain_sum(&mut scratch.coverage, out, under);
             }
             None => {
                 let mut values = std::mem::take(&mut scratch.band);
                 // With nothing to finish, the lazy runs' 1s go straight into the output, and
                 // the band is left zero.
-                let direct = lazy && finish.is_none();
+                let direct = lazy && under.is_none();
                 if direct && !scratch.band_zero {
                     values.fill(0.0);
                 }
@@ -813,6 +825,29 @@ fn accumulate_scene<T: Sample>(
             }
         }
     })
+}
+
+/// The premultiplied values `band` (`channels` a pixel, the last the alpha) composited
+/// source-over onto the premultiplied background `under` (for a mask, its alpha `under[3]`):
+/// `v_k + (1 − v_α) b_k` in each channel.
+fn composite_under(band: &mut [f64], channels: usize, under: [f64; 4]) {
+    match channels {
+        1 => {
+            let b = under[3];
+            for o in band {
+                *o += (1.0 - *o) * b;
+            }
+        }
+        4 => {
+            for px in band.as_chunks_mut::<4>().0 {
+                let a = px[3];
+                for k in 0..4 {
+                    px[k] += (1.0 - a) * under[k];
+                }
+            }
+        }
+        _ => unreachable!("a background under a mask or RGBA"),
+    }
 }
 
 /// Whether a shape's colour polynomials are all constant (their terms in `x` and `y` zero).
@@ -849,13 +884,23 @@ impl BandJob<'_> {
     /// A [`BandJob::coverage_sum`]'s accumulator drained into every value of its band `out`,
     /// times the one colour of every shape for RGBA ([`Accumulator::drain_scaled`]; with no
     /// shape the coverage is zero whatever the colour).
-    fn drain_sum<T: Sample>(&self, coverage: &mut Accumulator, out: &mut [T]) {
-        match self.channels {
-            1 => coverage.drain_into(out),
-            4 => {
+    fn drain_sum<T: Sample>(
+        &self,
+        coverage: &mut Accumulator,
+        out: &mut [T],
+        under: Option<[f64; 4]>,
+    ) {
+        match (self.channels, under) {
+            (1, None) => coverage.drain_into(out),
+            (1, Some(b)) => coverage.drain_under(out.as_chunks_mut::<1>().0, [1.0], [b[3]]),
+            (4, under) => {
                 let c =
                     (self.colours.first()).map_or([0.0; 4], |c| std::array::from_fn(|k| c[k][0]));
-                coverage.drain_scaled(out.as_chunks_mut::<4>().0, c)
+                let out = out.as_chunks_mut::<4>().0;
+                match under {
+                    None => coverage.drain_scaled(out, c),
+                    Some(b) => coverage.drain_under(out, c, b),
+                }
             }
             _ => unreachable!("coverage or RGBA"),
         }
@@ -1275,7 +1320,7 @@ pub fn coverage(
         kernels,
         (width, 1),
         &mut out,
-        None::<fn(&mut [f64])>,
+        None,
     );
     out
 }
@@ -1299,7 +1344,7 @@ pub fn colour_fill(
         kernels,
         (width, colour.len()),
         &mut out,
-        None::<fn(&mut [f64])>,
+        None,
     );
     out
 }
@@ -1470,11 +1515,7 @@ pub fn render_mask_prepared_into<T: Sample>(
         kernels,
         (scene.width, 1),
         out,
-        (bg != 0.0).then_some(|band: &mut [f64]| {
-            for o in band {
-                *o += (1.0 - *o) * bg;
-            }
-        }),
+        (bg != 0.0).then_some([0.0, 0.0, 0.0, bg]),
     );
 }
 
@@ -1571,7 +1612,9 @@ pub fn render_prepared_into(scene: &PreparedScene, kernels: &dyn FilterKernels, 
 /// [`render_prepared_into`]'s premultiplied RGBA stored as `T` in `out` (resized to `4 ×
 /// width × height` values, row-major, `r, g, b, a` a pixel; every value overwritten): `f64` as
 /// computed, or converted once from it ([`Sample`]), bitwise what converting the `f64` image
-/// gives. No image of `f64` is made: each band is accumulated in `f64` in the thread's scratch
+/// gives (for [`crate::output::Straight8`], PNG's straight 8-bit RGBA, what
+/// [`crate::output::to_rgba8`] makes of it: the 4096² tiger's `polyraster render` into PNG
+/// peaked at 610 MB resident through the `f64` image, 113 MB so, in 0.31 s rather than 0.76). No image of `f64` is made: each band is accumulated in `f64` in the thread's scratch
 /// and converted into `out` (as [`render_mask_prepared_into`] does), so a render into `f32`
 /// for OpenEXR takes the output's memory and a few bands': the 4096² tiger's `polyraster
 /// render` into OpenEXR peaked at 808 MB resident through the `f64` image (512 MiB) and its
@@ -1611,14 +1654,7 @@ fn rgba_into<T: Sample>(scene: &PreparedScene, kernels: &dyn FilterKernels, out:
         kernels,
         (scene.width, 4),
         out,
-        (bg[3] != 0.0).then_some(|band: &mut [f64]| {
-            for px in band.chunks_exact_mut(4) {
-                let a = px[3];
-                for k in 0..4 {
-                    px[k] += (1.0 - a) * bg[k];
-                }
-            }
-        }),
+        (bg[3] != 0.0).then_some(bg),
     );
 }
 
@@ -1894,45 +1930,145 @@ mod tests {
         }
     }
 
-    /// A band no shape reaches is written as zeros without being rendered
-    /// ([`accumulate_scene`]): here every band below the first, over a target that held other
-    /// values, as every sample type and RGBA. The box filter's coverage of a square on pixel
-    /// edges is exactly 1 on its pixels and 0 elsewhere.
+    /// A band no shape reaches is written as zeros, or as the background, without being
+    /// rendered ([`accumulate_scene`]): here every band below the first, over a target that
+    /// held other values, as every sample type and RGBA. The box filter's coverage of a square
+    /// on pixel edges is exactly 1 on its pixels and 0 elsewhere; an opaque square over the
+    /// background is the square's colour on its pixels and the background elsewhere (a
+    /// background of alpha ½, colour ¼: premultiplied ⅛, values exact in every type).
     #[test]
-    fn bands_no_shape_reaches_are_zeros() {
+    fn bands_no_shape_reaches_are_zeros_or_the_background() {
         let (w, h) = (8, 200);
         assert!(band_rows(h) < h - 8, "more than one band");
         let inside = |k: usize| (1..5).contains(&(k % w)) && (1..5).contains(&(k / w));
         let k = crate::filters::BOX;
         for compose in [Compose::Over, Compose::Sum] {
-            let square = solid(vec![rect(1.0, 1.0, 5.0, 5.0, true)], [0.5, 0.5, 0.5, 1.0]);
-            let scene = Scene {
-                width: w,
-                height: h,
-                background: [0.0; 4],
-                compose,
-                shapes: vec![square],
-            };
-            let prepared = PreparedScene::new(&scene).unwrap();
-            let (mut m64, mut m32, mut m8) =
-                (vec![7.0; w * h], vec![7.0f32; w * h], vec![7u8; w * h]);
-            render_mask_prepared_into(&prepared, k, &mut m64);
-            render_mask_prepared_into(&prepared, k, &mut m32);
-            render_mask_prepared_into(&prepared, k, &mut m8);
-            let mut image = Image {
-                width: w,
-                height: h,
-                pixels: vec![[7.0; 4]; w * h],
-            };
-            render_prepared_into(&prepared, k, &mut image);
-            for p in 0..w * h {
-                let a = if inside(p) { 1.0 } else { 0.0 };
+            for background in [[0.0; 4], [0.25, 0.25, 0.25, 0.5]] {
+                let square = solid(vec![rect(1.0, 1.0, 5.0, 5.0, true)], [0.5, 0.5, 0.5, 1.0]);
+                let scene = Scene {
+                    width: w,
+                    height: h,
+                    background,
+                    compose,
+                    shapes: vec![square],
+                };
+                let prepared = PreparedScene::new(&scene).unwrap();
+                let (mut m64, mut m32, mut m8) =
+                    (vec![7.0; w * h], vec![7.0f32; w * h], vec![7u8; w * h]);
+                render_mask_prepared_into(&prepared, k, &mut m64);
+                render_mask_prepared_into(&prepared, k, &mut m32);
+                render_mask_prepared_into(&prepared, k, &mut m8);
+                let mut image = Image {
+                    width: w,
+                    height: h,
+                    pixels: vec![[7.0; 4]; w * h],
+                };
+                render_prepared_into(&prepared, k, &mut image);
+                let mut straight = vec![crate::output::Straight8(7); w * h * 4];
+                render_prepared_rgba_into(&prepared, k, &mut straight);
+                for p in 0..w * h {
+                    // Premultiplied colour and alpha, the mask's byte, straight RGBA (⅛ / ½ =
+                    // ¼ of 255 is 63.75; ½ of 255 rounds away from zero).
+                    let (c, a, byte, rgba) = match (inside(p), background[3] > 0.0) {
+                        (true, _) => (0.5, 1.0, 255, [128, 128, 128, 255]),
+                        (false, false) => (0.0, 0.0, 0, [0; 4]),
+                        (false, true) => (0.125, 0.5, 128, [64, 64, 64, 128]),
+                    };
+                    assert_eq!((m64[p], m32[p], m8[p]), (a, a as f32, byte), "pixel {p}");
+                    assert_eq!(image.pixels[p], [c, c, c, a], "pixel {p}");
+                    let s: Vec<u8> = straight[p * 4..][..4].iter().map(|s| s.0).collect();
+                    assert_eq!(s, rgba, "pixel {p}");
+                }
+            }
+        }
+    }
+
+    /// A mask over a background, as every sample type (`f64` straight into its target; `f32`
+    /// and `u8` drained from the accumulator over the background in one pass, a coverage sum's
+    /// [`Accumulator::drain_under`], or composited in an `f64` band and converted), and the
+    /// RGBA of a sum of one colour (drained over the background too): bit for bit the same
+    /// scene rendered with no background, composited over it here (`v + (1 − v_α) b`) and
+    /// converted once. The sums, source-over scenes and a gradient (not drained over the
+    /// background), in bands no shape reaches too (the shapes moved down by 150 px).
+    #[test]
+    fn a_background_is_composited_as_the_formula_says() {
+        let mut scenes = Vec::new();
+        for compose in [Compose::Sum, Compose::Over] {
+            for name in ["fig6_star", "fig7_gasket", "gradient_icon"] {
+                let scene = crate::paper::all()
+                    .into_iter()
+                    .find(|(n, _)| *n == name)
+                    .unwrap()
+                    .1
+                    .scaled(1.5);
+                let mut tall = scene.clone();
+                tall.height += 150;
+                for shape in &mut tall.shapes {
+                    for contour in &mut shape.contours {
+                        for seg in contour.iter_mut() {
+                            *seg = seg.map(|p| [p[0], p[1] + 150.0]);
+                        }
+                    }
+                    if let Fill::Linear { origin, .. } = &mut shape.fill {
+                        origin[1] += 150.0;
+                    }
+                }
+                for mut scene in [scene, tall] {
+                    scene.compose = compose;
+                    scenes.push(scene);
+                }
+            }
+        }
+        let background = [0.3, 0.6, 0.9, 0.7];
+        let b = [0.3 * 0.7, 0.6 * 0.7, 0.9 * 0.7, 0.7];
+        for k in [
+            crate::filters::BOX,
+            crate::filters::by_name("mitchell").unwrap(),
+        ] {
+            for scene in &scenes {
+                let bare = PreparedScene::new(&Scene {
+                    background: [0.0; 4],
+                    ..scene.clone()
+                })
+                .unwrap();
+                let over = PreparedScene::new(&Scene {
+                    background,
+                    ..scene.clone()
+                })
+                .unwrap();
+                let mut mask = Vec::<f64>::new();
+                render_mask_prepared_into(&bare, k, &mut mask);
+                let want: Vec<f64> = mask.iter().map(|v| v + (1.0 - v) * b[3]).collect();
+                let (mut m64, mut m32, mut m8) = (Vec::new(), Vec::<f32>::new(), Vec::<u8>::new());
+                render_mask_prepared_into(&over, k, &mut m64);
+                render_mask_prepared_into(&over, k, &mut m32);
+                render_mask_prepared_into(&over, k, &mut m8);
+                let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&m64), bits(&want));
+                let w32: Vec<f32> = want.iter().map(|&v| f32::from_f64(v)).collect();
                 assert_eq!(
-                    (m64[p], m32[p], m8[p]),
-                    (a, a as f32, 255 * a as u8),
-                    "pixel {p}"
+                    m32.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    w32.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
                 );
-                assert_eq!(image.pixels[p], [0.5 * a, 0.5 * a, 0.5 * a, a], "pixel {p}");
+                let w8: Vec<u8> = want.iter().map(|&v| u8::from_f64(v)).collect();
+                assert_eq!(m8, w8);
+                let mut image = Image::default();
+                render_prepared_into(&bare, k, &mut image);
+                let want: Vec<f64> = image
+                    .pixels
+                    .iter()
+                    .flat_map(|p| (0..4).map(move |c| p[c] + (1.0 - p[3]) * b[c]))
+                    .collect();
+                let mut rgba = Vec::<f64>::new();
+                render_prepared_rgba_into(&over, k, &mut rgba);
+                assert_eq!(bits(&rgba), bits(&want));
+                let mut rgba = Vec::<f32>::new();
+                render_prepared_rgba_into(&over, k, &mut rgba);
+                assert!(
+                    rgba.iter()
+                        .zip(&want)
+                        .all(|(a, &w)| a.to_bits() == f32::from_f64(w).to_bits())
+                );
             }
         }
     }
@@ -2089,6 +2225,7 @@ mod tests {
         let (mut f64s, mut f32s, mut u8s) =
             (vec![f64::NAN; 7], Vec::<f32>::new(), Vec::<u8>::new());
         let mut mask = Vec::<f32>::new();
+        let mut straight = vec![crate::output::Straight8(7); 5];
         let mut kinds = std::collections::BTreeSet::new();
         for scene in &sample_scenes() {
             let one_colour = scene.shapes.iter().all(|s| s.fill == scene.shapes[0].fill);
@@ -2105,6 +2242,10 @@ mod tests {
                 render_mask_prepared_into(&prepared, k, &mut mask);
                 check(&prepared, k, &image, &mut f32s);
                 check(&prepared, k, &image, &mut u8s);
+                // Straight 8-bit RGBA for PNG: byte for byte `to_rgba8` of the `f64` image.
+                render_prepared_rgba_into(&prepared, k, &mut straight);
+                let bytes: Vec<u8> = straight.iter().map(|s| s.0).collect();
+                assert!(bytes == crate::output::to_rgba8(&image).into_raw());
             }
         }
         // Sums of one colour and of several, source-over, with and without a background.

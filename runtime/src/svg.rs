@@ -837,6 +837,14 @@ fn resolved(contours: Vec<Vec<Segment>>, fill_rule: FillRule) -> Result<Vec<Vec<
     })
 }
 
+/// A fill's rule.
+fn fill_rule(f: &usvg::Fill) -> FillRule {
+    match f.rule() {
+        usvg::FillRule::NonZero => FillRule::NonZero,
+        usvg::FillRule::EvenOdd => FillRule::EvenOdd,
+    }
+}
+
 fn colour(c: usvg::Color, opacity: f64) -> [f64; 4] {
     [
         f64::from(c.red) / 255.0,
@@ -879,7 +887,17 @@ struct Converter {
     output: Affine,
     width: usize,
     height: usize,
+    /// Every path's outlines, found before the conversion ([`Converter::outlines`]), each
+    /// taken out as its path is converted.
+    outlines: std::sync::Mutex<std::collections::HashMap<OutlineKey, Outline>>,
 }
+
+/// A path (by its address in the tree) and which of its outlines: fill or stroke (`true`).
+type OutlineKey = (usize, bool);
+
+/// A path's fill or stroke outline in pixels, its crossings resolved for its fill rule
+/// ([`resolved`]); `None` where nothing is painted (no such paint, no opacity, no contours).
+type Outline = Option<Result<Vec<Vec<Segment>>, String>>;
 
 /// How errors name an element: by its id, else by the id of the group holding it (usvg moves
 /// the id of an `<image>` or a `<use>` to a group it creates).
@@ -943,36 +961,25 @@ impl Converter {
     }
 
     fn path(&self, p: &usvg::Path, parent: &str, out: &mut Vec<Item>) -> Result<(), String> {
-        if !p.is_visible() {
+        let Some(m) = self.pixels(p) else {
             return Ok(());
-        }
+        };
         let what = || describe("path", p.id(), parent);
-        let m = self.output.then_after(&Affine::of(p.abs_transform()));
-        if m.invert().is_none() {
-            return Ok(());
-        }
         let fill = |out: &mut Vec<Item>| -> Result<(), String> {
-            let Some(f) = p.fill() else { return Ok(()) };
-            let rule = match f.rule() {
-                usvg::FillRule::NonZero => FillRule::NonZero,
-                usvg::FillRule::EvenOdd => FillRule::EvenOdd,
+            let (Some(f), Some(cs)) = (p.fill(), self.take_outline(p, false)) else {
+                return Ok(());
             };
-            let cs = contours(p.data(), &m);
-            self.paint(f.paint(), f64::from(f.opacity().get()), rule, cs, &m, out)
+            let opacity = f64::from(f.opacity().get());
+            cs.and_then(|cs| self.paint(f.paint(), opacity, fill_rule(f), cs, &m, out))
                 .map_err(|e| format!("{}: fill: {e}", what()))
         };
         let stroke = |out: &mut Vec<Item>| -> Result<(), String> {
-            let Some(s) = p.stroke() else { return Ok(()) };
-            let cs = stroke_outline(p.data(), s, &m);
-            self.paint(
-                s.paint(),
-                f64::from(s.opacity().get()),
-                FillRule::NonZero,
-                cs,
-                &m,
-                out,
-            )
-            .map_err(|e| format!("{}: stroke: {e}", what()))
+            let (Some(s), Some(cs)) = (p.stroke(), self.take_outline(p, true)) else {
+                return Ok(());
+            };
+            let opacity = f64::from(s.opacity().get());
+            cs.and_then(|cs| self.paint(s.paint(), opacity, FillRule::NonZero, cs, &m, out))
+                .map_err(|e| format!("{}: stroke: {e}", what()))
         };
         match p.paint_order() {
             usvg::PaintOrder::FillAndStroke => {
@@ -986,8 +993,65 @@ impl Converter {
         }
     }
 
-    /// Adds the paint operation for `contours` (pixel coordinates) painted with `paint`;
-    /// `m` maps the path's user space to pixels.
+    /// A path's map from its user space to pixels; `None` if it is hidden or the map is not
+    /// invertible (nothing is painted).
+    fn pixels(&self, p: &usvg::Path) -> Option<Affine> {
+        let m = self.output.then_after(&Affine::of(p.abs_transform()));
+        (p.is_visible() && m.invert().is_some()).then_some(m)
+    }
+
+    /// [`Outline`]: the fill (`stroke` false) or stroke outline of `p`.
+    fn outline(&self, p: &usvg::Path, stroke: bool) -> Outline {
+        let m = self.pixels(p)?;
+        let (contours, rule) = if stroke {
+            let s = p.stroke().filter(|s| s.opacity().get() > 0.0)?;
+            (stroke_outline(p.data(), s, &m), FillRule::NonZero)
+        } else {
+            let f = p.fill().filter(|f| f.opacity().get() > 0.0)?;
+            (contours(p.data(), &m), fill_rule(f))
+        };
+        (!contours.is_empty()).then(|| resolved(contours, rule))
+    }
+
+    /// [`Converter::outline`] as found beforehand ([`Converter::outlines`]), or now.
+    fn take_outline(&self, p: &usvg::Path, stroke: bool) -> Outline {
+        let key = (std::ptr::from_ref(p) as usize, stroke);
+        let found = self.outlines.lock().map(|mut all| all.remove(&key));
+        match found.ok().flatten() {
+            Some(found) => found,
+            None => self.outline(p, stroke),
+        }
+    }
+
+    /// Every outline of the paths under `root` ([`Converter::outline`]), found in parallel
+    /// (rayon): outlining the strokes and resolving the outlines' crossings
+    /// ([`crate::overlap::resolve`]) are most of a conversion's work (the tiger: 72 % of a
+    /// `polyraster render` of it 1024 pixels wide, all but 10 ms of its 0.67 s), each path's
+    /// on its own. Converted in the document's order after, as each path is reached.
+    fn outlines(&self, root: &usvg::Group) -> std::collections::HashMap<OutlineKey, Outline> {
+        use rayon::prelude::*;
+        fn paths<'t>(g: &'t usvg::Group, all: &mut Vec<&'t usvg::Path>) {
+            for node in g.children() {
+                match node {
+                    usvg::Node::Group(g) => paths(g, all),
+                    usvg::Node::Path(p) => all.push(p),
+                    _ => {}
+                }
+            }
+        }
+        let mut all = Vec::new();
+        paths(root, &mut all);
+        all.par_iter()
+            .flat_map_iter(|&p| [false, true].map(|stroke| (p, stroke)))
+            .map(|(p, stroke)| {
+                let key = (std::ptr::from_ref(p) as usize, stroke);
+                (key, self.outline(p, stroke))
+            })
+            .collect()
+    }
+
+    /// Adds the paint operation for `contours` (pixel coordinates, resolved for `fill_rule`)
+    /// painted with `paint`; `m` maps the path's user space to pixels.
     fn paint(
         &self,
         paint: &usvg::Paint,
@@ -997,10 +1061,6 @@ impl Converter {
         m: &Affine,
         out: &mut Vec<Item>,
     ) -> Result<(), String> {
-        if contours.is_empty() || opacity <= 0.0 {
-            return Ok(());
-        }
-        let contours = resolved(contours, fill_rule)?;
         let shape = |fill| Shape {
             fill,
             fill_rule,
@@ -1143,14 +1203,17 @@ pub fn parse(data: &[u8], resources: Option<&Path>, size: OutputSize) -> Result<
     let tree = usvg::Tree::from_data(data, &opt).map_err(|e| format!("not a valid SVG: {e}"))?;
     let ts = tree.size();
     let (w, h) = output_size(ts.width(), ts.height(), size)?;
-    let converter = Converter {
+    let mut converter = Converter {
         output: Affine::scale(
             f64::from(w as f32 / ts.width()),
             f64::from(h as f32 / ts.height()),
         ),
         width: w as usize,
         height: h as usize,
+        outlines: Default::default(),
     };
+    let outlines = converter.outlines(tree.root());
+    converter.outlines = std::sync::Mutex::new(outlines);
     let mut items = Vec::new();
     converter.group(tree.root(), &mut items)?;
     Ok(Document {
@@ -1317,7 +1380,8 @@ impl Document {
         }
         let values = canvas()?;
         out.clear();
-        out.extend(values.iter().map(|&v| T::from_f64(v)));
+        out.resize(values.len(), T::default());
+        T::from_f64s(out, &values);
         Ok(())
     }
 

@@ -210,15 +210,34 @@ fn exr_rgba(path: &Path) -> Vec<[f32; 4]> {
     img.pixels().map(|p| p.0).collect()
 }
 
-#[test]
-fn colour_exr_is_the_library_render_rounded_once() {
-    // A native scene (a sum) and an SVG file of one source-over scene, rendered band by band
-    // into `f32`, and an SVG file with a group's opacity, composited on an `f64` canvas; each
-    // equal to the library's `f64` render rounded once, and so too when timed (`--repeat`).
-    let scene = temp("rgba.json");
+/// `input` rendered with Mitchell's filter into the temporary file `name` (timed with
+/// `--repeat` when `repeat` says), which the command must write, printing the timing line
+/// exactly when timed.
+fn render_mitchell(input: &Path, name: &str, repeat: Option<&str>) -> PathBuf {
+    let out = temp(name);
+    let _ = std::fs::remove_file(&out);
+    let r = render(input, &out, |c| {
+        c.args(["--filter", "mitchell"]);
+        if let Some(n) = repeat {
+            c.args(["--repeat", n]);
+        }
+        c
+    });
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let timed = String::from_utf8_lossy(&r.stderr).contains("render median");
+    assert_eq!(timed, repeat.is_some());
+    out
+}
+
+/// The colour tests' inputs, written as files (names tagged `tag`): a native scene (a sum), an
+/// SVG file of one source-over scene and one with a group's opacity; each with the library's
+/// `f64` render under Mitchell's filter.
+fn colour_inputs(tag: &str) -> Vec<(PathBuf, polyraster::render::Image)> {
+    let scene = temp(&format!("rgba-{tag}.json"));
     std::fs::write(&scene, GOOD).unwrap();
     let solid = SVG.replace(r#"<g opacity="0.5">"#, "<g>");
-    let (svg_solid, svg_layered) = (temp("rgba-solid.svg"), temp("rgba-layered.svg"));
+    let svg_solid = temp(&format!("rgba-{tag}-solid.svg"));
+    let svg_layered = temp(&format!("rgba-{tag}-layered.svg"));
     std::fs::write(&svg_solid, &solid).unwrap();
     std::fs::write(&svg_layered, SVG).unwrap();
     let k = polyraster::filters::by_name("mitchell").unwrap();
@@ -228,27 +247,23 @@ fn colour_exr_is_the_library_render_rounded_once() {
         let doc = polyraster::svg::parse(text.as_bytes(), None, size).unwrap();
         doc.render(k).unwrap()
     };
-    let cases = [
-        (&scene, polyraster::render::render(&parsed, k).unwrap()),
-        (&svg_solid, svg(&solid)),
-        (&svg_layered, svg(SVG)),
-    ];
-    for (input, image) in cases {
+    vec![
+        (scene, polyraster::render::render(&parsed, k).unwrap()),
+        (svg_solid, svg(&solid)),
+        (svg_layered, svg(SVG)),
+    ]
+}
+
+#[test]
+fn colour_exr_is_the_library_render_rounded_once() {
+    // A native scene (a sum) and an SVG file of one source-over scene, rendered band by band
+    // into `f32`, and an SVG file with a group's opacity, composited on an `f64` canvas; each
+    // equal to the library's `f64` render rounded once, and so too when timed (`--repeat`).
+    for (input, image) in colour_inputs("exr") {
         let expected: Vec<[f32; 4]> = image.pixels.iter().map(|p| p.map(|v| v as f32)).collect();
         assert!(expected.iter().any(|p| p[3] > 0.5) && expected.iter().any(|p| p[3] == 0.0));
         for repeat in [None, Some("2")] {
-            let out = temp("rgba.exr");
-            let _ = std::fs::remove_file(&out);
-            let r = render(input, &out, |c| {
-                c.args(["--filter", "mitchell"]);
-                if let Some(n) = repeat {
-                    c.args(["--repeat", n]);
-                }
-                c
-            });
-            assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-            let timed = String::from_utf8_lossy(&r.stderr).contains("render median");
-            assert_eq!(timed, repeat.is_some());
+            let out = render_mitchell(&input, "rgba.exr", repeat);
             let got = exr_rgba(&out);
             assert_eq!(got.len(), expected.len(), "{}", input.display());
             for (n, (g, e)) in got.iter().zip(&expected).enumerate() {
@@ -259,6 +274,29 @@ fn colour_exr_is_the_library_render_rounded_once() {
                     input.display()
                 );
             }
+        }
+    }
+}
+
+#[test]
+fn colour_png_is_the_library_render_converted_once() {
+    // As `colour_exr_is_the_library_render_rounded_once`, into PNG: 8-bit straight RGBA, band
+    // by band for the native scene and the SVG file of one source-over scene, from the `f64`
+    // canvas for the SVG file with a group's opacity; each byte for byte what
+    // `output::to_rgba8` makes of the library's `f64` render (half-covered pixels too).
+    for (input, image) in colour_inputs("png") {
+        let expected = polyraster::output::to_rgba8(&image).into_raw();
+        let alphas = || expected.iter().skip(3).step_by(4);
+        assert!(alphas().any(|&a| a > 0 && a < 255) && alphas().any(|&a| a == 0));
+        for repeat in [None, Some("2")] {
+            let out = render_mitchell(&input, "rgba.png", repeat);
+            let got = image::open(&out).unwrap();
+            assert_eq!(got.color(), image::ColorType::Rgba8);
+            assert!(
+                got.into_rgba8().into_raw() == expected,
+                "{}",
+                input.display()
+            );
         }
     }
 }
