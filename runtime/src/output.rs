@@ -41,10 +41,18 @@ pub trait Sample: Copy + Default + Send + Sync + 'static {
 
     /// A pixel's `N` premultiplied values (the last its alpha) in stored form: each value's
     /// [`Sample::from_f64`], but for a straight-alpha type ([`Straight8`]), whose colour
-    /// channels are un-premultiplied by the pixel's alpha.
+    /// channels are un-premultiplied by the pixel's alpha when `N` is 4.
     #[inline(always)]
     fn from_pixel<const N: usize>(px: [f64; N]) -> [Self; N] {
         px.map(Self::from_f64)
+    }
+
+    /// [`Sample::from_f64s`] of premultiplied RGBA pixels (`values` whole pixels, four values
+    /// each): each pixel's [`Sample::from_pixel`] (the same as `from_f64s` but for
+    /// [`Straight8`]).
+    #[inline(always)]
+    fn from_rgba_f64s(out: &mut [Self], values: &[f64]) {
+        Self::from_f64s(out, values)
     }
 
     /// A band of `f64` samples as the `f64` values they are (rendered into directly); `None`
@@ -187,8 +195,9 @@ impl Sample for u8 {
 /// zero), so an RGBA render into these ([`crate::render::render_prepared_rgba_into`],
 /// [`crate::svg::Document::render_rgba_into`]) holds bitwise what [`to_rgba8`] makes of the
 /// `f64` image, with no `f64` image: each band converted as it is done, a pixel at a time
-/// ([`Sample::from_pixel`]; [`Sample::from_f64s`] takes whole pixels). For RGBA alone: one
-/// value by itself ([`Sample::from_f64`]) is taken for an alpha.
+/// ([`Sample::from_pixel`], [`Sample::from_rgba_f64s`]). Straight alpha is for RGBA: one
+/// value by itself ([`Sample::from_f64`], [`Sample::from_f64s`]) is taken for an alpha, so a
+/// mask of these is an 8-bit alpha mask (as `u8`'s, rounded by `f64::round`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(transparent)]
 pub struct Straight8(pub u8);
@@ -223,9 +232,8 @@ impl Sample for Straight8 {
             px.map(Self::from_f64)
         }
     }
-    /// Whole pixels, four values each.
     #[inline(always)]
-    fn from_f64s(out: &mut [Straight8], values: &[f64]) {
+    fn from_rgba_f64s(out: &mut [Straight8], values: &[f64]) {
         debug_assert!(out.len().is_multiple_of(4) && values.len().is_multiple_of(4));
         for (o, v) in out
             .as_chunks_mut::<4>()

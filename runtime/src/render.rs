@@ -755,17 +755,20 @@ fn accumulate_scene<T: Sample>(
     // (`Settled::add_lazy`).
     let lazy = compose == Compose::Over && channels == 1;
     banded(out, width * channels, cost, |scratch, r0, rows, out| {
-        // A band no shape reaches holds zeros alone (what `render_band` would leave there):
-        // written as such, with no `f64` band cleared and converted (the gradient icon's top
+        // A band no shape reaches holds zeros alone, or the background (what `render_band`
+        // and the background's composite would leave there): written as such, with no `f64`
+        // band cleared and converted (the gradient icon's top
         // and bottom bands at scale 8: medians 0.190 → 0.177 ms a render, one thread, pinned,
         // ten alternated runs of 20).
         let reached = |s: &Prepared| s.reaches(job.offset, job.span, width, (r0, r0 + rows));
         if !shapes.iter().any(reached) {
-            // Zeros, or the background alone (`0 + (1 − 0) b` is `b`).
-            match (under, channels) {
+            // Zeros, or the background alone, `0 + (1 − 0) b` (`0 + b`: `+0` for `−0`).
+            let b = under.map(|b| b.map(|v| 0.0 + v));
+            match (b, channels) {
                 (None, _) => out.fill(T::from_f64(0.0)),
                 (Some(b), 1) => out.fill(T::from_f64(b[3])),
                 (Some(b), _) => {
+                    debug_assert_eq!(channels, 4, "a background under a mask or RGBA");
                     let px = T::from_pixel(b);
                     for o in out.as_chunks_mut::<4>().0 {
                         *o = px;
@@ -804,8 +807,8 @@ fn accumulate_scene<T: Sample>(
             }
             None => {
                 let mut values = std::mem::take(&mut scratch.band);
-                // With nothing to finish, the lazy runs' 1s go straight into the output, and
-                // the band is left zero.
+                // With no background, the lazy runs' 1s go straight into the output, and the
+                // band is left zero.
                 let direct = lazy && under.is_none();
                 if direct && !scratch.band_zero {
                     values.fill(0.0);
@@ -817,6 +820,8 @@ fn accumulate_scene<T: Sample>(
                         settled, written, ..
                     } = &*scratch;
                     settled.convert(out, &mut values, width, written);
+                } else if channels == 4 {
+                    T::from_rgba_f64s(out, &values);
                 } else {
                     T::from_f64s(out, &values);
                 }
@@ -883,7 +888,8 @@ impl BandJob<'_> {
 
     /// A [`BandJob::coverage_sum`]'s accumulator drained into every value of its band `out`,
     /// times the one colour of every shape for RGBA ([`Accumulator::drain_scaled`]; with no
-    /// shape the coverage is zero whatever the colour).
+    /// shape the coverage is zero whatever the colour), over the background `under` if there
+    /// is one ([`Accumulator::drain_under`]).
     fn drain_sum<T: Sample>(
         &self,
         coverage: &mut Accumulator,
@@ -2013,62 +2019,75 @@ mod tests {
                         origin[1] += 150.0;
                     }
                 }
-                for mut scene in [scene, tall] {
+                // And in one colour (an RGBA sum of one colour drains over the background).
+                let mut coloured = tall.clone();
+                for shape in &mut coloured.shapes {
+                    shape.fill = Fill::Solid([0.3, 0.55, 0.125, 0.75]);
+                }
+                for mut scene in [scene, tall, coloured] {
                     scene.compose = compose;
                     scenes.push(scene);
                 }
             }
         }
-        let background = [0.3, 0.6, 0.9, 0.7];
-        let b = [0.3 * 0.7, 0.6 * 0.7, 0.9 * 0.7, 0.7];
-        for k in [
-            crate::filters::BOX,
-            crate::filters::by_name("mitchell").unwrap(),
-        ] {
-            for scene in &scenes {
-                let bare = PreparedScene::new(&Scene {
-                    background: [0.0; 4],
-                    ..scene.clone()
-                })
-                .unwrap();
-                let over = PreparedScene::new(&Scene {
-                    background,
-                    ..scene.clone()
-                })
-                .unwrap();
-                let mut mask = Vec::<f64>::new();
-                render_mask_prepared_into(&bare, k, &mut mask);
-                let want: Vec<f64> = mask.iter().map(|v| v + (1.0 - v) * b[3]).collect();
-                let (mut m64, mut m32, mut m8) = (Vec::new(), Vec::<f32>::new(), Vec::<u8>::new());
-                render_mask_prepared_into(&over, k, &mut m64);
-                render_mask_prepared_into(&over, k, &mut m32);
-                render_mask_prepared_into(&over, k, &mut m8);
-                let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&m64), bits(&want));
-                let w32: Vec<f32> = want.iter().map(|&v| f32::from_f64(v)).collect();
-                assert_eq!(
-                    m32.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                    w32.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
-                );
-                let w8: Vec<u8> = want.iter().map(|&v| u8::from_f64(v)).collect();
-                assert_eq!(m8, w8);
-                let mut image = Image::default();
-                render_prepared_into(&bare, k, &mut image);
-                let want: Vec<f64> = image
-                    .pixels
-                    .iter()
-                    .flat_map(|p| (0..4).map(move |c| p[c] + (1.0 - p[3]) * b[c]))
-                    .collect();
-                let mut rgba = Vec::<f64>::new();
-                render_prepared_rgba_into(&over, k, &mut rgba);
-                assert_eq!(bits(&rgba), bits(&want));
-                let mut rgba = Vec::<f32>::new();
-                render_prepared_rgba_into(&over, k, &mut rgba);
-                assert!(
-                    rgba.iter()
-                        .zip(&want)
-                        .all(|(a, &w)| a.to_bits() == f32::from_f64(w).to_bits())
-                );
+        // A `−0` colour channel too: `0 + (1 − 0)(−0)` is `+0`, in the bands no shape reaches.
+        for background in [[0.3, 0.6, 0.9, 0.7], [-0.0, 0.6, 0.9, 0.7]] {
+            let b = background.map(|v| v * 0.7);
+            let b = [b[0], b[1], b[2], 0.7];
+            for k in [
+                crate::filters::BOX,
+                crate::filters::by_name("mitchell").unwrap(),
+            ] {
+                for scene in &scenes {
+                    let bare = PreparedScene::new(&Scene {
+                        background: [0.0; 4],
+                        ..scene.clone()
+                    })
+                    .unwrap();
+                    let over = PreparedScene::new(&Scene {
+                        background,
+                        ..scene.clone()
+                    })
+                    .unwrap();
+                    let mut mask = Vec::<f64>::new();
+                    render_mask_prepared_into(&bare, k, &mut mask);
+                    let want: Vec<f64> = mask.iter().map(|v| v + (1.0 - v) * b[3]).collect();
+                    let (mut m64, mut m32, mut m8) =
+                        (Vec::new(), Vec::<f32>::new(), Vec::<u8>::new());
+                    render_mask_prepared_into(&over, k, &mut m64);
+                    render_mask_prepared_into(&over, k, &mut m32);
+                    render_mask_prepared_into(&over, k, &mut m8);
+                    let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&m64), bits(&want));
+                    let w32: Vec<f32> = want.iter().map(|&v| f32::from_f64(v)).collect();
+                    assert_eq!(
+                        m32.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                        w32.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                    );
+                    let w8: Vec<u8> = want.iter().map(|&v| u8::from_f64(v)).collect();
+                    assert_eq!(m8, w8);
+                    // A straight-alpha mask is an alpha mask: the same bytes.
+                    let mut straight = Vec::<crate::output::Straight8>::new();
+                    render_mask_prepared_into(&over, k, &mut straight);
+                    assert!(straight.iter().map(|s| s.0).eq(w8.iter().copied()));
+                    let mut image = Image::default();
+                    render_prepared_into(&bare, k, &mut image);
+                    let want: Vec<f64> = image
+                        .pixels
+                        .iter()
+                        .flat_map(|p| (0..4).map(move |c| p[c] + (1.0 - p[3]) * b[c]))
+                        .collect();
+                    let mut rgba = Vec::<f64>::new();
+                    render_prepared_rgba_into(&over, k, &mut rgba);
+                    assert_eq!(bits(&rgba), bits(&want));
+                    let mut rgba = Vec::<f32>::new();
+                    render_prepared_rgba_into(&over, k, &mut rgba);
+                    assert!(
+                        rgba.iter()
+                            .zip(&want)
+                            .all(|(a, &w)| a.to_bits() == f32::from_f64(w).to_bits())
+                    );
+                }
             }
         }
     }
@@ -2186,6 +2205,7 @@ mod tests {
             assert!(mask == &expected, "{} differs", std::any::type_name::<T>());
         }
         let (mut m32, mut m16, mut m8) = (Vec::<f32>::new(), Vec::<u16>::new(), Vec::<u8>::new());
+        let mut straight = Vec::<crate::output::Straight8>::new();
         let mut outside = 0;
         for scene in &sample_scenes() {
             let prepared = PreparedScene::new(scene).unwrap();
@@ -2196,6 +2216,7 @@ mod tests {
                 check(&prepared, k, &wide, &mut m32);
                 check(&prepared, k, &wide, &mut m16);
                 check(&prepared, k, &wide, &mut m8);
+                check(&prepared, k, &wide, &mut straight);
             }
         }
         // The clamping was exercised.

@@ -899,6 +899,26 @@ type OutlineKey = (usize, bool);
 /// ([`resolved`]); `None` where nothing is painted (no such paint, no opacity, no contours).
 type Outline = Option<Result<Vec<Vec<Segment>>, String>>;
 
+/// Why the group `g` cannot be converted, if it cannot (the error [`Converter::group`] stops at).
+fn unsupported(g: &usvg::Group) -> Option<String> {
+    let what = || describe("group", g.id(), "");
+    if g.clip_path().is_some() {
+        Some(format!("{}: clip paths are not supported yet", what()))
+    } else if g.mask().is_some() {
+        Some(format!("{}: masks are not supported yet", what()))
+    } else if !g.filters().is_empty() {
+        Some(format!("{}: filters are not supported", what()))
+    } else if g.blend_mode() != usvg::BlendMode::Normal {
+        Some(format!(
+            "{}: blend mode {} is not supported",
+            what(),
+            g.blend_mode()
+        ))
+    } else {
+        None
+    }
+}
+
 /// How errors name an element: by its id, else by the id of the group holding it (usvg moves
 /// the id of an `<image>` or a `<use>` to a group it creates).
 fn describe(kind: &str, id: &str, parent: &str) -> String {
@@ -914,22 +934,8 @@ impl Converter {
         for node in g.children() {
             match node {
                 usvg::Node::Group(g) => {
-                    let what = || describe("group", g.id(), "");
-                    if g.clip_path().is_some() {
-                        return Err(format!("{}: clip paths are not supported yet", what()));
-                    }
-                    if g.mask().is_some() {
-                        return Err(format!("{}: masks are not supported yet", what()));
-                    }
-                    if !g.filters().is_empty() {
-                        return Err(format!("{}: filters are not supported", what()));
-                    }
-                    if g.blend_mode() != usvg::BlendMode::Normal {
-                        return Err(format!(
-                            "{}: blend mode {} is not supported",
-                            what(),
-                            g.blend_mode()
-                        ));
+                    if let Some(e) = unsupported(g) {
+                        return Err(e);
                     }
                     let opacity = f64::from(g.opacity().get());
                     if opacity == 1.0 {
@@ -1027,17 +1033,22 @@ impl Converter {
     /// (rayon): outlining the strokes and resolving the outlines' crossings
     /// ([`crate::overlap::resolve`]) are most of a conversion's work (the tiger: 72 % of a
     /// `polyraster render` of it 1024 pixels wide, all but 10 ms of its 0.67 s), each path's
-    /// on its own. Converted in the document's order after, as each path is reached.
+    /// on its own. Converted in the document's order after, as each path is reached. Only
+    /// the paths before the first element the conversion stops at ([`unsupported`], images,
+    /// text) are outlined: no path after it is reached.
     fn outlines(&self, root: &usvg::Group) -> std::collections::HashMap<OutlineKey, Outline> {
         use rayon::prelude::*;
-        fn paths<'t>(g: &'t usvg::Group, all: &mut Vec<&'t usvg::Path>) {
-            for node in g.children() {
-                match node {
-                    usvg::Node::Group(g) => paths(g, all),
-                    usvg::Node::Path(p) => all.push(p),
-                    _ => {}
+        /// The paths under `g` in the conversion's order into `all`; false at an element the
+        /// conversion stops at.
+        fn paths<'t>(g: &'t usvg::Group, all: &mut Vec<&'t usvg::Path>) -> bool {
+            g.children().iter().all(|node| match node {
+                usvg::Node::Group(g) => unsupported(g).is_none() && paths(g, all),
+                usvg::Node::Path(p) => {
+                    all.push(p);
+                    true
                 }
-            }
+                usvg::Node::Image(_) | usvg::Node::Text(_) => false,
+            })
         }
         let mut all = Vec::new();
         paths(root, &mut all);
@@ -1216,12 +1227,26 @@ pub fn parse(data: &[u8], resources: Option<&Path>, size: OutputSize) -> Result<
     converter.outlines = std::sync::Mutex::new(outlines);
     let mut items = Vec::new();
     converter.group(tree.root(), &mut items)?;
+    debug_assert!(
+        converter
+            .outlines
+            .lock()
+            .is_ok_and(|left| left.values().all(Option::is_none)),
+        "an outline found beforehand was not used"
+    );
     Ok(Document {
         width: w as usize,
         height: h as usize,
         items,
     })
 }
+
+/// How [`Document::samples_into`] makes samples: a prepared scene rendered into them, and
+/// `f64` values (a canvas) converted into them.
+type Samples<T> = (
+    fn(&PreparedScene, &dyn FilterKernels, &mut Vec<T>),
+    fn(&mut [T], &[f64]),
+);
 
 /// Loads an SVG file; every error starts with the file's name.
 pub fn load(path: &Path, size: OutputSize) -> Result<Document, String> {
@@ -1342,12 +1367,13 @@ impl Document {
         out: &mut Vec<T>,
     ) -> Result<(), String> {
         let canvas = || self.render_mask(kernels);
-        self.samples_into(kernels, out, render::render_mask_prepared_into, canvas)
+        let scene = render::render_mask_prepared_into;
+        self.samples_into(kernels, out, (scene, T::from_f64s), canvas)
     }
 
     /// [`Document::render`]'s premultiplied RGBA stored as `T` in `out` (resized to `4 ×
     /// width × height` values, `r, g, b, a` a pixel; every value overwritten): each value
-    /// rounded once from the `f64` image. A document of solid shapes alone (one source-over
+    /// rounded once from the `f64` image (each pixel, for [`crate::output::Straight8`]). A document of solid shapes alone (one source-over
     /// scene, as the tiger is) renders straight into `out` band by band as a native scene
     /// does ([`render::render_prepared_rgba_into`]), with no image-sized `f64` canvas: the
     /// tiger 4096 pixels wide into OpenEXR (`f32`, 256 MiB) peaked at 806 MB resident through
@@ -1359,17 +1385,18 @@ impl Document {
         out: &mut Vec<T>,
     ) -> Result<(), String> {
         let canvas = || Ok(self.render(kernels)?.pixels.into_flattened());
-        self.samples_into(kernels, out, render::render_prepared_rgba_into, canvas)
+        let scene = render::render_prepared_rgba_into;
+        self.samples_into(kernels, out, (scene, T::from_rgba_f64s), canvas)
     }
 
     /// [`Document::render_mask_into`] and [`Document::render_rgba_into`]: a document of one
     /// source-over scene by `scene` (the render of its prepared scene into samples), any
-    /// other through `canvas` (its `f64` values), converted.
+    /// other through `canvas` (its `f64` values), converted by `convert`.
     fn samples_into<T: Sample>(
         &self,
         kernels: &dyn FilterKernels,
         out: &mut Vec<T>,
-        scene: fn(&PreparedScene, &dyn FilterKernels, &mut Vec<T>),
+        (scene, convert): Samples<T>,
         canvas: impl FnOnce() -> Result<Vec<f64>, String>,
     ) -> Result<(), String> {
         if let [Item::Over(one)] = &self.items[..] {
@@ -1381,7 +1408,7 @@ impl Document {
         let values = canvas()?;
         out.clear();
         out.resize(values.len(), T::default());
-        T::from_f64s(out, &values);
+        convert(out, &values);
         Ok(())
     }
 
