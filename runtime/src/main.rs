@@ -115,17 +115,16 @@ fn emit(text: &str) -> Result<(), String> {
     }
 }
 
-/// `--repeat N`: one warm-up run of `once` on a pool of `threads` threads, then `n` timed ones;
-/// prints the median to stderr.
+/// `--repeat N`: one warm-up run of `once` on `pool`, then `n` timed ones; prints the median to
+/// stderr.
 fn time_renders(
-    threads: usize,
+    pool: &rayon::ThreadPool,
     n: usize,
     mut once: impl FnMut() -> Result<(), String> + Send,
 ) -> Result<(), String> {
     if n == 0 {
         return Err("--repeat needs at least 1 run".into());
     }
-    let pool = polyraster::render::thread_pool(threads)?;
     let mut ms = Vec::with_capacity(n);
     pool.install(|| -> Result<(), String> {
         once()?;
@@ -151,13 +150,13 @@ fn time_renders(
 /// target, when `repeat`), then once more on `pool` for the file, and writes them by `write`.
 fn samples_file<T: polyraster::output::Sample>(
     mut render: impl FnMut(&mut Vec<T>) -> Result<(), String> + Send,
-    (pool, threads): (&rayon::ThreadPool, usize),
+    pool: &rayon::ThreadPool,
     repeat: Option<usize>,
     write: impl FnOnce(&[T]) -> Result<(), String>,
 ) -> Result<(), String> {
     let mut samples: Vec<T> = Vec::new();
     if let Some(n) = repeat {
-        time_renders(threads, n, || {
+        time_renders(pool, n, || {
             render(&mut samples)?;
             std::hint::black_box(&samples);
             Ok(())
@@ -172,7 +171,7 @@ fn samples_file<T: polyraster::output::Sample>(
 fn render_svg(
     doc: &polyraster::svg::Document,
     kernels: &dyn polyraster::kernel::FilterKernels,
-    threads: usize,
+    on: &rayon::ThreadPool,
     coverage: bool,
     repeat: Option<usize>,
     (output, format): (&std::path::Path, polyraster::output::Format),
@@ -181,31 +180,30 @@ fn render_svg(
     if coverage {
         // As a scene's mask: f32 for OpenEXR (each value rounded once), f64 for PNG.
         return match format {
-            Format::Png => svg_mask::<f64>(doc, kernels, threads, repeat, output),
-            Format::Exr => svg_mask::<f32>(doc, kernels, threads, repeat, output),
+            Format::Png => svg_mask::<f64>(doc, kernels, on, repeat, output),
+            Format::Exr => svg_mask::<f32>(doc, kernels, on, repeat, output),
         };
     }
-    let pool = polyraster::render::thread_pool(threads)?;
     let (width, height) = (doc.width, doc.height);
     if format == Format::Exr {
         // OpenEXR takes 32-bit floats: rendered as such (no f64 image for one scene).
         let render = |rgba: &mut Vec<f32>| doc.render_rgba_into(kernels, rgba);
         let write = |rgba: &[f32]| polyraster::output::write_rgba_exr(rgba, width, height, output);
-        return samples_file(render, (&pool, threads), repeat, write);
+        return samples_file(render, on, repeat, write);
     }
     // PNG takes 8-bit straight RGBA: rendered as such (no f64 image for one scene).
     use polyraster::output::Straight8;
     let render = |rgba: &mut Vec<Straight8>| doc.render_rgba_into(kernels, rgba);
     let write =
         |rgba: &[Straight8]| polyraster::output::write_straight_png(rgba, width, height, output);
-    samples_file(render, (&pool, threads), repeat, write)
+    samples_file(render, on, repeat, write)
 }
 
 /// Renders a prepared scene's coverage mask stored as `T` ([`samples_file`]) and writes it.
 fn scene_mask<T: polyraster::output::Sample>(
     prepared: &polyraster::render::PreparedScene,
     kernels: &dyn polyraster::kernel::FilterKernels,
-    on: (&rayon::ThreadPool, usize),
+    on: &rayon::ThreadPool,
     repeat: Option<usize>,
     output: &std::path::Path,
 ) -> Result<(), String> {
@@ -222,14 +220,13 @@ fn scene_mask<T: polyraster::output::Sample>(
 fn svg_mask<T: polyraster::output::Sample>(
     doc: &polyraster::svg::Document,
     kernels: &dyn polyraster::kernel::FilterKernels,
-    threads: usize,
+    on: &rayon::ThreadPool,
     repeat: Option<usize>,
     output: &std::path::Path,
 ) -> Result<(), String> {
-    let pool = polyraster::render::thread_pool(threads)?;
     let render = |mask: &mut Vec<T>| doc.render_mask_into(kernels, mask);
     let write = |mask: &[T]| polyraster::output::write_mask(mask, doc.width, doc.height, output);
-    samples_file(render, (&pool, threads), repeat, write)
+    samples_file(render, on, repeat, write)
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -301,7 +298,8 @@ fn run(cli: Cli) -> Result<(), String> {
                 let doc = pool.install(|| polyraster::svg::load(&scene, size))?;
                 polyraster::scene::check_pixel_budget(doc.width, doc.height, max_pixels)
                     .map_err(|e| format!("{}: {e}", scene.display()))?;
-                return render_svg(&doc, kernels, threads, coverage, repeat, (&output, format))
+                let on = &pool;
+                return render_svg(&doc, kernels, on, coverage, repeat, (&output, format))
                     .map_err(|e| format!("{}: {e}", scene.display()));
             }
             let bytes = std::fs::read(&scene).map_err(|e| format!("{}: {e}", scene.display()))?;
@@ -339,7 +337,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 // once, half its memory). PNG from the f64 mask: an 8-bit mask renders faster
                 // for coverage sums but slower for `over` scenes (`output::Sample`).
                 use polyraster::output::Format;
-                let on = (&pool, threads);
+                let on = &pool;
                 return match format {
                     Format::Png => scene_mask::<f64>(&prepared, kernels, on, repeat, &output),
                     Format::Exr => scene_mask::<f32>(&prepared, kernels, on, repeat, &output),
@@ -354,7 +352,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 let (width, height) = prepared.size();
                 let write =
                     |rgba: &[f32]| polyraster::output::write_rgba_exr(rgba, width, height, &output);
-                return samples_file(render, (&pool, threads), repeat, write);
+                return samples_file(render, &pool, repeat, write);
             }
             // PNG takes 8-bit straight RGBA: rendered as such, band by band (no f64 image),
             // into one target, cleared by every render, as a program drawing frames would.
@@ -367,7 +365,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let write = |rgba: &[Straight8]| {
                 polyraster::output::write_straight_png(rgba, width, height, &output)
             };
-            samples_file(render, (&pool, threads), repeat, write)
+            samples_file(render, &pool, repeat, write)
         }
         Command::Demo { output } => {
             let img = demo::render();

@@ -202,6 +202,12 @@ impl Sample for u8 {
 #[repr(transparent)]
 pub struct Straight8(pub u8);
 
+/// An alpha as 8 bits: clamped to [0, 1], ×255, rounded half away from zero.
+#[inline(always)]
+fn alpha8(a: f64) -> u8 {
+    (a.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
 /// A premultiplied pixel as 8-bit straight RGBA ([`to_rgba8`], [`Straight8`]).
 #[inline(always)]
 fn straight_rgba8(px: [f64; 4]) -> [u8; 4] {
@@ -214,14 +220,14 @@ fn straight_rgba8(px: [f64; 4]) -> [u8; 4] {
         };
         (straight * 255.0).round() as u8
     };
-    [c(px[0]), c(px[1]), c(px[2]), (a * 255.0).round() as u8]
+    [c(px[0]), c(px[1]), c(px[2]), alpha8(a)]
 }
 
 impl Sample for Straight8 {
     /// As an alpha.
     #[inline(always)]
     fn from_f64(v: f64) -> Straight8 {
-        Straight8((v.clamp(0.0, 1.0) * 255.0).round() as u8)
+        Straight8(alpha8(v))
     }
     #[inline(always)]
     fn from_pixel<const N: usize>(px: [f64; N]) -> [Straight8; N] {

@@ -757,9 +757,8 @@ fn accumulate_scene<T: Sample>(
     banded(out, width * channels, cost, |scratch, r0, rows, out| {
         // A band no shape reaches holds zeros alone, or the background (what `render_band`
         // and the background's composite would leave there): written as such, with no `f64`
-        // band cleared and converted (the gradient icon's top
-        // and bottom bands at scale 8: medians 0.190 → 0.177 ms a render, one thread, pinned,
-        // ten alternated runs of 20).
+        // band cleared and converted (the gradient icon's top and bottom bands at scale 8:
+        // medians 0.190 → 0.177 ms a render, one thread, pinned, ten alternated runs of 20).
         let reached = |s: &Prepared| s.reaches(job.offset, job.span, width, (r0, r0 + rows));
         if !shapes.iter().any(reached) {
             // Zeros, or the background alone, `0 + (1 − 0) b` (`0 + b`: `+0` for `−0`).
